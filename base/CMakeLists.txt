@@ -1,0 +1,1 @@
+p25_library(p25_base SOURCES status.cc file_io.cc json_writer.cc)

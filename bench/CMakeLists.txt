@@ -1,0 +1,1 @@
+# Benchmarks (not tests): built only on request of the bench scripts.

@@ -1,0 +1,134 @@
+#include "parsers/scene_io.h"
+
+#include <cstring>
+#include <vector>
+
+#include "base/file_io.h"
+
+#if __has_include("parsers/x3d/x3d_reader.h")
+#include "parsers/x3d/x3d_reader.h"
+#include "parsers/x3d/x3d_writer.h"
+#define P25_HAVE_X3D 1
+#endif
+#if __has_include("parsers/collada/collada_reader.h")
+#include "parsers/collada/collada_reader.h"
+#include "parsers/collada/collada_writer.h"
+#define P25_HAVE_COLLADA 1
+#endif
+#if __has_include("parsers/xmt/xmt_reader.h")
+#include "parsers/xmt/xmt_reader.h"
+#include "parsers/xmt/xmt_writer.h"
+#define P25_HAVE_XMT 1
+#endif
+#if __has_include("parsers/gltf/gltf_reader.h")
+#include "parsers/gltf/gltf_reader.h"
+#include "parsers/gltf/gltf_writer.h"
+#define P25_HAVE_GLTF 1
+#endif
+#if __has_include("parsers/meshio/obj_io.h")
+#include "parsers/meshio/obj_io.h"
+#include "parsers/meshio/off_io.h"
+#include "parsers/meshio/ply_io.h"
+#define P25_HAVE_MESHIO 1
+#endif
+
+namespace p25::parsers {
+
+using scene::SourceFormat;
+
+SourceFormat DetectFormat(const std::string& path, const uint8_t* head, size_t size) {
+  std::string ext = FileExtension(path);
+  if (ext == "dae") return SourceFormat::kCollada;
+  if (ext == "x3d") return SourceFormat::kX3d;
+  if (ext == "xmt" || ext == "xmta") return SourceFormat::kXmt;
+  if (ext == "gltf") return SourceFormat::kGltf;
+  if (ext == "glb") return SourceFormat::kGlb;
+  if (ext == "obj") return SourceFormat::kObj;
+  if (ext == "ply") return SourceFormat::kPly;
+  if (ext == "off") return SourceFormat::kOff;
+  if (ext == "mp4") return SourceFormat::kMp4;
+  std::string s(reinterpret_cast<const char*>(head), std::min<size_t>(size, 512));
+  if (size >= 4 && std::memcmp(head, "glTF", 4) == 0) return SourceFormat::kGlb;
+  if (s.rfind("ply", 0) == 0) return SourceFormat::kPly;
+  if (s.find("<COLLADA") != std::string::npos) return SourceFormat::kCollada;
+  if (s.find("<X3D") != std::string::npos) return SourceFormat::kX3d;
+  if (s.find("<XMT-A") != std::string::npos) return SourceFormat::kXmt;
+  if (s.find("\"asset\"") != std::string::npos) return SourceFormat::kGltf;
+  return SourceFormat::kUnknown;
+}
+
+StatusOr<scene::Scene> ReadSceneFromMemory(const uint8_t* data, size_t size,
+                                           const std::string& path, SourceFormat format,
+                                           const ReadOptions& options, scene::ReadReport* report) {
+  scene::ReadReport local;
+  scene::ReadReport* r = report ? report : &local;
+  (void)data;
+  (void)size;
+  (void)options;
+  (void)r;
+  switch (format) {
+#ifdef P25_HAVE_COLLADA
+    case SourceFormat::kCollada: return ReadCollada(data, size, path, options, r);
+#endif
+#ifdef P25_HAVE_X3D
+    case SourceFormat::kX3d: return ReadX3d(data, size, path, options, r);
+#endif
+#ifdef P25_HAVE_XMT
+    case SourceFormat::kXmt: return ReadXmt(data, size, path, options, r);
+#endif
+#ifdef P25_HAVE_GLTF
+    case SourceFormat::kGltf:
+    case SourceFormat::kGlb: return ReadGltf(data, size, path, options, r);
+#endif
+#ifdef P25_HAVE_MESHIO
+    case SourceFormat::kObj: return ReadObj(data, size, path, options, r);
+    case SourceFormat::kPly: return ReadPly(data, size, path, options, r);
+    case SourceFormat::kOff: return ReadOff(data, size, path, options, r);
+#endif
+    default: break;
+  }
+  return UnsupportedError(path + ": no reader for format " + scene::SourceFormatName(format));
+}
+
+StatusOr<scene::Scene> ReadScene(const std::string& path, const ReadOptions& options,
+                                 scene::ReadReport* report) {
+  std::vector<uint8_t> bytes;
+  P25_RETURN_IF_ERROR(ReadFileBytes(path, options.limits.max_input_bytes, &bytes));
+  SourceFormat f = DetectFormat(path, bytes.data(), bytes.size());
+  if (f == SourceFormat::kUnknown) {
+    return UnsupportedError(path + ": unknown scene format (expected .dae, .x3d, .xmt, .gltf, "
+                            ".glb, .obj, .ply or .off)");
+  }
+  return ReadSceneFromMemory(bytes.data(), bytes.size(), path, f, options, report);
+}
+
+Status WriteScene(const scene::Scene& scene, const std::string& path, const WriteOptions& options) {
+  SourceFormat f = DetectFormat(path, nullptr, 0);
+  (void)scene;
+  (void)options;
+  switch (f) {
+#ifdef P25_HAVE_COLLADA
+    case SourceFormat::kCollada: return WriteCollada(scene, path, options);
+#endif
+#ifdef P25_HAVE_X3D
+    case SourceFormat::kX3d: return WriteX3d(scene, path, options);
+#endif
+#ifdef P25_HAVE_XMT
+    case SourceFormat::kXmt: return WriteXmt(scene, path, options);
+#endif
+#ifdef P25_HAVE_GLTF
+    case SourceFormat::kGltf:
+    case SourceFormat::kGlb: return WriteGltf(scene, path, options);
+#endif
+#ifdef P25_HAVE_MESHIO
+    case SourceFormat::kObj: return WriteObj(scene, path, options);
+    case SourceFormat::kPly: return WritePly(scene, path, options);
+    case SourceFormat::kOff: return WriteOff(scene, path, options);
+#endif
+    default: break;
+  }
+  return UnsupportedError(path + ": no writer for this extension (use .x3d, .dae, .xmt, .gltf, "
+                          ".glb, .obj, .ply or .off)");
+}
+
+}  // namespace p25::parsers

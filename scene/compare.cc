@@ -1,0 +1,463 @@
+#include "scene/compare.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace p25::scene {
+namespace {
+
+class Differ {
+ public:
+  Differ(const Scene& a, const Scene& b, const CompareOptions& o, std::vector<std::string>* out)
+      : a_(a), b_(b), o_(o), out_(out) {}
+
+  bool Full() const { return out_->size() >= o_.max_differences; }
+
+  void Add(const std::string& s) {
+    if (!Full()) out_->push_back(s);
+  }
+
+  template <typename T>
+  void Eq(const T& x, const T& y, const std::string& what) {
+    if (!(x == y)) {
+      std::ostringstream ss;
+      ss << what << ": ";
+      Print(ss, x);
+      ss << " vs ";
+      Print(ss, y);
+      Add(ss.str());
+    }
+  }
+
+  void Near(double x, double y, double tol, const std::string& what) {
+    if (std::isnan(x) && std::isnan(y)) return;
+    if (!(std::fabs(x - y) <= tol)) {
+      std::ostringstream ss;
+      ss.precision(9);
+      ss << what << ": " << x << " vs " << y << " (tolerance " << tol << ")";
+      Add(ss.str());
+    }
+  }
+
+  void Run() {
+    Eq(a_.roots.size(), b_.roots.size(), "number of root nodes");
+    for (size_t i = 0; i < a_.roots.size() && i < b_.roots.size() && !Full(); ++i) {
+      Node(a_.roots[i], b_.roots[i], "root[" + std::to_string(i) + "]");
+    }
+    Eq(a_.skins.size(), b_.skins.size(), "number of skins");
+    for (size_t i = 0; i < a_.skins.size() && i < b_.skins.size() && !Full(); ++i) {
+      Skin(a_.skins[i], b_.skins[i], "skin[" + std::to_string(i) + "]");
+    }
+    Eq(a_.animations.size(), b_.animations.size(), "number of animations");
+    for (size_t i = 0; i < a_.animations.size() && i < b_.animations.size() && !Full(); ++i) {
+      Animation(a_.animations[i], b_.animations[i], "animation[" + std::to_string(i) + "]");
+    }
+    if (o_.compare_extras) Eq(a_.extras.size(), b_.extras.size(), "number of scene extras");
+  }
+
+ private:
+  static void Print(std::ostream& s, const std::string& v) { s << "'" << v << "'"; }
+  template <typename T>
+  static void Print(std::ostream& s, const std::vector<T>& v) {
+    s << v.size() << " entries";
+  }
+  template <typename T>
+  static void Print(std::ostream& s, const T& v) {
+    if constexpr (std::is_enum_v<T>) {
+      s << static_cast<int>(v);
+    } else {
+      s << v;
+    }
+  }
+
+  std::string NodeLabel(const scene::Node& n, const std::string& path) {
+    return path + (n.name.empty() ? (n.id.empty() ? "" : " '" + n.id + "'") : " '" + n.name + "'");
+  }
+
+  void Node(int ia, int ib, const std::string& path) {
+    if (ia < 0 || ib < 0 || ia >= static_cast<int>(a_.nodes.size()) ||
+        ib >= static_cast<int>(b_.nodes.size())) {
+      Add(path + ": bad node index");
+      return;
+    }
+    auto key = std::make_pair(ia, ib);
+    if (visited_.count(key)) return;
+    visited_.insert(key);
+    const scene::Node& na = a_.nodes[static_cast<size_t>(ia)];
+    const scene::Node& nb = b_.nodes[static_cast<size_t>(ib)];
+    std::string where = NodeLabel(na, path);
+    if (o_.compare_names) {
+      Eq(na.id, nb.id, where + " id");
+      Eq(na.name, nb.name, where + " name");
+      Eq(na.sid, nb.sid, where + " sid");
+    }
+    Eq(na.kind, nb.kind, where + " kind");
+    Mat4 ma = ComposeTransform(na.transforms), mb = ComposeTransform(nb.transforms);
+    for (int k = 0; k < 16; ++k) {
+      Near(ma[k], mb[k], o_.transform_tolerance, where + " matrix[" + std::to_string(k) + "]");
+    }
+    if (o_.compare_transform_ops) {
+      Eq(na.transforms.size(), nb.transforms.size(), where + " number of transform ops");
+      for (size_t t = 0; t < na.transforms.size() && t < nb.transforms.size(); ++t) {
+        const TransformOp& ta = na.transforms[t];
+        const TransformOp& tb = nb.transforms[t];
+        std::string tw = where + " transform[" + std::to_string(t) + "]";
+        Eq(ta.kind, tb.kind, tw + " kind");
+        Eq(ta.sid, tb.sid, tw + " sid");
+        Eq(ta.values.size(), tb.values.size(), tw + " value count");
+        for (size_t v = 0; v < ta.values.size() && v < tb.values.size(); ++v) {
+          Near(ta.values[v], tb.values[v], o_.transform_tolerance,
+               tw + " value " + std::to_string(v));
+        }
+      }
+    }
+    Eq(na.urls.size(), nb.urls.size(), where + " url count");
+    if (o_.compare_extras) Eq(na.extras.size(), nb.extras.size(), where + " number of extras");
+    Eq(na.geometries.size(), nb.geometries.size(), where + " number of geometry instances");
+    for (size_t g = 0; g < na.geometries.size() && g < nb.geometries.size(); ++g) {
+      Instance(na.geometries[g], nb.geometries[g], where + " instance[" + std::to_string(g) + "]");
+    }
+    Eq(na.children.size(), nb.children.size(), where + " number of children");
+    for (size_t c = 0; c < na.children.size() && c < nb.children.size() && !Full(); ++c) {
+      Eq(na.children[c].is_instance, nb.children[c].is_instance,
+         where + " child " + std::to_string(c) + " is_instance");
+      Node(na.children[c].node, nb.children[c].node, where + "/" + std::to_string(c));
+    }
+  }
+
+  void Instance(const GeometryInstance& ga, const GeometryInstance& gb, const std::string& where) {
+    if ((ga.skin < 0) != (gb.skin < 0)) Add(where + ": skinned on one side only");
+    Eq(ga.materials.size(), gb.materials.size(), where + " material bindings");
+    for (size_t m = 0; m < ga.materials.size() && m < gb.materials.size(); ++m) {
+      Material(ga.materials[m].material, gb.materials[m].material,
+               where + " material[" + std::to_string(m) + "]");
+    }
+    if (ga.geometry < 0 || gb.geometry < 0 || ga.geometry >= static_cast<int>(a_.geometries.size()) ||
+        gb.geometry >= static_cast<int>(b_.geometries.size())) {
+      if (ga.geometry != gb.geometry) Add(where + ": geometry missing on one side");
+      return;
+    }
+    auto key = std::make_pair(ga.geometry, gb.geometry);
+    if (geometries_done_.count(key)) return;
+    geometries_done_.insert(key);
+    const Geometry& a = a_.geometries[static_cast<size_t>(ga.geometry)];
+    const Geometry& b = b_.geometries[static_cast<size_t>(gb.geometry)];
+    std::string gw = where + " geometry '" + a.id + "'";
+    if (o_.compare_names) Eq(a.id, b.id, gw + " id");
+    Eq(a.primitives.size(), b.primitives.size(), gw + " number of primitives");
+    for (size_t p = 0; p < a.primitives.size() && p < b.primitives.size() && !Full(); ++p) {
+      std::string pw = gw + " primitive[" + std::to_string(p) + "]";
+      CompareMeshes(a.primitives[p], b.primitives[p], o_, pw, out_);
+      Material(a.primitives[p].material, b.primitives[p].material, pw + " material");
+    }
+  }
+
+  void Material(int ia, int ib, const std::string& where) {
+    bool va = ia >= 0 && ia < static_cast<int>(a_.materials.size());
+    bool vb = ib >= 0 && ib < static_cast<int>(b_.materials.size());
+    if (va != vb) {
+      Add(where + ": material present on one side only");
+      return;
+    }
+    if (!va) return;
+    auto key = std::make_pair(ia, ib);
+    if (materials_done_.count(key)) return;
+    materials_done_.insert(key);
+    const scene::Material& a = a_.materials[static_cast<size_t>(ia)];
+    const scene::Material& b = b_.materials[static_cast<size_t>(ib)];
+    if (o_.compare_names) Eq(a.id, b.id, where + " id");
+    for (int k = 0; k < 4; ++k) {
+      Near(a.diffuse[k], b.diffuse[k], 1e-6, where + " diffuse");
+      Near(a.emissive[k], b.emissive[k], 1e-6, where + " emissive");
+      Near(a.specular[k], b.specular[k], 1e-6, where + " specular");
+    }
+    Near(a.transparency, b.transparency, 1e-6, where + " transparency");
+    Texture(a.diffuse_texture.texture, b.diffuse_texture.texture, where + " diffuse texture");
+    Texture(a.normal_texture.texture, b.normal_texture.texture, where + " normal texture");
+    Texture(a.emissive_texture.texture, b.emissive_texture.texture, where + " emissive texture");
+  }
+
+  void Texture(int ia, int ib, const std::string& where) {
+    bool va = ia >= 0 && ia < static_cast<int>(a_.textures.size());
+    bool vb = ib >= 0 && ib < static_cast<int>(b_.textures.size());
+    if (va != vb) {
+      Add(where + ": present on one side only");
+      return;
+    }
+    if (!va) return;
+    const scene::Texture& a = a_.textures[static_cast<size_t>(ia)];
+    const scene::Texture& b = b_.textures[static_cast<size_t>(ib)];
+    Eq(a.bytes.size(), b.bytes.size(), where + " byte count");
+    if (a.bytes != b.bytes) Add(where + ": image bytes differ");
+  }
+
+  void Skin(const scene::Skin& a, const scene::Skin& b, const std::string& where) {
+    Eq(a.joints.size(), b.joints.size(), where + " joint count");
+    Eq(a.joint_names, b.joint_names, where + " joint names");
+    Eq(a.influence_counts, b.influence_counts, where + " influence counts");
+    Eq(a.influence_joints, b.influence_joints, where + " influence joints");
+    Eq(a.influence_weights.size(), b.influence_weights.size(), where + " weight count");
+    for (size_t i = 0; i < a.influence_weights.size() && i < b.influence_weights.size() && !Full();
+         ++i) {
+      Near(a.influence_weights[i], b.influence_weights[i],
+           o_.weight_tolerance >= 0 ? o_.weight_tolerance : std::max(1e-6, o_.attribute_tolerance),
+           where + " weight " + std::to_string(i));
+    }
+    Eq(a.inverse_bind_matrices.size(), b.inverse_bind_matrices.size(), where + " inverse binds");
+    for (size_t j = 0; j < a.inverse_bind_matrices.size() && j < b.inverse_bind_matrices.size(); ++j) {
+      for (int k = 0; k < 16; ++k) {
+        Near(a.inverse_bind_matrices[j][k], b.inverse_bind_matrices[j][k], o_.transform_tolerance,
+             where + " inverse bind " + std::to_string(j));
+      }
+    }
+    for (int k = 0; k < 16; ++k) {
+      Near(a.bind_shape_matrix[k], b.bind_shape_matrix[k], o_.transform_tolerance,
+           where + " bind shape matrix");
+    }
+  }
+
+  void Animation(const scene::Animation& a, const scene::Animation& b, const std::string& where) {
+    Eq(a.channels.size(), b.channels.size(), where + " channel count");
+    Eq(a.samplers.size(), b.samplers.size(), where + " sampler count");
+    for (size_t s = 0; s < a.samplers.size() && s < b.samplers.size() && !Full(); ++s) {
+      const AnimationSampler& sa = a.samplers[s];
+      const AnimationSampler& sb = b.samplers[s];
+      std::string sw = where + " sampler[" + std::to_string(s) + "]";
+      Eq(sa.interpolation, sb.interpolation, sw + " interpolation");
+      Eq(sa.output_components, sb.output_components, sw + " components");
+      Eq(sa.input.size(), sb.input.size(), sw + " key count");
+      Eq(sa.output.size(), sb.output.size(), sw + " value count");
+      for (size_t k = 0; k < sa.input.size() && k < sb.input.size(); ++k) {
+        Near(sa.input[k], sb.input[k], 1e-6, sw + " time " + std::to_string(k));
+      }
+      for (size_t k = 0; k < sa.output.size() && k < sb.output.size(); ++k) {
+        Near(sa.output[k], sb.output[k], std::max(1e-6, o_.attribute_tolerance),
+             sw + " value " + std::to_string(k));
+      }
+    }
+    for (size_t c = 0; c < a.channels.size() && c < b.channels.size(); ++c) {
+      Eq(a.channels[c].target_path, b.channels[c].target_path,
+         where + " channel " + std::to_string(c) + " target");
+      Eq(a.channels[c].sampler, b.channels[c].sampler,
+         where + " channel " + std::to_string(c) + " sampler");
+    }
+  }
+
+  const Scene& a_;
+  const Scene& b_;
+  const CompareOptions& o_;
+  std::vector<std::string>* out_;
+  std::set<std::pair<int, int>> visited_, geometries_done_, materials_done_;
+};
+
+double ToleranceFor(AttributeSemantic s, const CompareOptions& o) {
+  double t = -1;
+  switch (s) {
+    case AttributeSemantic::kPosition: t = o.position_tolerance; break;
+    case AttributeSemantic::kNormal: t = o.normal_tolerance; break;
+    case AttributeSemantic::kTexCoord: t = o.texcoord_tolerance; break;
+    case AttributeSemantic::kColor: t = o.color_tolerance; break;
+    case AttributeSemantic::kJointWeights: t = o.weight_tolerance; break;
+    default: break;
+  }
+  return t >= 0 ? t : o.attribute_tolerance;
+}
+
+// Value index of attribute `at` for corner `corner` of face `face`; -1 when out of range.
+int64_t ValueIndex(const Mesh& m, const Attribute& at, size_t face, size_t corner) {
+  switch (at.binding) {
+    case AttributeBinding::kPerVertex:
+      return corner < m.corner_indices.size() ? m.corner_indices[corner] : -1;
+    case AttributeBinding::kPerCorner:
+      if (at.indices.empty()) return static_cast<int64_t>(corner);
+      return corner < at.indices.size() ? at.indices[corner] : -1;
+    case AttributeBinding::kPerFace:
+      if (at.indices.empty()) return static_cast<int64_t>(face);
+      return face < at.indices.size() ? at.indices[face] : -1;
+  }
+  return -1;
+}
+
+}  // namespace
+
+void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
+                   const std::string& where, std::vector<std::string>* out) {
+  Mesh ta, tb;
+  const Mesh* pa = &a0;
+  const Mesh* pb = &b0;
+  if (o.triangulate) {
+    ta = a0;
+    tb = b0;
+    TriangulateMesh(&ta);
+    TriangulateMesh(&tb);
+    pa = &ta;
+    pb = &tb;
+  }
+  const Mesh& a = *pa;
+  const Mesh& b = *pb;
+  auto add = [&](const std::string& s) {
+    if (out->size() < o.max_differences) out->push_back(where + ": " + s);
+  };
+  if (a.kind != b.kind) add("primitive kind differs");
+  if (o.compare_names && a.material_symbol != b.material_symbol) {
+    add("material symbol '" + a.material_symbol + "' vs '" + b.material_symbol + "'");
+  }
+  if (a.face_sizes != b.face_sizes) {
+    add("face sizes differ (" + std::to_string(a.face_sizes.size()) + " vs " +
+        std::to_string(b.face_sizes.size()) + " faces)");
+    return;
+  }
+  if (!o.expand_corners && o.compare_vertex_order && a.corner_indices != b.corner_indices) {
+    add("corner indices differ");
+  }
+  // Attributes are matched by semantic and set.
+  for (const Attribute& at : a.attributes) {
+    int j = b.FindAttribute(at.semantic, at.set);
+    std::string aw = std::string(AttributeSemanticName(at.semantic)) + "[" +
+                     std::to_string(at.set) + "]";
+    if (j < 0) {
+      add(aw + " missing on the second side");
+      continue;
+    }
+    const Attribute& bt = b.attributes[static_cast<size_t>(j)];
+    if (at.components != bt.components) {
+      add(aw + " components " + std::to_string(at.components) + " vs " +
+          std::to_string(bt.components));
+      continue;
+    }
+    if (at.is_int != bt.is_int) {
+      add(aw + " int/float kind differs");
+      continue;
+    }
+    double tol = ToleranceFor(at.semantic, o);
+    bool direct = !o.expand_corners && o.compare_vertex_order && at.binding == bt.binding &&
+                  at.indices == bt.indices;
+    if (!o.expand_corners && o.compare_vertex_order && !direct) {
+      add(aw + " binding or index arrays differ");
+      continue;
+    }
+    size_t comps = static_cast<size_t>(at.components);
+    auto value = [&](const Attribute& x, int64_t idx, size_t c) -> double {
+      size_t k = static_cast<size_t>(idx) * comps + c;
+      if (x.is_int) return k < x.ints.size() ? x.ints[k] : NAN;
+      return k < x.floats.size() ? x.floats[k] : NAN;
+    };
+    if (direct) {
+      if (at.count() != bt.count()) {
+        add(aw + " count " + std::to_string(at.count()) + " vs " + std::to_string(bt.count()));
+        continue;
+      }
+      for (size_t i = 0; i < at.count(); ++i) {
+        for (size_t c = 0; c < comps; ++c) {
+          double x = value(at, static_cast<int64_t>(i), c), y = value(bt, static_cast<int64_t>(i), c);
+          if (!(std::fabs(x - y) <= tol) && !(std::isnan(x) && std::isnan(y))) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, " value %zu.%zu: %.9g vs %.9g (tolerance %g)", i, c, x,
+                          y, tol);
+            add(aw + buf);
+            i = at.count();
+            break;
+          }
+        }
+      }
+      continue;
+    }
+    // Corner-expanded comparison.
+    size_t corner = 0;
+    bool bad = false;
+    for (size_t f = 0; f < a.face_sizes.size() && !bad; ++f) {
+      for (uint32_t k = 0; k < a.face_sizes[f] && !bad; ++k, ++corner) {
+        int64_t ia = ValueIndex(a, at, f, corner), ib = ValueIndex(b, bt, f, corner);
+        for (size_t c = 0; c < comps; ++c) {
+          double x = ia < 0 ? NAN : value(at, ia, c), y = ib < 0 ? NAN : value(bt, ib, c);
+          if (!(std::fabs(x - y) <= tol)) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, " face %zu corner %u comp %zu: %.9g vs %.9g (tol %g)",
+                          f, k, c, x, y, tol);
+            add(aw + buf);
+            bad = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (const Attribute& bt : b.attributes) {
+    if (a.FindAttribute(bt.semantic, bt.set) < 0) {
+      add(std::string(AttributeSemanticName(bt.semantic)) + "[" + std::to_string(bt.set) +
+          "] missing on the first side");
+    }
+  }
+}
+
+std::vector<std::string> CompareScenes(const Scene& a, const Scene& b, const CompareOptions& o) {
+  std::vector<std::string> out;
+  Differ(a, b, o, &out).Run();
+  return out;
+}
+
+void TriangulateMesh(Mesh* m) {
+  bool any = false;
+  for (uint32_t s : m->face_sizes) any |= s > 3;
+  if (!any || m->kind != PrimitiveKind::kPolygons) return;
+  std::vector<uint32_t> sizes;
+  std::vector<int64_t> corner_map;  // new corner -> old corner
+  std::vector<int64_t> face_map;    // new face -> old face
+  size_t base = 0;
+  for (size_t f = 0; f < m->face_sizes.size(); ++f) {
+    uint32_t s = m->face_sizes[f];
+    if (s <= 3) {
+      sizes.push_back(s);
+      face_map.push_back(static_cast<int64_t>(f));
+      for (uint32_t k = 0; k < s; ++k) corner_map.push_back(static_cast<int64_t>(base + k));
+    } else {
+      for (uint32_t k = 1; k + 1 < s; ++k) {
+        sizes.push_back(3);
+        face_map.push_back(static_cast<int64_t>(f));
+        corner_map.push_back(static_cast<int64_t>(base));
+        corner_map.push_back(static_cast<int64_t>(base + k));
+        corner_map.push_back(static_cast<int64_t>(base + k + 1));
+      }
+    }
+    base += s;
+  }
+  std::vector<int32_t> corners(corner_map.size());
+  for (size_t i = 0; i < corner_map.size(); ++i) {
+    size_t oc = static_cast<size_t>(corner_map[i]);
+    corners[i] = oc < m->corner_indices.size() ? m->corner_indices[oc] : -1;
+  }
+  for (Attribute& at : m->attributes) {
+    if (at.binding == AttributeBinding::kPerCorner) {
+      std::vector<int32_t> idx(corner_map.size());
+      for (size_t i = 0; i < corner_map.size(); ++i) {
+        size_t oc = static_cast<size_t>(corner_map[i]);
+        if (at.indices.empty()) {
+          idx[i] = static_cast<int32_t>(oc);
+        } else {
+          idx[i] = oc < at.indices.size() ? at.indices[oc] : -1;
+        }
+      }
+      at.indices = std::move(idx);
+    } else if (at.binding == AttributeBinding::kPerFace) {
+      std::vector<int32_t> idx(face_map.size());
+      for (size_t i = 0; i < face_map.size(); ++i) {
+        size_t of = static_cast<size_t>(face_map[i]);
+        if (at.indices.empty()) {
+          idx[i] = static_cast<int32_t>(of);
+        } else {
+          idx[i] = of < at.indices.size() ? at.indices[of] : -1;
+        }
+      }
+      at.indices = std::move(idx);
+    }
+  }
+  m->face_sizes = std::move(sizes);
+  m->corner_indices = std::move(corners);
+  m->holes.clear();
+}
+
+}  // namespace p25::scene

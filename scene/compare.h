@@ -1,0 +1,45 @@
+// Structural comparison of two scenes, for round-trip tests and p25dec --verify style checks.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace p25::scene {
+
+struct CompareOptions {
+  double transform_tolerance = 1e-6;  // on composed node matrices and transform op values
+  double attribute_tolerance = 0.0;   // absolute, per component; 0 = exact
+  // Per-semantic tolerance overrides (quantized round trips): <0 means use attribute_tolerance.
+  double position_tolerance = -1, normal_tolerance = -1, texcoord_tolerance = -1,
+         color_tolerance = -1, weight_tolerance = -1;
+  bool compare_transform_ops = true;  // false: only the composed matrices must agree
+  // Compare meshes by their corner-expanded values (position and every attribute per face
+  // corner) instead of index arrays, so that re-indexing writers (glTF unwelds per-corner data)
+  // still compare equal.
+  bool expand_corners = false;
+  bool triangulate = false;     // fan-triangulate polygons on both sides before comparing
+  bool compare_names = true;    // node/mesh/material ids and names
+  bool compare_extras = true;   // Extra elements (only meaningful within one format)
+  bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares
+                                     // corner-expanded positions face by face instead)
+  size_t max_differences = 20;
+};
+
+// Returns the differences between `a` and `b` ("node 'Hips' transform[0] value 2: 1 vs 1.5"),
+// empty when they agree under `options`. The node trees are walked from the roots in order, so
+// the node vectors may be ordered differently; geometries, materials, textures and skins are
+// compared through the instances that reach them.
+std::vector<std::string> CompareScenes(const Scene& a, const Scene& b,
+                                       const CompareOptions& options = {});
+
+// Compares two meshes (see CompareOptions); appends differences prefixed by `where`.
+void CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options,
+                   const std::string& where, std::vector<std::string>* out);
+
+// Fan-triangulates polygon faces in place (faces of 1-2 corners are kept; per-corner and
+// per-face attributes are re-indexed to follow).
+void TriangulateMesh(Mesh* mesh);
+
+}  // namespace p25::scene

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Installs, idempotently, every Debian package (and the two npm validators) that p25, its tests
+# and its benchmarks need on a fresh Debian 12 machine. Safe to run again: it installs only what
+# is missing. Needs root (or sudo).
+set -euo pipefail
+
+PACKAGES=(
+  # build
+  build-essential cmake ninja-build pkg-config git xz-utils python3
+  # libraries of the card
+  libxml2-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenmesh-dev
+  libpcl-dev libopenni2-dev libglfw3-dev libglm-dev libgtest-dev
+  libegl-dev libgl-dev libosmesa6-dev
+  # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
+  libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb
+  # benchmark anchors
+  draco libdraco-dev libmeshoptimizer-dev
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ! command -v npm >/dev/null 2>&1; then missing+=(nodejs npm); fi
+
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  echo "setup: all Debian packages present"
+fi
+
+# Node validators used by the tests (glTF validator, mp4box.js), outside the repository.
+TOOLS="${P25_NODE_TOOLS:-/opt/p25-tools}"
+if [ ! -d "$TOOLS/node_modules/gltf-validator" ] || [ ! -d "$TOOLS/node_modules/mp4box" ]; then
+  echo "setup: installing gltf-validator and mp4box into $TOOLS"
+  $SUDO mkdir -p "$TOOLS"
+  (cd "$TOOLS" && $SUDO npm install --no-audit --no-fund --silent gltf-validator mp4box >/dev/null)
+else
+  echo "setup: node tools present in $TOOLS"
+fi

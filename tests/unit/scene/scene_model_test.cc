@@ -1,0 +1,241 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene/compare.h"
+#include "scene/scene.h"
+#include "scene/stream_split.h"
+
+namespace p25::scene {
+namespace {
+
+// Applies column-major m to point p.
+std::array<double, 3> Apply(const Mat4& m, double x, double y, double z) {
+  return {m[0] * x + m[4] * y + m[8] * z + m[12], m[1] * x + m[5] * y + m[9] * z + m[13],
+          m[2] * x + m[6] * y + m[10] * z + m[14]};
+}
+
+TEST(ComposeTransform, ColladaOpsApplyRightmostFirst) {
+  // translate(1,2,3) * rotateZ(90) * scale(2,2,2): the point (1,0,0) scales to (2,0,0), rotates
+  // to (0,2,0), then moves to (1,4,3).
+  std::vector<TransformOp> ops = {{TransformKind::kTranslate, "t", {1, 2, 3}},
+                                  {TransformKind::kRotate, "r", {0, 0, 1, 90}},
+                                  {TransformKind::kScale, "s", {2, 2, 2}}};
+  auto p = Apply(ComposeTransform(ops), 1, 0, 0);
+  EXPECT_NEAR(p[0], 1, 1e-12);
+  EXPECT_NEAR(p[1], 4, 1e-12);
+  EXPECT_NEAR(p[2], 3, 1e-12);
+}
+
+TEST(ComposeTransform, QuaternionMatchesAxisAngle) {
+  double h = std::sqrt(0.5);
+  Mat4 q = ComposeTransform({{TransformKind::kQuaternion, "", {0, h, 0, h}}});  // 90 deg about Y
+  Mat4 r = ComposeTransform({{TransformKind::kRotate, "", {0, 1, 0, 90}}});
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(q[i], r[i], 1e-12) << i;
+  auto p = Apply(q, 1, 0, 0);  // +X rotates to -Z
+  EXPECT_NEAR(p[2], -1, 1e-12);
+}
+
+TEST(ComposeTransform, X3dTransformWithCenterAndScaleOrientation) {
+  // X3D: P' = T C R SR S -SR -C P. With center (1,0,0), rotation 180 deg about Z, the point
+  // (2,0,0) maps to (0,0,0) (rotation about the centre), then translation (0,0,5).
+  std::vector<double> v = {0, 0, 5,  0, 0, 1, M_PI,  1, 1, 1,  0, 0, 1, 0,  1, 0, 0};
+  auto p = Apply(ComposeTransform({{TransformKind::kX3dTransform, "", v}}), 2, 0, 0);
+  EXPECT_NEAR(p[0], 0, 1e-12);
+  EXPECT_NEAR(p[1], 0, 1e-12);
+  EXPECT_NEAR(p[2], 5, 1e-12);
+  // Non-uniform scale along a rotated frame: scale (2,1,1) oriented 90 deg about Z scales Y.
+  std::vector<double> w = {0, 0, 0,  0, 0, 1, 0,  2, 1, 1,  0, 0, 1, M_PI / 2,  0, 0, 0};
+  auto q = Apply(ComposeTransform({{TransformKind::kX3dTransform, "", w}}), 0, 1, 0);
+  EXPECT_NEAR(q[0], 0, 1e-12);
+  EXPECT_NEAR(q[1], 2, 1e-12);
+}
+
+TEST(ComposeTransform, LookAtPlacesNodeAtEye) {
+  Mat4 m = ComposeTransform({{TransformKind::kLookAt, "", {0, 0, 10, 0, 0, 0, 0, 1, 0}}});
+  auto origin = Apply(m, 0, 0, 0);
+  EXPECT_NEAR(origin[2], 10, 1e-12);
+  auto ahead = Apply(m, 0, 0, -1);  // local -Z looks at the interest point
+  EXPECT_NEAR(ahead[2], 9, 1e-12);
+}
+
+Scene TwoQuadScene() {
+  Scene s;
+  Geometry g;
+  g.id = "quad";
+  Mesh m;
+  m.face_sizes = {4, 3};
+  m.corner_indices = {0, 1, 2, 3, 0, 2, 4};
+  Attribute pos;
+  pos.semantic = AttributeSemantic::kPosition;
+  pos.floats = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 2, 0};
+  Attribute uv;
+  uv.semantic = AttributeSemantic::kTexCoord;
+  uv.components = 2;
+  uv.binding = AttributeBinding::kPerCorner;
+  uv.floats = {0, 0, 1, 0, 1, 1, 0, 1};
+  uv.indices = {0, 1, 2, 3, 0, 2, 1};
+  m.attributes = {pos, uv};
+  g.primitives.push_back(m);
+  s.geometries.push_back(g);
+  Node n;
+  n.id = "root";
+  n.transforms = {{TransformKind::kTranslate, "", {1, 2, 3}}};
+  n.geometries.push_back({0, -1, "", {}, "", false});
+  s.nodes.push_back(n);
+  s.roots = {0};
+  Texture t;
+  t.id = "tex";
+  t.bytes = {1, 2, 3, 4};
+  s.textures.push_back(t);
+  return s;
+}
+
+TEST(Mesh, CountsTrianglesOfPolygons) {
+  Scene s = TwoQuadScene();
+  const Mesh& m = s.geometries[0].primitives[0];
+  EXPECT_EQ(m.vertex_count(), 5u);
+  EXPECT_EQ(m.TriangleCount(), 3u);
+}
+
+TEST(CompareScenes, EqualScenesHaveNoDifferences) {
+  EXPECT_TRUE(CompareScenes(TwoQuadScene(), TwoQuadScene()).empty());
+}
+
+TEST(CompareScenes, FindsChangedValuesIndicesAndTransforms) {
+  Scene b = TwoQuadScene();
+  b.geometries[0].primitives[0].attributes[0].floats[4] = 0.5f;
+  auto d = CompareScenes(TwoQuadScene(), b);
+  ASSERT_FALSE(d.empty());
+  EXPECT_NE(d[0].find("position"), std::string::npos) << d[0];
+
+  Scene c = TwoQuadScene();
+  c.geometries[0].primitives[0].attributes[1].indices[6] = 3;
+  EXPECT_FALSE(CompareScenes(TwoQuadScene(), c).empty());
+
+  Scene e = TwoQuadScene();
+  e.nodes[0].transforms[0].values[1] += 1e-3;
+  EXPECT_FALSE(CompareScenes(TwoQuadScene(), e).empty());
+  CompareOptions loose;
+  loose.transform_tolerance = 1e-2;
+  EXPECT_TRUE(CompareScenes(TwoQuadScene(), e, loose).empty());
+
+  Scene f = TwoQuadScene();
+  f.textures[0].bytes[2] = 9;
+  // Textures are compared through materials; attach one on both sides.
+  Scene a = TwoQuadScene();
+  for (Scene* x : {&a, &f}) {
+    Material mat;
+    mat.diffuse_texture.texture = 0;
+    x->materials.push_back(mat);
+    x->geometries[0].primitives[0].material = 0;
+  }
+  auto td = CompareScenes(a, f);
+  ASSERT_FALSE(td.empty());
+  EXPECT_NE(td[0].find("image bytes differ"), std::string::npos) << td[0];
+}
+
+TEST(CompareScenes, ExpandedCornersIgnoreReindexing) {
+  // The same per-corner texcoords, unwelded into a direct per-corner list, compare equal only
+  // when corners are expanded.
+  Scene a = TwoQuadScene();
+  Scene b = TwoQuadScene();
+  Attribute& uv = b.geometries[0].primitives[0].attributes[1];
+  std::vector<float> flat;
+  for (int32_t i : uv.indices) {
+    flat.push_back(uv.floats[static_cast<size_t>(i) * 2]);
+    flat.push_back(uv.floats[static_cast<size_t>(i) * 2 + 1]);
+  }
+  uv.floats = flat;
+  uv.indices.clear();
+  EXPECT_FALSE(CompareScenes(a, b).empty());
+  CompareOptions o;
+  o.expand_corners = true;
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+}
+
+TEST(TriangulateMesh, FansPolygonsAndFollowsCornerAttributes) {
+  Scene s = TwoQuadScene();
+  Mesh m = s.geometries[0].primitives[0];
+  TriangulateMesh(&m);
+  ASSERT_EQ(m.face_sizes, (std::vector<uint32_t>{3, 3, 3}));
+  EXPECT_EQ(m.corner_indices, (std::vector<int32_t>{0, 1, 2, 0, 2, 3, 0, 2, 4}));
+  EXPECT_EQ(m.attributes[1].indices, (std::vector<int32_t>{0, 1, 2, 0, 2, 3, 0, 2, 1}));
+}
+
+TEST(StreamSplit, SplitEmptiesArraysAndMergeRestoresThem) {
+  Scene s = TwoQuadScene();
+  Skin skin;
+  skin.geometry = 0;
+  skin.influence_counts = {1, 1, 1, 1, 1};
+  skin.influence_joints = {0, 0, 0, 0, 0};
+  skin.influence_weights = {1, 1, 1, 1, 1};
+  s.skins.push_back(skin);
+  Animation anim;
+  AnimationSampler smp;
+  smp.input = {0, 1};
+  smp.output = {0, 0, 0, 1, 1, 1};
+  smp.output_components = 3;
+  anim.samplers.push_back(smp);
+  anim.channels.push_back({0, 0, "translation", -1});
+  s.animations.push_back(anim);
+  Scene original = s;
+
+  StreamPayloads p = SplitStreams(&s);
+  ASSERT_EQ(p.meshes.size(), 1u);
+  ASSERT_EQ(p.textures.size(), 1u);
+  ASSERT_EQ(p.skins.size(), 1u);
+  ASSERT_EQ(p.animations.size(), 1u);
+  const Mesh& left = s.geometries[0].primitives[0];
+  EXPECT_EQ(left.stream, 0);
+  EXPECT_TRUE(left.corner_indices.empty());
+  EXPECT_TRUE(left.attributes[0].floats.empty());
+  EXPECT_EQ(left.attributes.size(), 2u);  // descriptors stay
+  EXPECT_TRUE(s.textures[0].bytes.empty());
+  EXPECT_TRUE(s.skins[0].influence_weights.empty());
+  EXPECT_TRUE(s.animations[0].samplers.empty());
+
+  auto summary = SummarizePayloads(s, p);
+  ASSERT_EQ(summary.size(), 5u);  // geometry + connectivity + texture + skin + animation
+  EXPECT_EQ(summary[0].kind, "geometry");
+  EXPECT_EQ(summary[0].elements, 5u);
+  EXPECT_EQ(summary[0].bytes, (15u + 8u) * 4u);
+  EXPECT_EQ(summary[1].kind, "connectivity");
+  EXPECT_EQ(summary[1].elements, 2u);
+  EXPECT_EQ(summary[1].bytes, (7u + 7u) * 4u);  // corners + texcoord index
+  EXPECT_EQ(summary[2].bytes, 4u);
+
+  ASSERT_TRUE(MergeStreams(&s, std::move(p)).ok());
+  EXPECT_TRUE(CompareScenes(original, s).empty());
+  EXPECT_EQ(s.geometries[0].primitives[0].stream, -1);
+}
+
+TEST(StreamSplit, MergeRejectsPayloadsThatDoNotMatchTheScene) {
+  Scene s = TwoQuadScene();
+  StreamPayloads p = SplitStreams(&s);
+  {
+    Scene t = s;
+    StreamPayloads q = p;
+    q.meshes[0].geometry = 7;
+    Status st = MergeStreams(&t, q);
+    EXPECT_EQ(st.code(), StatusCode::kCorruptData);
+    EXPECT_NE(st.message().find("geometry 7"), std::string::npos) << st.message();
+  }
+  {
+    Scene t = s;
+    StreamPayloads q = p;
+    q.meshes.clear();  // the scene references a stream that is not there
+    Status st = MergeStreams(&t, q);
+    EXPECT_EQ(st.code(), StatusCode::kCorruptData);
+    EXPECT_NE(st.message().find("missing"), std::string::npos) << st.message();
+  }
+  {
+    Scene t = s;
+    StreamPayloads q = p;
+    q.meshes[0].mesh.attributes.pop_back();
+    EXPECT_FALSE(MergeStreams(&t, q).ok());
+  }
+}
+
+}  // namespace
+}  // namespace p25::scene
