@@ -1,0 +1,201 @@
+#include "codec/attributes/attribute_encoder.h"
+
+#include <cmath>
+#include <memory>
+
+#include "codec/attributes/attribute_shared.h"
+#include "codec/entropy/arithmetic_encoder.h"
+
+namespace p25::codec {
+namespace {
+
+// o3dgc's log2 (log(n) / log(2)); kept literally because the predictor choice compares costs.
+double Log2(double x) { return std::log(x) / std::log(2.0); }
+
+class ValueSink {
+ public:
+  ValueSink(StreamFlavour f, ByteWriter* w) : f_(f), w_(w), preds_(kMaxPredictionCandidates + 1) {
+    if (f_ == StreamFlavour::kBinary) {
+      enc_.EncodeExpGolomb(0, 0, unary_);                   // k
+      enc_.EncodeExpGolomb(kDefaultAttributeM, 0, unary_);  // M
+      values_ = std::make_unique<AdaptiveDataModel>(kDefaultAttributeM + 2);
+    }
+  }
+  void Signed(int64_t v) {
+    if (f_ == StreamFlavour::kAscii) {
+      w_->WriteIntAscii(v);
+    } else {
+      EncodeUIntAcEgc(enc_, *values_, unary_, kDefaultAttributeM, ZigZagEncode(v));
+    }
+  }
+  void Unsigned(uint64_t v) {
+    if (f_ == StreamFlavour::kAscii) {
+      w_->WriteUIntAscii(v);
+    } else {
+      EncodeUIntAcEgc(enc_, *values_, unary_, kDefaultAttributeM, v);
+    }
+  }
+  void PredictorIndex(uint32_t p) {
+    if (f_ == StreamFlavour::kAscii) {
+      pred_symbols_.push_back(static_cast<uint8_t>(p));
+    } else {
+      enc_.EncodeSymbol(p, preds_);
+    }
+  }
+  void Orientation(int64_t delta) {
+    if (f_ == StreamFlavour::kAscii) {
+      w_->WriteIntAscii(delta);
+    } else {
+      if (!orientation_) {
+        orientation_ = std::make_unique<AdaptiveDataModel>(kSurfaceNormalOrientationSymbols);
+      }
+      enc_.EncodeSymbol(static_cast<uint32_t>(ZigZagEncode(delta)), *orientation_);
+    }
+  }
+  // Appends the AC bytes (binary); returns the ASCII predictor symbols.
+  void Finish() {
+    if (f_ == StreamFlavour::kBinary) {
+      const std::vector<uint8_t> bytes = enc_.Finish();
+      w_->WriteBytes(bytes.data(), bytes.size());
+    }
+  }
+  const std::vector<uint8_t>& pred_symbols() const { return pred_symbols_; }
+
+ private:
+  StreamFlavour f_;
+  ByteWriter* w_;
+  ArithmeticEncoder enc_;
+  AdaptiveBitModel unary_;
+  AdaptiveDataModel preds_;
+  std::unique_ptr<AdaptiveDataModel> values_;
+  std::unique_ptr<AdaptiveDataModel> orientation_;
+  std::vector<uint8_t> pred_symbols_;
+};
+
+}  // namespace
+
+void QuantizeFloats(const float* values, uint32_t count, uint32_t dim, const float* min,
+                    const float* max, uint32_t bits, std::vector<int64_t>* out) {
+  out->resize(size_t{count} * dim);
+  if (bits == 0) {
+    for (size_t i = 0; i < out->size(); ++i) (*out)[i] = FloatToOrderedInt(values[i]);
+    return;
+  }
+  float scale[kMaxAttributeDim];
+  for (uint32_t d = 0; d < dim; ++d) scale[d] = QuantScale(min[d], max[d], bits);
+  for (uint32_t v = 0; v < count; ++v) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      const size_t i = size_t{v} * dim + d;
+      (*out)[i] = static_cast<int64_t>((values[i] - min[d]) * scale[d] + 0.5f);
+    }
+  }
+}
+
+void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
+                          const VertexTriangles& v2t, ByteWriter* w,
+                          std::vector<int64_t>* quantized_out) {
+  const size_t start = w->size();
+  const Binarization bin =
+      flavour == StreamFlavour::kAscii ? Binarization::kAscii : Binarization::kAcEgc;
+  w->WriteUInt32(flavour, 0);
+  w->WriteUChar(flavour, static_cast<uint8_t>(static_cast<uint8_t>(in.mode) |
+                                              (static_cast<uint8_t>(bin) << 4)));
+  ValueSink sink(flavour, w);
+  const uint32_t n = in.count;
+  const bool surface = in.mode == PredictionMode::kSurfaceNormal;
+  uint32_t dim = in.dim;
+  std::vector<int64_t> q;
+  if (surface) {
+    // digest §3.6.3: face deltas first, then the in-face residuals quantized over [-2, 2].
+    std::vector<int8_t> face(n);
+    std::vector<float> ab(size_t{n} * 2);
+    PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(), ab.data());
+    std::vector<float> residual(size_t{n} * 2);
+    for (uint32_t v = 0; v < n; ++v) {
+      const float* nv = in.floats + size_t{v} * 3;
+      float x = nv[0], y = nv[1], z = nv[2];
+      const double dx = x, dy = y, dz = z;
+      const float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
+      if (norm != 0.0f) {
+        x /= norm;
+        y /= norm;
+        z /= norm;
+      }
+      float a1, b1;
+      int f1;
+      SphereToCube(x, y, z, &a1, &b1, &f1);
+      sink.Orientation(f1 - face[v]);
+      float a0 = ab[2 * v], b0 = ab[2 * v + 1];
+      if ((f1 >> 1) != (face[v] >> 1)) a0 = b0 = 0.0f;
+      residual[2 * v] = a1 - a0;
+      residual[2 * v + 1] = b1 - b0;
+    }
+    const float lo[2] = {-2.0f, -2.0f}, hi[2] = {2.0f, 2.0f};
+    QuantizeFloats(residual.data(), n, 2, lo, hi, in.quant_bits + 1, &q);
+    dim = 2;
+  } else if (in.kind == ArrayKind::kInt) {
+    q.assign(in.ints, in.ints + size_t{n} * dim);
+  } else {
+    QuantizeFloats(in.floats, n, dim, in.min, in.max, in.quant_bits, &q);
+  }
+
+  const bool predict = in.mode != PredictionMode::kNone;
+  const bool parallelogram =
+      in.mode == PredictionMode::kParallelogram && in.kind != ArrayKind::kInt;
+  const uint32_t m = kDefaultAttributeM;
+  // o3dgc's running estimate of the cost of each candidate (digest §3.5 step 2).
+  std::vector<uint64_t> freq_symbols(m + 1, 0);
+  uint64_t freq_preds[kMaxPredictionCandidates] = {0, 0};
+  uint64_t num_symbols = m + 1, num_predictors = kMaxPredictionCandidates;
+  PredictionCandidate cands[kMaxPredictionCandidates];
+  for (uint32_t v = 0; v < n; ++v) {
+    const int64_t* qv = q.data() + size_t{v} * dim;
+    int num = 0;
+    if (predict) num = CollectCandidates(v, parallelogram, v2t, q.data(), dim, cands);
+    if (num > 1) {
+      int best = -1;
+      double best_cost = 1.79769e+308;
+      for (int p = 0; p < num; ++p) {
+        double cost = -Log2((freq_preds[p] + 1.0) / num_predictors);
+        for (uint32_t i = 0; i < dim; ++i) {
+          const uint64_t r = ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
+          if (r < m) {
+            cost += -Log2((freq_symbols[r] + 1.0) / num_symbols);
+          } else {
+            cost += -Log2((freq_symbols[m] + 1.0) / num_symbols) + Log2(static_cast<double>(r - m));
+          }
+        }
+        if (cost < best_cost) {
+          best_cost = cost;
+          best = p;
+        }
+      }
+      sink.PredictorIndex(static_cast<uint32_t>(best));
+      for (uint32_t i = 0; i < dim; ++i) {
+        const int64_t res = WrapSub(qv[i], cands[best].pred[i]);
+        const uint64_t r = ZigZagEncode(res);
+        ++freq_symbols[r < m ? r : m];
+        sink.Signed(res);
+      }
+      ++freq_preds[best];
+      num_symbols += dim;
+      ++num_predictors;
+    } else if (v > 0 && predict) {
+      const int64_t* prev = qv - dim;
+      for (uint32_t i = 0; i < dim; ++i) sink.Signed(WrapSub(qv[i], prev[i]));
+    } else {
+      for (uint32_t i = 0; i < dim; ++i) sink.Unsigned(static_cast<uint64_t>(qv[i]));
+    }
+  }
+  sink.Finish();
+  w->PatchUInt32(flavour, start, static_cast<uint32_t>(w->size() - start));
+  if (flavour == StreamFlavour::kAscii) {
+    const size_t pstart = w->size();
+    w->WriteUInt32Ascii(0);
+    for (uint8_t p : sink.pred_symbols()) w->WriteUCharAscii(p);
+    w->PatchUInt32Ascii(pstart, static_cast<uint32_t>(w->size() - pstart));
+  }
+  if (quantized_out != nullptr) *quantized_out = std::move(q);
+}
+
+}  // namespace p25::codec

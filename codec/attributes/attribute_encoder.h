@@ -1,0 +1,36 @@
+// SC3DMC attribute array encoder (digest §3.5, §3.6), mirror of attribute_decoder.h. Trusted
+// input: values are in traversal order and finite (checked by EncodeSc3dmc).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "codec/attributes/attribute_decoder.h"
+#include "codec/bitio/byte_writer.h"
+
+namespace p25::codec {
+
+struct ArrayEncodeInput {
+  ArrayKind kind = ArrayKind::kFloat;
+  uint32_t count = 0;
+  uint32_t dim = 0;
+  const float* floats = nullptr;   // count x dim, traversal order (float arrays, normals)
+  const int32_t* ints = nullptr;   // count x dim, traversal order (int arrays)
+  const float* min = nullptr;      // dim entries, as written in the header
+  const float* max = nullptr;
+  uint32_t quant_bits = 0;         // 0 = float32 exact (p25)
+  PredictionMode mode = PredictionMode::kNone;
+  const std::vector<int64_t>* quantized_positions = nullptr;  // mode 6
+};
+
+// Quantizes a float array as o3dgc does (digest §3.3), or maps it exactly when bits == 0.
+void QuantizeFloats(const float* values, uint32_t count, uint32_t dim, const float* min,
+                    const float* max, uint32_t bits, std::vector<int64_t>* out);
+
+// Writes one array block (and, in ASCII, its predictor block). `quantized_out` (optional)
+// receives the quantized values (positions, for surface-normal prediction of the normals).
+void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
+                          const VertexTriangles& v2t, ByteWriter* w,
+                          std::vector<int64_t>* quantized_out);
+
+}  // namespace p25::codec

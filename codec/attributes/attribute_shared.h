@@ -1,0 +1,243 @@
+// Attribute prediction and (de)quantization shared by the SC3DMC encoder and decoder
+// (digest §3.3, §3.5, §3.6). Both sides work in traversal order on the decoded triangle list, so
+// "already decoded" simply means "index smaller than v".
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "codec/config/bitstream_ids.h"
+#include "codec/tfan/tfan_decoder.h"
+
+namespace p25::codec {
+
+// One prediction candidate: its ordering key (digest §3.5 step 1) and predicted components.
+struct PredictionCandidate {
+  int64_t a, b, c;
+  int64_t pred[kMaxAttributeDim];
+};
+
+// Key order: third element, then second, then first.
+inline bool KeyLess(int64_t a0, int64_t b0, int64_t c0, const PredictionCandidate& r) {
+  if (c0 != r.c) return c0 < r.c;
+  if (b0 != r.b) return b0 < r.b;
+  return a0 < r.a;
+}
+
+// Inserts key (a, b, c) into the sorted list of at most kMaxPredictionCandidates entries, keeping
+// the smallest keys. Returns the slot whose prediction the caller must fill, or -1 when the key is
+// already present or too large. Mirrors o3dgc's list exactly (the shifted entry keeps its
+// prediction).
+inline int InsertCandidate(int64_t a, int64_t b, int64_t c, uint32_t dim, int* n,
+                           PredictionCandidate* list) {
+  for (int j = 0; j < *n; ++j) {
+    if (a == list[j].a && b == list[j].b && c == list[j].c) return -1;
+    if (KeyLess(a, b, c, list[j])) {
+      if (*n < static_cast<int>(kMaxPredictionCandidates)) ++*n;
+      for (int h = *n - 1; h > j; --h) {
+        list[h].a = list[h - 1].a;
+        list[h].b = list[h - 1].b;
+        list[h].c = list[h - 1].c;
+        std::memcpy(list[h].pred, list[h - 1].pred, sizeof(int64_t) * dim);
+      }
+      list[j].a = a;
+      list[j].b = b;
+      list[j].c = c;
+      return j;
+    }
+  }
+  if (*n < static_cast<int>(kMaxPredictionCandidates)) {
+    list[*n].a = a;
+    list[*n].b = b;
+    list[*n].c = c;
+    return (*n)++;
+  }
+  return -1;
+}
+
+// Wrapping integer arithmetic: predictions of corrupt streams may overflow; valid ones never do.
+inline int64_t WrapAdd(int64_t x, int64_t y) {
+  return static_cast<int64_t>(static_cast<uint64_t>(x) + static_cast<uint64_t>(y));
+}
+inline int64_t WrapSub(int64_t x, int64_t y) {
+  return static_cast<int64_t>(static_cast<uint64_t>(x) - static_cast<uint64_t>(y));
+}
+inline int64_t WrapMul(int64_t x, int64_t y) {
+  return static_cast<int64_t>(static_cast<uint64_t>(x) * static_cast<uint64_t>(y));
+}
+
+// Collects the (at most two) candidates of vertex v (digest §3.5 step 1). `q` holds the quantized
+// values of vertices < v (stride dim). `parallelogram` enables parallelogram candidates (float
+// arrays in mode 5); neighbour candidates are always collected. Returns the candidate count.
+// o3dgc scans the triangles of a for those containing b; the set found, the third vertex c and
+// hence the keys and predictions do not depend on the corner order, so rotated rows give
+// identical results.
+inline int CollectCandidates(uint32_t v, bool parallelogram, const VertexTriangles& v2t,
+                             const int64_t* q, uint32_t dim, PredictionCandidate* list) {
+  int n = 0;
+  const int32_t vi = static_cast<int32_t>(v);
+  const int32_t* others = v2t.others.data();
+  const uint32_t* offsets = v2t.offsets.data();
+  for (uint32_t u = offsets[v]; u < offsets[v + 1]; ++u) {
+    const int32_t x = others[2 * u], y = others[2 * u + 1];
+    if (parallelogram && x < vi && y < vi) {
+      const int32_t a = x < y ? x : y, b = x < y ? y : x;
+      for (uint32_t w = offsets[a]; w < offsets[a + 1]; ++w) {
+        const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
+        int32_t c;
+        if (p0 == b) {
+          c = p1;
+        } else if (p1 == b) {
+          c = p0;
+        } else {
+          continue;
+        }
+        if (c >= vi || c == a || c == b) continue;
+        const int p = InsertCandidate(a, b, -int64_t{c} - 1, dim, &n, list);
+        if (p >= 0) {
+          const int64_t* qa = q + int64_t{a} * dim;
+          const int64_t* qb = q + int64_t{b} * dim;
+          const int64_t* qc = q + int64_t{c} * dim;
+          for (uint32_t i = 0; i < dim; ++i) {
+            list[p].pred[i] = WrapSub(WrapAdd(qa[i], qb[i]), qc[i]);
+          }
+        }
+      }
+    }
+    if (x < vi) {
+      const int p = InsertCandidate(-1, -1, x, dim, &n, list);
+      if (p >= 0) std::memcpy(list[p].pred, q + int64_t{x} * dim, sizeof(int64_t) * dim);
+    }
+    if (y < vi) {
+      const int p = InsertCandidate(-1, -1, y, dim, &n, list);
+      if (p >= 0) std::memcpy(list[p].pred, q + int64_t{y} * dim, sizeof(int64_t) * dim);
+    }
+  }
+  return n;
+}
+
+// Dequantization step of one component (digest §3.3), float arithmetic as o3dgc.
+inline float DequantStep(float min, float max, uint32_t bits) {
+  const float r = max - min;
+  return r > 0.0f ? r / static_cast<float>((uint64_t{1} << bits) - 1) : 1.0f;
+}
+inline float QuantScale(float min, float max, uint32_t bits) {
+  const float r = max - min;
+  return r > 0.0f ? static_cast<float>((uint64_t{1} << bits) - 1) / r : 1.0f;
+}
+
+// p25 extension (docs/bitstream.md "0-bit quantization"): quant bits 0 keeps the float32 exactly.
+// The integer carried is the order-preserving map of its bit pattern, in [0, 2^32).
+inline int64_t FloatToOrderedInt(float f) {
+  uint32_t bits;
+  std::memcpy(&bits, &f, 4);
+  return static_cast<int64_t>((bits & 0x80000000u) ? ~bits : (bits ^ 0x80000000u));
+}
+inline bool OrderedIntToFloat(int64_t q, float* out) {
+  if (q < 0 || q > int64_t{0xFFFFFFFF}) return false;
+  const uint32_t u = static_cast<uint32_t>(q);
+  const uint32_t bits = (u & 0x80000000u) ? (u ^ 0x80000000u) : ~u;
+  std::memcpy(out, &bits, 4);
+  return true;
+}
+
+// Surface-normal prediction (digest §3.6.3): sphere -> cube face split of a vector. Ties prefer z,
+// then y, then x. Face 0/1 = +z/-z, 2/3 = +y/-y, 4/5 = +x/-x.
+template <typename T>
+inline void SphereToCube(T x, T y, T z, T* a, T* b, int* face) {
+  const T ax = x < 0 ? -x : x, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
+  if (az >= ax && az >= ay) {
+    if (z >= 0) {
+      *face = 0; *a = x; *b = y;
+    } else {
+      *face = 1; *a = -x; *b = -y;
+    }
+  } else if (ay >= ax && ay >= az) {
+    if (y >= 0) {
+      *face = 2; *a = z; *b = x;
+    } else {
+      *face = 3; *a = -z; *b = -x;
+    }
+  } else {
+    if (x >= 0) {
+      *face = 4; *a = y; *b = z;
+    } else {
+      *face = 5; *a = -y; *b = -z;
+    }
+  }
+}
+
+// Inverse split; `face` must be 0..5. Arithmetic as o3dgc (float squares, double root).
+inline void CubeToSphere(float a, float b, int face, float* x, float* y, float* z) {
+  auto root = [](float p, float q) {
+    const double d = 1.0 - p * p - q * q;
+    return static_cast<float>(std::sqrt(d > 0.0 ? d : 0.0));
+  };
+  switch (face) {
+    case 0: *x = a; *y = b; *z = root(*x, *y); break;
+    case 1: *x = -a; *y = -b; *z = -root(*x, *y); break;
+    case 2: *z = a; *x = b; *y = root(*x, *z); break;
+    case 3: *z = -a; *x = -b; *y = -root(*x, *z); break;
+    case 4: *y = a; *z = b; *x = root(*y, *z); break;
+    default: *y = -a; *z = -b; *x = -root(*y, *z); break;
+  }
+}
+
+// Predicted normal of every vertex v < n from the quantized positions (stride 3): sum of the
+// un-normalised face normals of all incident triangles, split onto the cube. Outputs the face in
+// face[v] and the normalised in-face components in ab[2v], ab[2v+1].
+inline void PredictSurfaceNormals(uint32_t n, const VertexTriangles& v2t, const int64_t* qpos,
+                                  int8_t* face, float* ab) {
+  for (uint32_t v = 0; v < n; ++v) {
+    int64_t nx = 0, ny = 0, nz = 0;
+    for (uint32_t u = v2t.offsets[v]; u < v2t.offsets[v + 1]; ++u) {
+      // (v, x, y) is a rotation of the triangle: same cross product.
+      const int64_t* p1 = qpos + 3 * int64_t{v};
+      const int64_t* p2 = qpos + 3 * int64_t{v2t.others.data()[2 * u]};
+      const int64_t* p3 = qpos + 3 * int64_t{v2t.others.data()[2 * u + 1]};
+      const int64_t ux = WrapSub(p2[0], p1[0]), uy = WrapSub(p2[1], p1[1]),
+                    uz = WrapSub(p2[2], p1[2]);
+      const int64_t wx = WrapSub(p3[0], p1[0]), wy = WrapSub(p3[1], p1[1]),
+                    wz = WrapSub(p3[2], p1[2]);
+      nx = WrapAdd(nx, WrapSub(WrapMul(uy, wz), WrapMul(uz, wy)));
+      ny = WrapAdd(ny, WrapSub(WrapMul(uz, wx), WrapMul(ux, wz)));
+      nz = WrapAdd(nz, WrapSub(WrapMul(ux, wy), WrapMul(uy, wx)));
+    }
+    const double dx = static_cast<double>(nx), dy = static_cast<double>(ny),
+                 dz = static_cast<double>(nz);
+    float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
+    if (norm == 0.0f) norm = 1.0f;
+    // Magnitudes compare as unsigned so INT64_MIN cannot overflow.
+    auto mag = [](int64_t x) {
+      return x < 0 ? ~static_cast<uint64_t>(x) + 1 : static_cast<uint64_t>(x);
+    };
+    const uint64_t ax = mag(nx), ay = mag(ny), az = mag(nz);
+    int64_t a, b;
+    int f;
+    if (az >= ax && az >= ay) {
+      if (nz >= 0) {
+        f = 0; a = nx; b = ny;
+      } else {
+        f = 1; a = WrapSub(0, nx); b = WrapSub(0, ny);
+      }
+    } else if (ay >= ax && ay >= az) {
+      if (ny >= 0) {
+        f = 2; a = nz; b = nx;
+      } else {
+        f = 3; a = WrapSub(0, nz); b = WrapSub(0, nx);
+      }
+    } else {
+      if (nx >= 0) {
+        f = 4; a = ny; b = nz;
+      } else {
+        f = 5; a = WrapSub(0, ny); b = WrapSub(0, nz);
+      }
+    }
+    face[v] = static_cast<int8_t>(f);
+    ab[2 * v] = static_cast<float>(a) / norm;
+    ab[2 * v + 1] = static_cast<float>(b) / norm;
+  }
+}
+
+}  // namespace p25::codec

@@ -1,0 +1,190 @@
+#include "codec/sc3dmc_decoder.h"
+
+#include <string>
+#include <utility>
+
+#include "codec/attributes/attribute_decoder.h"
+#include "codec/bitio/byte_reader.h"
+#include "codec/sc3dmc_header.h"
+#include "codec/tfan/tfan_decoder.h"
+
+namespace p25::codec {
+namespace {
+
+ArrayCoding MakeCoding(uint32_t bits, const ArrayDecodeOutput& out, const float* min,
+                       const float* max, uint32_t dim) {
+  ArrayCoding c;
+  c.quant_bits = bits;
+  c.prediction = out.prediction;
+  c.binarization = out.binarization;
+  if (min != nullptr) {
+    c.min.assign(min, min + dim);
+    c.max.assign(max, max + dim);
+  }
+  return c;
+}
+
+Status CheckArrayBytes(uint64_t count, uint64_t dim, const DecodeLimits& limits) {
+  // Decoded floats/ints (4 bytes) plus the int64 prediction buffer.
+  uint64_t elements = 0;
+  if (!CheckedMul(count, dim, &elements)) elements = UINT64_MAX;
+  P25_RETURN_IF_ERROR(
+      CheckLimit(elements, limits.max_array_elements, "sc3dmc: attribute array elements"));
+  uint64_t bytes = 0;
+  if (!CheckedMul(elements, 12, &bytes)) bytes = UINT64_MAX;
+  return CheckLimit(bytes, limits.max_bytes, "sc3dmc: attribute array bytes");
+}
+
+}  // namespace
+
+StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits) {
+  if (data == nullptr && size != 0) return InvalidArgumentError("sc3dmc: null input");
+  P25_RETURN_IF_ERROR(CheckLimit(size, limits.max_input_bytes, "sc3dmc: input bytes"));
+  ByteReader all(data, size);
+  Sc3dmcHeader h;
+  P25_RETURN_IF_ERROR(ReadSc3dmcHeader(all, limits, &h));
+  if (h.stream_size != size) {
+    return CorruptDataError("sc3dmc: " + std::to_string(size - h.stream_size) +
+                            " trailing bytes after the declared stream size " +
+                            std::to_string(h.stream_size));
+  }
+  ByteReader r(data, h.stream_size);
+  P25_RETURN_IF_ERROR(r.Seek(h.header_size, "payload"));
+  const StreamFlavour f = h.flavour;
+  const uint32_t nv = h.num_coord;
+
+  TfanDecoded conn;
+  P25_RETURN_IF_ERROR(DecodeTfan(r, f, nv, h.num_triangles, limits, &conn));
+  VertexTriangles v2t;
+  BuildVertexTriangles(conn.triangles, nv, &v2t, &conn.valence);
+
+  MeshArrays mesh;
+  mesh.flavour = f;
+  mesh.crease_angle = h.crease_angle;
+  mesh.ccw = (h.flags & kFlagCcw) != 0;
+  mesh.solid = (h.flags & kFlagSolid) != 0;
+  mesh.convex = (h.flags & kFlagConvex) != 0;
+  mesh.triangular = (h.flags & kFlagTriangularMesh) != 0;
+
+  BigBuffer<int64_t> quantized_positions;
+  if (nv > 0) {
+    P25_RETURN_IF_ERROR(CheckArrayBytes(nv, 3, limits));
+    ArrayDecodeInput in;
+    in.kind = ArrayKind::kFloat;
+    in.count = nv;
+    in.dim = 3;
+    in.min = h.coord_min;
+    in.max = h.coord_max;
+    in.quant_bits = h.coord_quant_bits;
+    in.is_position = true;
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(
+        DecodeAttributeArray(r, f, in, v2t, &out).WithContext("positions"));
+    mesh.positions = std::move(out.floats);
+    quantized_positions = std::move(out.quantized);
+    mesh.position_coding = MakeCoding(h.coord_quant_bits, out, h.coord_min, h.coord_max, 3);
+  }
+  if (h.num_normal > 0) {
+    P25_RETURN_IF_ERROR(CheckArrayBytes(h.num_normal, 3, limits));
+    ArrayDecodeInput in;
+    in.kind = ArrayKind::kNormal;
+    in.count = h.num_normal;
+    in.dim = 3;
+    in.min = h.normal_min;
+    in.max = h.normal_max;
+    in.quant_bits = h.normal_quant_bits;
+    in.quantized_positions = &quantized_positions;
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(
+        DecodeAttributeArray(r, f, in, v2t, &out).WithContext("normals"));
+    mesh.normals = std::move(out.floats);
+    mesh.normal_coding = MakeCoding(h.normal_quant_bits, out, h.normal_min, h.normal_max, 3);
+  }
+  for (size_t a = 0; a < h.float_attributes.size(); ++a) {
+    const FloatArrayHeader& fh = h.float_attributes[a];
+    P25_RETURN_IF_ERROR(CheckArrayBytes(fh.count, fh.dim, limits));
+    ArrayDecodeInput in;
+    in.kind = ArrayKind::kFloat;
+    in.count = fh.count;
+    in.dim = fh.count > 0 ? fh.dim : 1;
+    in.min = fh.min.data();
+    in.max = fh.max.data();
+    in.quant_bits = fh.quant_bits;
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(DecodeAttributeArray(r, f, in, v2t, &out)
+                            .WithContext("float attribute " + std::to_string(a)));
+    FloatAttribute attr;
+    attr.dim = fh.dim;
+    attr.type = static_cast<FloatAttributeType>(fh.type);
+    attr.values = std::move(out.floats);
+    attr.coding = MakeCoding(fh.quant_bits, out, fh.count > 0 ? fh.min.data() : nullptr,
+                             fh.count > 0 ? fh.max.data() : nullptr, fh.dim);
+    mesh.float_attributes.push_back(std::move(attr));
+  }
+  for (size_t a = 0; a < h.int_attributes.size(); ++a) {
+    const IntArrayHeader& ih = h.int_attributes[a];
+    P25_RETURN_IF_ERROR(CheckArrayBytes(ih.count, ih.dim, limits));
+    ArrayDecodeInput in;
+    in.kind = ArrayKind::kInt;
+    in.count = ih.count;
+    in.dim = ih.count > 0 ? ih.dim : 1;
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(DecodeAttributeArray(r, f, in, v2t, &out)
+                            .WithContext("int attribute " + std::to_string(a)));
+    IntAttribute attr;
+    attr.dim = ih.dim;
+    attr.type = static_cast<IntAttributeType>(ih.type);
+    attr.values = std::move(out.ints);
+    attr.coding = MakeCoding(0, out, nullptr, nullptr, 0);
+    mesh.int_attributes.push_back(std::move(attr));
+  }
+  if (r.remaining() != 0) {
+    return CorruptDataError("sc3dmc: " + std::to_string(r.remaining()) +
+                            " unused bytes at offset " + HexOffset(r.offset()) +
+                            " before the declared stream end");
+  }
+  if (!conn.triangle_slot.empty()) {
+    mesh.triangles.resize(conn.triangles.size());
+    for (size_t t = 0; t < conn.triangle_slot.size(); ++t) {
+      for (int k = 0; k < 3; ++k) {
+        mesh.triangles[size_t{conn.triangle_slot[t]} * 3 + k] = conn.triangles[t * 3 + k];
+      }
+    }
+  } else {
+    mesh.triangles = std::move(conn.triangles);
+  }
+  mesh.vertex_order = std::move(conn.vertex_order);
+  return mesh;
+}
+
+Status RestoreInputVertexOrder(MeshArrays* mesh) {
+  if (mesh->vertex_order.empty()) return Status::Ok();
+  const std::vector<uint32_t>& order = mesh->vertex_order;
+  const size_t n = order.size();
+  if (n != mesh->num_vertices()) {
+    return InvalidArgumentError("sc3dmc: vertex order has " + std::to_string(n) +
+                                " entries for " + std::to_string(mesh->num_vertices()) +
+                                " vertices");
+  }
+  std::vector<uint8_t> seen(n, 0);
+  for (uint32_t s : order) {
+    if (s >= n || seen[s]) return InvalidArgumentError("sc3dmc: vertex order is not a permutation");
+    seen[s] = 1;
+  }
+  auto permute = [&](auto& values, size_t dim) {
+    if (values.size() != n * dim) return;  // attribute shorter than the vertex count: untouched
+    auto copy = values;
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t d = 0; d < dim; ++d) values[size_t{order[i]} * dim + d] = copy[i * dim + d];
+    }
+  };
+  permute(mesh->positions, 3);
+  permute(mesh->normals, 3);
+  for (FloatAttribute& a : mesh->float_attributes) permute(a.values, a.dim);
+  for (IntAttribute& a : mesh->int_attributes) permute(a.values, a.dim);
+  for (int32_t& v : mesh->triangles) v = static_cast<int32_t>(order[v]);
+  mesh->vertex_order.clear();
+  return Status::Ok();
+}
+
+}  // namespace p25::codec

@@ -1,0 +1,30 @@
+// SC3DMC (TFAN, AC/EGC or ASCII) stream decoder, compatible with Open3DGC's streams.
+//
+// Safety contract: safe for untrusted input. Every read is bounds-checked; every count is checked
+// against the bytes left and `limits` before anything is allocated from it (a stream declaring
+// 2^31 vertices in 100 bytes fails with kResourceLimit or kCorruptData without allocating); the
+// arithmetic decoder never reads outside its block; the first structural error is returned
+// (kCorruptData, kTruncated, kUnsupported for QBCR/SVA/FL/BPC/4C/XOR..., kResourceLimit) with
+// the field and byte offset; on failure nothing is returned. The whole input must be one SC3DMC
+// stream: trailing bytes after the declared stream size are refused.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "base/limits.h"
+#include "base/status.h"
+#include "codec/mesh_arrays.h"
+
+namespace p25::codec {
+
+// Decodes one SC3DMC stream. The returned vertex order is the stream's traversal order; triangles
+// come in stream order (or in the transmitted triangle order when the stream has one).
+StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits);
+
+// Applies mesh->vertex_order (from a stream encoded with keep_vertex_order): permutes every
+// per-vertex array back to the encoder's input order and renumbers the triangles. Clears
+// vertex_order. No-op when vertex_order is empty. kInvalidArgument if it is not a permutation.
+Status RestoreInputVertexOrder(MeshArrays* mesh);
+
+}  // namespace p25::codec

@@ -1,0 +1,60 @@
+// SC3DMC encoder (TFAN connectivity, AC/EGC binary or 7-bit ASCII), bit-compatible with
+// Open3DGC's encoder for the settings it supports. Encoder library (p25_codec_enc) only.
+//
+// Input contract (checked, kInvalidArgument naming the array): positions a multiple of 3,
+// triangle indices < vertex count, every per-vertex array exactly vertices x dim, dims 1..31,
+// quantization bits 0..31 (0 = float32 kept exactly, a p25 extension), finite floats when
+// quantizing, prediction modes the array supports, int values coded without prediction >= 0.
+// Trusted input otherwise (not hardened against adversarial sizes beyond these checks).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "base/status.h"
+#include "codec/mesh_arrays.h"
+
+namespace p25::codec {
+
+// Quantization range modes (digest §3.2 note; computed by the encoder, not signalled).
+enum class RangeMode : uint8_t {
+  kBoundingBoxDiagonal = 0,  // every max = min + bounding-box diagonal
+  kLargestExtent = 1,        // every max = min + largest per-axis extent (o3dgc CLI default)
+  kPerAxis = 2,              // per-axis ranges
+};
+
+struct AttributeSettings {
+  uint32_t quant_bits = 10;
+  PredictionMode prediction = PredictionMode::kParallelogram;
+};
+
+struct EncodeSettings {
+  StreamFlavour flavour = StreamFlavour::kBinary;
+  RangeMode range_mode = RangeMode::kLargestExtent;
+  uint32_t position_bits = 12;  // 0..31
+  PredictionMode position_prediction = PredictionMode::kParallelogram;  // none/diff/parallelogram
+  uint32_t normal_bits = 8;     // 0..31 (at most 30 with surface-normal prediction)
+  PredictionMode normal_prediction = PredictionMode::kSurfaceNormal;
+  // One entry per float attribute; missing entries default by type: texcoords 10 bits
+  // parallelogram, colors 8 bits differential, anything else 12 bits differential.
+  std::vector<AttributeSettings> float_attributes;
+  // One entry per int attribute; missing entries default to differential.
+  std::vector<PredictionMode> int_attributes;
+  // p25 vertex-order sub-stream: the decoder returns MeshArrays::vertex_order and
+  // RestoreInputVertexOrder gives back the input vertex order (docs/bitstream.md).
+  bool keep_vertex_order = false;
+  // o3dgc triangle-order sub-stream with one group per triangle: decoded triangles come back in
+  // input order (each triangle's corners may be rotated; orientation is kept).
+  bool keep_triangle_order = false;
+};
+
+// Filled on request: how the stream renumbers the input.
+struct EncodeInfo {
+  std::vector<uint32_t> decoded_to_input_vertex;    // stream vertex i = input vertex [i]
+  std::vector<uint32_t> decoded_to_input_triangle;  // stream triangle j (traversal order)
+};
+
+StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const EncodeSettings& settings,
+                                            EncodeInfo* info = nullptr);
+
+}  // namespace p25::codec

@@ -1,0 +1,55 @@
+// TFAN connectivity decoder (digest §3.4.4). Safe for untrusted input.
+//
+// Memory: flat arrays only, sized from the header counts after they were checked against
+// DecodeLimits and the bytes available: triangles (3T int32), a per-corner linked list of the
+// vertex->triangle incidences (3T + V int32, any valence is fine, unlike o3dgc's V x maxV2T
+// table), a per-vertex incidence count (checked against the transmitted maxV2T), and one visited
+// list buffer. No per-vertex heap allocation.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "base/limits.h"
+#include "base/status.h"
+#include "codec/bitio/byte_reader.h"
+#include "codec/common/big_buffer.h"
+#include "codec/config/bitstream_ids.h"
+
+namespace p25::codec {
+
+struct TfanDecoded {
+  // Triangles in stream (decoding) order, before any transmitted triangle order is applied;
+  // attribute prediction works on these.
+  std::vector<int32_t> triangles;
+  // If the stream carries a triangle order (flag bit 1): final slot of each decoded triangle.
+  std::vector<uint32_t> triangle_slot;
+  // If the stream carries the p25 vertex order (flag bit 0): input index of each decoded vertex.
+  std::vector<uint32_t> vertex_order;
+  std::vector<uint32_t> valence;  // incident corners per vertex
+  uint32_t max_v2t = 0;
+};
+
+// Reads the connectivity flags, maxV2T and the sub-streams at `r`, then rebuilds the triangles of
+// `num_vertices` vertices / `num_triangles` triangles. Errors: kCorruptData (inconsistent fan
+// data, indices out of range, triangle count mismatch), kTruncated, kResourceLimit. On failure
+// *out is untouched.
+Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
+                  uint32_t num_triangles, const DecodeLimits& limits, TfanDecoded* out);
+
+// Vertex -> incident triangle table in compressed-row form, built once after decoding for the
+// attribute predictors. Entry u in [offsets[v], offsets[v+1]) is one corner of vertex v (a
+// degenerate triangle is listed once per corner, as in o3dgc) and stores the triangle's two other
+// corners in winding order after v: (others[2u], others[2u+1]), i.e. the triangle rotated to
+// start at v. Storing the corners instead of a triangle id keeps the predictors' accesses inside
+// two contiguous rows (measured: about 2x faster parallelogram prediction on 2 M-vertex scans).
+struct VertexTriangles {
+  std::vector<uint32_t> offsets;
+  BigBuffer<int32_t> others;  // 2 per incident corner
+};
+// `valence` (optional) gives the incident corner count per vertex when already known.
+void BuildVertexTriangles(const std::vector<int32_t>& triangles, uint32_t num_vertices,
+                          VertexTriangles* out, const std::vector<uint32_t>* valence = nullptr);
+
+}  // namespace p25::codec
