@@ -11,6 +11,11 @@ p25_library(p25_testing SOURCES ${P25_TESTING_SRCS} DEPS p25_base GTest::gtest Z
 target_compile_definitions(p25_testing PUBLIC P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(P25_ALL_LIBS p25_parsers p25_codec_enc p25_codec p25_scene p25_base)
+foreach(extra p25_part25 p25_metrics)
+  if(TARGET ${extra})
+    list(INSERT P25_ALL_LIBS 0 ${extra})
+  endif()
+endforeach()
 foreach(extra p25_mp4 p25_bba p25_tools p25_player p25_capture)
   if(TARGET ${extra})
     list(INSERT P25_ALL_LIBS 0 ${extra})

@@ -1,0 +1,46 @@
+// Converts between the scene model's mesh payloads and the SC3DMC codec's arrays.
+//
+// SC3DMC codes triangles with per-vertex attributes. The scene model also has polygons and
+// per-corner / per-face attributes with their own index arrays (OBJ v/vt/vn, X3D texCoordIndex,
+// COLLADA input offsets). The rule (docs/bitstream.md, "p25 mesh adaptation"):
+//  * Polygons are fan-triangulated (corner 0 with each following edge); `face_sizes` records the
+//    split so that ArraysToMesh gives the same polygons back (the codec must then preserve the
+//    triangle order).
+//  * When every attribute is per vertex, coded vertex i is input vertex i.
+//  * Otherwise every distinct corner tuple (position index, index of each non-per-vertex
+//    attribute) becomes one coded vertex ("unwelding"), in order of first use; an int attribute
+//    of type kIndex carries, per coded vertex, the original position index and each attribute's
+//    original value index, so that the decoder rebuilds the index arrays exactly. Positions that
+//    no face uses are appended as extra coded vertices. Attribute values that no corner uses
+//    cannot be carried and are counted in `dropped_values`.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "base/status.h"
+#include "codec/mesh_arrays.h"
+#include "scene/scene.h"
+
+namespace p25::part25 {
+
+struct AdaptedMesh {
+  codec::MeshArrays arrays;
+  // Corners per original face, when the mesh had any polygon of more than 3 corners; empty for
+  // an all-triangle mesh.
+  std::vector<uint32_t> face_sizes;
+  bool unwelded = false;        // the last int attribute is the kIndex map described above
+  uint64_t dropped_values = 0;  // unreferenced per-corner/per-face values that were not coded
+};
+
+// Fails (kUnsupported) for line and point meshes, faces of fewer than 3 corners, and attributes
+// whose component count the codec cannot carry; kCorruptData for out-of-range indices.
+StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& mesh);
+
+// The inverse. `descriptor` is the scene's mesh with its attribute descriptors (semantic, set,
+// components, binding, whether indexed) — the arrays themselves are taken from `arrays`.
+// `face_sizes` as produced by MeshToArrays (empty: triangles). Validates every count and index.
+StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays arrays, const std::vector<uint32_t>& face_sizes,
+                                   bool unwelded, const scene::Mesh& descriptor);
+
+}  // namespace p25::part25
