@@ -1,0 +1,140 @@
+#include "tools/p25diff_lib.h"
+
+#include <cstdio>
+
+#include "base/json_writer.h"
+#include "metrics/mesh_distance.h"
+#include "parsers/scene_io.h"
+#include "tools/cli_common.h"
+
+namespace p25::tools {
+namespace {
+
+const char* kUsage = "usage: p25diff [-h] [--version] [--samples N] [--seed S] [--json] A B\n";
+const char* kHelp =
+    "p25diff: distance between the surfaces of two meshes (like the MESH and Metro tools).\n"
+    "\n"
+    "usage: p25diff [options] A B\n"
+    "  A, B              scenes or meshes (.ply .obj .off .dae .x3d .xmt .gltf .glb); every\n"
+    "                    polygon mesh is triangulated and node transforms are applied\n"
+    "  --samples N       random points sampled on each surface (default 1000000); every\n"
+    "                    vertex is sampled too\n"
+    "  --seed S          random seed (default 1); the result is deterministic for a seed\n"
+    "  --no-transforms   ignore node transforms (compare the meshes as stored)\n"
+    "  --json            print the result as JSON\n"
+    "  -h, --help        this help\n"
+    "  --version         print the version\n"
+    "\n"
+    "Reports A->B and B->A (mean, RMS, max = one-sided Hausdorff), the symmetric RMS and Hausdorff\n"
+    "(the larger of the two sides), absolute and relative to A's bounding-box diagonal.\n"
+    "exit status: 0 ok, 1 usage error, 2 input or processing error\n";
+
+bool ParseUint(const std::string& s, uint64_t* v) {
+  if (s.empty()) return false;
+  uint64_t r = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return false;
+    if (r > (UINT64_MAX - 9) / 10) return false;
+    r = r * 10 + static_cast<uint64_t>(c - '0');
+  }
+  *v = r;
+  return true;
+}
+
+void SideJson(JsonWriter* w, const char* key, const metrics::OneSided& s, double diag) {
+  w->Key(key).BeginObject();
+  w->Field("samples", s.samples).Field("mean", s.mean).Field("rms", s.rms).Field("max", s.max);
+  w->Field("mean_rel", diag > 0 ? s.mean / diag : 0.0).Field("rms_rel", diag > 0 ? s.rms / diag : 0.0);
+  w->Field("max_rel", diag > 0 ? s.max / diag : 0.0);
+  w->EndObject();
+}
+
+}  // namespace
+
+int P25DiffMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  metrics::DistanceOptions options;
+  bool json = false, transforms = true;
+  std::vector<std::string> inputs;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-h" || a == "--help") {
+      out << kHelp;
+      return kExitOk;
+    } else if (a == "--version") {
+      out << kVersion << "\n";
+      return kExitOk;
+    } else if (a == "--json") {
+      json = true;
+    } else if (a == "--no-transforms") {
+      transforms = false;
+    } else if (a == "--samples" || a == "--seed") {
+      uint64_t v = 0;
+      if (i + 1 >= args.size() || !ParseUint(args[i + 1], &v)) {
+        err << "p25diff: " << a << " needs a non-negative integer\n" << kUsage;
+        return kExitUsage;
+      }
+      ++i;
+      (a == "--samples" ? options.samples : options.seed) = v;
+    } else if (!a.empty() && a[0] == '-') {
+      err << "p25diff: unknown option '" << a << "'\n" << kUsage;
+      return kExitUsage;
+    } else {
+      inputs.push_back(a);
+    }
+  }
+  if (inputs.size() != 2) {
+    err << kUsage;
+    return kExitUsage;
+  }
+  metrics::TriangleMesh mesh[2];
+  for (int k = 0; k < 2; ++k) {
+    parsers::ReadOptions ro;
+    ro.load_textures = false;
+    auto s = parsers::ReadScene(inputs[static_cast<size_t>(k)], ro, nullptr);
+    if (!s.ok()) {
+      err << "p25diff: " << s.status().ToString() << "\n";
+      return kExitError;
+    }
+    mesh[k] = metrics::FlattenScene(*s, transforms);
+    if (mesh[k].triangles.empty()) {
+      err << "p25diff: " << inputs[static_cast<size_t>(k)] << ": no triangles to compare\n";
+      return kExitError;
+    }
+  }
+  auto r = metrics::MeshDistance(mesh[0], mesh[1], options);
+  if (!r.ok()) {
+    err << "p25diff: " << r.status().ToString() << "\n";
+    return kExitError;
+  }
+  const double d = r->diagonal;
+  if (json) {
+    JsonWriter w;
+    w.BeginObject().Field("a", inputs[0]).Field("b", inputs[1]).Field("diagonal", d);
+    SideJson(&w, "a_to_b", r->a_to_b, d);
+    SideJson(&w, "b_to_a", r->b_to_a, d);
+    w.Field("symmetric_rms", r->symmetric_rms()).Field("symmetric_hausdorff", r->symmetric_hausdorff());
+    w.Field("symmetric_rms_rel", d > 0 ? r->symmetric_rms() / d : 0.0);
+    w.Field("symmetric_hausdorff_rel", d > 0 ? r->symmetric_hausdorff() / d : 0.0);
+    w.EndObject();
+    out << w.str() << "\n";
+    return kExitOk;
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "bounding-box diagonal of A: %.9g\n", d);
+  out << line;
+  out << "               samples        mean         rms    max (Hausdorff)   rms/diag   max/diag\n";
+  for (int k = 0; k < 2; ++k) {
+    const metrics::OneSided& s = k == 0 ? r->a_to_b : r->b_to_a;
+    std::snprintf(line, sizeof line, "%-8s %12llu %11.6g %11.6g %15.6g %10.3e %10.3e\n",
+                  k == 0 ? "A -> B" : "B -> A", static_cast<unsigned long long>(s.samples), s.mean,
+                  s.rms, s.max, d > 0 ? s.rms / d : 0.0, d > 0 ? s.max / d : 0.0);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "symmetric: rms %.6g (%.3e of diagonal), Hausdorff %.6g (%.3e)\n",
+                r->symmetric_rms(), d > 0 ? r->symmetric_rms() / d : 0.0, r->symmetric_hausdorff(),
+                d > 0 ? r->symmetric_hausdorff() / d : 0.0);
+  out << line;
+  return kExitOk;
+}
+
+}  // namespace p25::tools
