@@ -16,6 +16,11 @@ if(P25_SANITIZE)
   add_link_options(-fsanitize=${P25_SANITIZE})
 endif()
 
+if(P25_BUILD_FUZZERS)
+  # Coverage instrumentation for every library; the fuzz targets add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # p25_library(NAME SOURCES... [DEPS libs...]): a static library with includes rooted at the repo.
 function(p25_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})

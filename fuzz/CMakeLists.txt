@@ -1,0 +1,26 @@
+# libFuzzer targets: every fuzz/<name>_fuzzer.cc, one per untrusted entry point. Needs clang.
+# Configure a separate build: CC=clang CXX=clang++ cmake -B build/fuzz -DP25_BUILD_FUZZERS=ON
+#   -DP25_SANITIZE=address,undefined ; scripts/fuzz.sh does this and runs the targets.
+# The target name's first word picks the library it exercises.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "p25: P25_BUILD_FUZZERS needs clang (CXX=clang++); fuzz targets skipped")
+  return()
+endif()
+file(GLOB P25_FUZZ_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzzer.cc)
+foreach(src ${P25_FUZZ_SRCS})
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX MATCH "^[a-z0-9]+" first ${name})
+  set(libs p25_base)
+  if(first STREQUAL "sc3dmc")
+    set(libs p25_codec_enc p25_codec)
+  elseif(TARGET p25_parsers_${first})
+    set(libs p25_parsers_${first})
+  elseif(TARGET p25_${first})
+    set(libs p25_${first})
+  elseif(TARGET p25_tools)
+    set(libs p25_tools)
+  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${libs})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
