@@ -76,6 +76,43 @@ void CopyValues(const Attribute& a, int64_t index, std::vector<float>* f, std::v
   }
 }
 
+// Rebuilds the corner list of an s-gon from its fan triangles (v0, vk, vk+1), k = 1..s-2, in
+// order. A codec may rotate each triangle's corners (same face, same orientation), so the start
+// vertex is searched: the corner of the first triangle that, once every triangle is rotated to
+// start with it, makes consecutive triangles share their edge (t[k][2] == t[k+1][1]). For a
+// polygon with distinct corners exactly one vertex qualifies (v0); a triangle keeps the rotation
+// it came with.
+bool FanToPolygon(const int32_t* t, uint32_t s, std::vector<int32_t>* out) {
+  const uint32_t n = s - 2;
+  for (int first = 0; first < 3; ++first) {
+    const int32_t v0 = t[first];
+    int32_t prev_last = -1;
+    bool ok = true;
+    size_t mark = out->size();
+    for (uint32_t k = 0; k < n && ok; ++k) {
+      const int32_t* tk = t + k * 3;
+      int r = tk[0] == v0 ? 0 : tk[1] == v0 ? 1 : tk[2] == v0 ? 2 : -1;
+      if (r < 0) {
+        ok = false;
+        break;
+      }
+      int32_t a = tk[(r + 1) % 3], b = tk[(r + 2) % 3];
+      if (k == 0) {
+        out->push_back(v0);
+        out->push_back(a);
+      } else if (a != prev_last) {
+        ok = false;
+        break;
+      }
+      out->push_back(b);
+      prev_last = b;
+    }
+    if (ok) return true;
+    out->resize(mark);
+  }
+  return false;
+}
+
 }  // namespace
 
 StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& m) {
@@ -308,10 +345,11 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
     size_t tri = 0;
     for (uint32_t s : face_sizes) {
       if (s < 3 || tri + (s - 2) > nt) return CorruptDataError("polygon sizes do not match the triangles");
-      const int32_t* t = &ar.triangles[tri * 3];
-      corner_vertex.push_back(t[0]);
-      corner_vertex.push_back(t[1]);
-      for (uint32_t k = 0; k + 2 < s; ++k) corner_vertex.push_back(ar.triangles[(tri + k) * 3 + 2]);
+      if (!FanToPolygon(&ar.triangles[tri * 3], s, &corner_vertex)) {
+        return CorruptDataError("triangles " + std::to_string(tri) + ".." +
+                                std::to_string(tri + s - 3) + " do not form the fan of a " +
+                                std::to_string(s) + "-gon");
+      }
       tri += s - 2;
     }
     if (tri != nt) return CorruptDataError("polygon sizes cover " + std::to_string(tri) + " of " +

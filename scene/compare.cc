@@ -282,6 +282,62 @@ int64_t ValueIndex(const Mesh& m, const Attribute& at, size_t face, size_t corne
   return -1;
 }
 
+// Per face, looks for a cyclic rotation under which every attribute (matched by semantic and
+// set) agrees at every corner.
+template <typename AddFn>
+void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, AddFn add) {
+  struct Pair {
+    const Attribute* x;
+    const Attribute* y;
+    double tol;
+  };
+  std::vector<Pair> pairs;
+  for (const Attribute& at : a.attributes) {
+    int j = b.FindAttribute(at.semantic, at.set);
+    if (j < 0) {
+      add(std::string(AttributeSemanticName(at.semantic)) + " missing on the second side");
+      return;
+    }
+    const Attribute& bt = b.attributes[static_cast<size_t>(j)];
+    if (at.components != bt.components || at.is_int != bt.is_int) {
+      add(std::string(AttributeSemanticName(at.semantic)) + " layout differs");
+      return;
+    }
+    pairs.push_back({&at, &bt, ToleranceFor(at.semantic, o)});
+  }
+  auto value = [](const Attribute& x, int64_t idx, size_t c) -> double {
+    size_t k = static_cast<size_t>(idx) * static_cast<size_t>(x.components) + c;
+    if (idx < 0) return NAN;
+    if (x.is_int) return k < x.ints.size() ? x.ints[k] : NAN;
+    return k < x.floats.size() ? x.floats[k] : NAN;
+  };
+  size_t base = 0;
+  for (size_t f = 0; f < a.face_sizes.size(); ++f) {
+    const uint32_t s = a.face_sizes[f];
+    bool found = false;
+    for (uint32_t r = 0; r < s && !found; ++r) {
+      bool ok = true;
+      for (const Pair& p : pairs) {
+        for (uint32_t k = 0; k < s && ok; ++k) {
+          int64_t ia = ValueIndex(a, *p.x, f, base + k);
+          int64_t ib = ValueIndex(b, *p.y, f, base + (k + r) % s);
+          for (size_t c = 0; c < static_cast<size_t>(p.x->components) && ok; ++c) {
+            double x = value(*p.x, ia, c), y = value(*p.y, ib, c);
+            ok = std::fabs(x - y) <= p.tol;
+          }
+        }
+        if (!ok) break;
+      }
+      found = ok;
+    }
+    if (!found) {
+      add("face " + std::to_string(f) + " differs under every rotation of its corners");
+      return;
+    }
+    base += s;
+  }
+}
+
 }  // namespace
 
 void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
@@ -309,6 +365,10 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
   if (a.face_sizes != b.face_sizes) {
     add("face sizes differ (" + std::to_string(a.face_sizes.size()) + " vs " +
         std::to_string(b.face_sizes.size()) + " faces)");
+    return;
+  }
+  if (o.allow_face_rotation) {
+    CompareRotatedFaces(a, b, o, add);
     return;
   }
   if (!o.expand_corners && o.compare_vertex_order && a.corner_indices != b.corner_indices) {
@@ -354,7 +414,7 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
       for (size_t i = 0; i < at.count(); ++i) {
         for (size_t c = 0; c < comps; ++c) {
           double x = value(at, static_cast<int64_t>(i), c), y = value(bt, static_cast<int64_t>(i), c);
-          if (!(std::fabs(x - y) <= tol) && !(std::isnan(x) && std::isnan(y))) {
+          if (!(std::fabs(x - y) <= tol) && x != y && !(std::isnan(x) && std::isnan(y))) {
             char buf[160];
             std::snprintf(buf, sizeof buf, " value %zu.%zu: %.9g vs %.9g (tolerance %g)", i, c, x,
                           y, tol);
@@ -374,7 +434,7 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
         int64_t ia = ValueIndex(a, at, f, corner), ib = ValueIndex(b, bt, f, corner);
         for (size_t c = 0; c < comps; ++c) {
           double x = ia < 0 ? NAN : value(at, ia, c), y = ib < 0 ? NAN : value(bt, ib, c);
-          if (!(std::fabs(x - y) <= tol)) {
+          if (!(std::fabs(x - y) <= tol) && x != y) {
             char buf[160];
             std::snprintf(buf, sizeof buf, " face %zu corner %u comp %zu: %.9g vs %.9g (tol %g)",
                           f, k, c, x, y, tol);

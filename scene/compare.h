@@ -20,6 +20,10 @@ struct CompareOptions {
   // still compare equal.
   bool expand_corners = false;
   bool triangulate = false;     // fan-triangulate polygons on both sides before comparing
+  // Faces compare equal when one's corners are a cyclic rotation of the other's (same polygon,
+  // same orientation), with every attribute value compared per corner (implies expanded corners).
+  // Codec round trips need it: a TFAN decoder may start a triangle at another corner.
+  bool allow_face_rotation = false;
   bool compare_names = true;    // node/mesh/material ids and names
   bool compare_extras = true;   // Extra elements (only meaningful within one format)
   bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares

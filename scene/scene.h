@@ -118,6 +118,10 @@ struct Mesh {
   bool ccw = true, solid = true, convex = true;
   float crease_angle = 0.0f;  // radians (X3D creaseAngle)
   int stream = -1;  // >= 0: arrays moved into stream-split payload #stream (scene/stream_split.h)
+  // Reference to the elementary stream that carries the arrays, as the scene description names
+  // it ("od:3" in an MP4's scene description); empty for inline arrays. Readers set it from the
+  // format's binding convention (docs/binding.md), writers write it instead of the arrays.
+  std::string stream_url;
 
   // Index of the first attribute with `semantic` and `set`, or -1.
   int FindAttribute(AttributeSemantic semantic, int set = 0) const;
@@ -145,6 +149,7 @@ struct Texture {
   std::vector<uint8_t> bytes;  // the image file's bytes, unchanged; empty if it could not be read
   bool embedded = false;  // bytes came from inside the scene file (data URI, glb buffer, zae)
   int stream = -1;        // >= 0: bytes moved into stream-split payload
+  std::string stream_url;  // "od:N" when the image travels in its own stream (see Mesh)
   std::vector<Extra> extras;
 };
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "scene/compare.h"
 
 namespace p25::part25 {
@@ -124,6 +126,29 @@ TEST(MeshAdapter, SurvivesAVertexRenumberingOfTheCodedArrays) {
   std::vector<std::string> diff;
   scene::CompareMeshes(m, *back, {}, "mesh", &diff);
   EXPECT_TRUE(diff.empty()) << diff[0];
+}
+
+TEST(MeshAdapter, PolygonsSurviveRotatedTriangleCorners) {
+  // TFAN may start each decoded triangle at another corner; polygons must still come back.
+  scene::Mesh m;
+  m.face_sizes = {5, 4};
+  m.corner_indices = {0, 1, 2, 3, 4, 0, 4, 5, 6};
+  m.attributes.push_back(Floats(AttributeSemantic::kPosition, 3, std::vector<float>(21, 0.0f)));
+  auto a = MeshToArrays(m);
+  ASSERT_TRUE(a.ok());
+  codec::MeshArrays p = a->arrays;
+  ASSERT_EQ(p.num_triangles(), 5u);
+  for (size_t t = 0; t < 5; ++t) {  // rotate triangle t by t % 3
+    int32_t* x = &p.triangles[t * 3];
+    for (size_t r = 0; r < t % 3; ++r) std::rotate(x, x + 1, x + 3);
+  }
+  auto back = ArraysToMesh(p, a->face_sizes, a->unwelded, Descriptor(m));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->corner_indices, m.corner_indices);
+  // A "fan" that is not one is refused.
+  codec::MeshArrays q = a->arrays;
+  q.triangles[4] = 6;  // second triangle of the pentagon no longer shares the fan edge
+  EXPECT_FALSE(ArraysToMesh(q, a->face_sizes, a->unwelded, Descriptor(m)).ok());
 }
 
 TEST(MeshAdapter, RefusesWhatItCannotCarry) {

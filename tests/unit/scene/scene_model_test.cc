@@ -154,6 +154,25 @@ TEST(CompareScenes, ExpandedCornersIgnoreReindexing) {
   EXPECT_TRUE(CompareScenes(a, b, o).empty());
 }
 
+TEST(CompareScenes, FaceRotationOptionAcceptsCyclicRotationsOnly) {
+  Scene a = TwoQuadScene();
+  Scene b = TwoQuadScene();
+  Mesh& m = b.geometries[0].primitives[0];
+  // Rotate the quad's corners (and its texcoord indices) by one: same polygon.
+  m.corner_indices = {1, 2, 3, 0, 0, 2, 4};
+  m.attributes[1].indices = {1, 2, 3, 0, 0, 2, 1};
+  EXPECT_FALSE(CompareScenes(a, b).empty());
+  CompareOptions o;
+  o.allow_face_rotation = true;
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+  // Reversing the orientation is a different face.
+  m.corner_indices = {3, 2, 1, 0, 0, 2, 4};
+  m.attributes[1].indices = {3, 2, 1, 0, 0, 2, 1};
+  auto d = CompareScenes(a, b, o);
+  ASSERT_FALSE(d.empty());
+  EXPECT_NE(d[0].find("every rotation"), std::string::npos) << d[0];
+}
+
 TEST(TriangulateMesh, FansPolygonsAndFollowsCornerAttributes) {
   Scene s = TwoQuadScene();
   Mesh m = s.geometries[0].primitives[0];
