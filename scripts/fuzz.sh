@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan+UBSan) and runs each for a while.
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s, every target)
-# Seeds: fuzz/corpus/<target>/ in the repository plus, when ../shared exists, the corpus files of
+# Seeds: fuzz/corpus/<target>/ or fuzz/<name>_seeds/ in the repository plus, when ../shared exists, the corpus files of
 # the target's format. New inputs go to build/fuzz/corpus/<target>/; crashes to
 # build/fuzz/crashes/<target>/ (turn each into a tests/regress/ case with its fix).
 set -euo pipefail
@@ -35,7 +35,9 @@ for t in "${targets[@]}"; do
   work=build/fuzz/corpus/$t
   crashes=build/fuzz/crashes/$t
   mkdir -p "$work" "$crashes"
-  [ -d "fuzz/corpus/$t" ] && cp -n fuzz/corpus/"$t"/* "$work"/ 2>/dev/null || true
+  for seeds in "fuzz/corpus/$t" "fuzz/${t%_fuzzer}_seeds"; do
+    [ -d "$seeds" ] && cp -n "$seeds"/* "$work"/ 2>/dev/null || true
+  done
   while IFS= read -r f; do cp -n "$f" "$work/" 2>/dev/null || true; done < <(seed_glob "$t")
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
