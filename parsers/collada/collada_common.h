@@ -1,0 +1,29 @@
+// Small helpers shared by the COLLADA reader and writer (internal to parsers/collada/).
+#pragma once
+
+#include <string>
+
+#include "scene/scene.h"
+
+namespace p25::parsers::collada {
+
+// COLLADA writes matrices row-major (COLLADA 1.4.1 spec §5 "matrix"); scene::Mat4 is
+// column-major. The conversion is a transpose either way.
+inline void RowMajorToColumnMajor(const double* row, double* col) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) col[c * 4 + r] = row[r * 4 + c];
+}
+inline void RowMajorToColumnMajor(const float* row, double* col) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) col[c * 4 + r] = row[r * 4 + c];
+}
+
+// The attribute semantic for a COLLADA input semantic ("TEXCOORD" -> kTexCoord); semantics the
+// model has no name for become kGeneric (the reader keeps the COLLADA name in Attribute::name).
+scene::AttributeSemantic SemanticFromCollada(const std::string& s);
+
+// Sampler INTERPOLATION names (COLLADA 1.4.1 §"Common glossary" interpolation types).
+bool InterpolationFromCollada(const std::string& s, scene::Interpolation* out);
+const char* InterpolationToCollada(scene::Interpolation i);
+
+}  // namespace p25::parsers::collada
