@@ -1,0 +1,32 @@
+// p25 bba: BBA decoder (p25 stream syntax version 1, docs/bba.md).
+//
+// Safety contract: safe for untrusted input. Every read is bounds-checked (codec::ByteReader);
+// joint, channel, end-site and frame counts are checked against DecodeLimits and the bytes left
+// before allocating; names must be non-empty, at most 1024 bytes, without line breaks or braces
+// (so the result is writable as BVH); quantization steps must be finite and positive; each
+// segment's arithmetic-coded payload is range-checked (overrun -> kTruncated); trailing bytes are
+// refused. Errors: kCorruptData (bad magic, bad field), kUnsupported (other version),
+// kTruncated, kResourceLimit. Nothing is returned on failure.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "base/limits.h"
+#include "base/status.h"
+#include "bba/motion.h"
+
+namespace p25::bba {
+
+StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits& limits);
+
+// Summary of a stream header, for tools (p25info) and tests.
+struct BbaStreamInfo {
+  uint32_t joints = 0, frames = 0, channels = 0, intra_period = 0;
+  double frame_time = 0;
+  double rotation_step = 0;  // the finest joint's
+  double translation_step = 0, scale_step = 0;
+};
+StatusOr<BbaStreamInfo> ReadBbaInfo(const uint8_t* data, size_t size, const DecodeLimits& limits);
+
+}  // namespace p25::bba

@@ -1,0 +1,422 @@
+#include "bba/scene_motion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+namespace p25::bba {
+namespace {
+
+using scene::AnimationChannel;
+using scene::AnimationSampler;
+using scene::Node;
+using scene::NodeKind;
+using scene::TransformKind;
+using scene::TransformOp;
+
+bool HasRotation(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), IsRotation);
+}
+bool HasPosition(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), IsPosition);
+}
+bool HasScale(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), IsScale);
+}
+
+// Splits a matrix into translation, rotation and per-axis scale (no shear assumed).
+void DecomposeTrs(const Mat4& m, Vec3* t, Quat* r, Vec3* s) {
+  *t = MatGetTranslation(m);
+  Mat4 rot = scene::IdentityMat4();
+  for (int c = 0; c < 3; ++c) {
+    const Vec3 col{m[c * 4], m[c * 4 + 1], m[c * 4 + 2]};
+    double n = Norm(col);
+    (*s)[c] = n;
+    if (!(n > 0)) n = 1;
+    for (int row = 0; row < 3; ++row) rot[c * 4 + row] = col[row] / n;
+  }
+  // A negative determinant (mirroring) goes into the x scale so the rotation stays proper.
+  const Vec3 c0{rot[0], rot[1], rot[2]}, c1{rot[4], rot[5], rot[6]}, c2{rot[8], rot[9], rot[10]};
+  if (Dot(Cross(c0, c1), c2) < 0) {
+    (*s)[0] = -(*s)[0];
+    for (int row = 0; row < 3; ++row) rot[row] = -rot[row];
+  }
+  *r = QuatFromMat(rot);
+}
+
+// Value of `smp` at time `t` (components in *out). Samplers were validated by the caller.
+void Sample(const AnimationSampler& smp, bool slerp, double t, std::vector<double>* out) {
+  const size_t n = smp.input.size();
+  const size_t k = static_cast<size_t>(smp.output_components);
+  const bool cubic = smp.interpolation == scene::Interpolation::kCubicSpline &&
+                     smp.output.size() == 3 * n * k;
+  const size_t stride = cubic ? 3 * k : k;
+  const size_t base = cubic ? k : 0;
+  out->assign(k, 0.0);
+  auto value = [&](size_t key, size_t c) { return double(smp.output[key * stride + base + c]); };
+  size_t hi = static_cast<size_t>(std::upper_bound(smp.input.begin(), smp.input.end(), t) -
+                                  smp.input.begin());
+  if (hi == 0 || n == 1) {
+    for (size_t c = 0; c < k; ++c) (*out)[c] = value(0, c);
+    return;
+  }
+  if (hi >= n) {
+    for (size_t c = 0; c < k; ++c) (*out)[c] = value(n - 1, c);
+    return;
+  }
+  const size_t lo = hi - 1;
+  const double t0 = smp.input[lo], t1 = smp.input[hi];
+  double u = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
+  u = std::clamp(u, 0.0, 1.0);
+  if (smp.interpolation == scene::Interpolation::kStep) u = 0;
+  if (slerp && k == 4) {
+    const Quat a{value(lo, 3), value(lo, 0), value(lo, 1), value(lo, 2)};
+    const Quat b{value(hi, 3), value(hi, 0), value(hi, 1), value(hi, 2)};
+    const Quat q = QuatSlerp(QuatNormalize(a), QuatNormalize(b), u);
+    *out = {q.x, q.y, q.z, q.w};
+    return;
+  }
+  for (size_t c = 0; c < k; ++c) (*out)[c] = value(lo, c) + (value(hi, c) - value(lo, c)) * u;
+}
+
+int ComponentIndex(const std::string& path) {
+  const size_t dot = path.find('.');
+  if (dot == std::string::npos) return -1;
+  const std::string c = path.substr(dot + 1);
+  if (c == "X" || c == "x") return 0;
+  if (c == "Y" || c == "y") return 1;
+  if (c == "Z" || c == "z") return 2;
+  if (c == "ANGLE" || c == "angle" || c == "W" || c == "w") return 3;
+  return -2;  // a component p25 does not interpret
+}
+
+}  // namespace
+
+StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& name,
+                                         scene::Scene* scene) {
+  P25_RETURN_IF_ERROR(m.Validate());
+  const Skeleton& s = m.skeleton;
+  MotionInScene out;
+  const int base = static_cast<int>(scene->nodes.size());
+  std::unordered_set<std::string> ids;
+  for (const Node& n : scene->nodes) ids.insert(n.id);
+  auto unique_id = [&](const std::string& want) {
+    std::string id = want;
+    for (int k = 2; ids.count(id); ++k) id = want + "_" + std::to_string(k);
+    ids.insert(id);
+    return id;
+  };
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Joint& joint = s.joints[j];
+    Node n;
+    n.kind = NodeKind::kJoint;
+    n.name = joint.name;
+    n.id = unique_id(joint.name);
+    n.transforms.push_back({TransformKind::kTranslate, "translation",
+                            {joint.offset[0], joint.offset[1], joint.offset[2]}});
+    n.transforms.push_back({TransformKind::kQuaternion, "rotation", {0, 0, 0, 1}});
+    if (HasScale(joint)) n.transforms.push_back({TransformKind::kScale, "scale", {1, 1, 1}});
+    scene->nodes.push_back(std::move(n));
+    out.joint_nodes.push_back(base + static_cast<int>(j));
+  }
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Joint& joint = s.joints[j];
+    const int node = base + static_cast<int>(j);
+    if (joint.parent >= 0) {
+      scene->nodes[base + joint.parent].children.push_back({node, false});
+    } else {
+      scene->roots.push_back(node);
+      out.roots.push_back(node);
+    }
+    for (const Vec3& e : joint.end_sites) {
+      Node site;
+      site.kind = NodeKind::kSite;
+      site.name = joint.name + "_end";
+      site.id = unique_id(site.name);
+      site.transforms.push_back({TransformKind::kTranslate, "translation", {e[0], e[1], e[2]}});
+      scene->nodes.push_back(std::move(site));
+      scene->nodes[node].children.push_back({static_cast<int>(scene->nodes.size() - 1), false});
+    }
+  }
+  scene::Animation anim;
+  anim.id = anim.name = name;
+  std::vector<float> times(m.frame_count);
+  for (size_t f = 0; f < m.frame_count; ++f) times[f] = static_cast<float>(f * m.frame_time);
+  const std::vector<size_t> offsets = s.ChannelOffsets();
+  auto add = [&](int node, const char* path, int op, int comps, std::vector<float> output) {
+    AnimationSampler smp;
+    smp.input = times;
+    smp.output = std::move(output);
+    smp.output_components = comps;
+    anim.samplers.push_back(std::move(smp));
+    AnimationChannel ch;
+    ch.sampler = static_cast<int>(anim.samplers.size() - 1);
+    ch.target_node = node;
+    ch.target_path = path;
+    ch.target_transform = op;
+    anim.channels.push_back(std::move(ch));
+  };
+  if (m.frame_count > 0) {
+    for (size_t j = 0; j < s.size(); ++j) {
+      const Joint& joint = s.joints[j];
+      const int node = base + static_cast<int>(j);
+      if (HasPosition(joint)) {
+        std::vector<float> o;
+        o.reserve(3 * m.frame_count);
+        for (size_t f = 0; f < m.frame_count; ++f) {
+          Vec3 t = joint.offset;
+          for (size_t c = 0; c < joint.channels.size(); ++c) {
+            if (IsPosition(joint.channels[c])) {
+              t[ChannelAxis(joint.channels[c])] += m.Frame(f)[offsets[j] + c];
+            }
+          }
+          for (double v : t) o.push_back(static_cast<float>(v));
+        }
+        add(node, "translation", 0, 3, std::move(o));
+      }
+      if (HasRotation(joint)) {
+        std::vector<float> o;
+        o.reserve(4 * m.frame_count);
+        for (size_t f = 0; f < m.frame_count; ++f) {
+          const Quat q = LocalRotation(s, static_cast<int>(j), m.Frame(f));
+          o.insert(o.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
+        }
+        add(node, "rotation", 1, 4, std::move(o));
+      }
+      if (HasScale(joint)) {
+        std::vector<float> o;
+        for (size_t f = 0; f < m.frame_count; ++f) {
+          Vec3 sc{1, 1, 1};
+          for (size_t c = 0; c < joint.channels.size(); ++c) {
+            if (IsScale(joint.channels[c])) {
+              sc[ChannelAxis(joint.channels[c])] *= m.Frame(f)[offsets[j] + c];
+            }
+          }
+          for (double v : sc) o.push_back(static_cast<float>(v));
+        }
+        add(node, "scale", 2, 3, std::move(o));
+      }
+    }
+  }
+  scene->animations.push_back(std::move(anim));
+  out.animation = static_cast<int>(scene->animations.size() - 1);
+  return out;
+}
+
+StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOptions& opt) {
+  const DecodeLimits& limits = opt.limits;
+  const int node_count = static_cast<int>(sc.nodes.size());
+  if (opt.root >= node_count || opt.root < -1) {
+    return InvalidArgumentError("scene motion: root node " + std::to_string(opt.root) +
+                                " out of range");
+  }
+  if (opt.animation >= static_cast<int>(sc.animations.size()) || opt.animation < -1) {
+    return InvalidArgumentError("scene motion: animation " + std::to_string(opt.animation) +
+                                " out of range");
+  }
+  // Start nodes.
+  std::vector<int> starts;
+  if (opt.root >= 0) {
+    starts.push_back(opt.root);
+  } else {
+    std::vector<bool> has_joint_parent(sc.nodes.size(), false);
+    for (const Node& n : sc.nodes) {
+      if (n.kind != NodeKind::kJoint) continue;
+      for (const scene::ChildRef& c : n.children) {
+        if (c.node >= 0 && c.node < node_count) has_joint_parent[c.node] = true;
+      }
+    }
+    for (int i = 0; i < node_count; ++i) {
+      if (sc.nodes[i].kind == NodeKind::kJoint && !has_joint_parent[i]) starts.push_back(i);
+    }
+  }
+  // Iterative pre-order traversal.
+  Motion m;
+  std::vector<int> joint_node;
+  std::vector<bool> visited(sc.nodes.size(), false);
+  struct Item {
+    int node, parent_joint;
+    size_t depth;
+  };
+  std::vector<Item> stack;
+  for (auto it = starts.rbegin(); it != starts.rend(); ++it) stack.push_back({*it, -1, 0});
+  while (!stack.empty()) {
+    const Item item = stack.back();
+    stack.pop_back();
+    if (item.node < 0 || item.node >= node_count || visited[item.node]) continue;
+    if (item.depth > limits.max_depth) {
+      return ResourceLimitError("scene motion: joint nesting exceeds the limit " +
+                                std::to_string(limits.max_depth));
+    }
+    visited[item.node] = true;
+    const Node& n = sc.nodes[item.node];
+    const bool is_start = item.parent_joint < 0 && item.depth == 0;
+    int here = item.parent_joint;
+    if (n.kind == NodeKind::kJoint) {
+      P25_RETURN_IF_ERROR(CheckLimit(m.skeleton.size() + 1, limits.max_joints, "joints"));
+      Joint j;
+      j.name = !n.name.empty() ? n.name
+               : !n.id.empty() ? n.id
+                               : "joint" + std::to_string(item.node);
+      j.parent = item.parent_joint;
+      j.offset = MatGetTranslation(scene::ComposeTransform(n.transforms));
+      m.skeleton.joints.push_back(std::move(j));
+      joint_node.push_back(item.node);
+      here = static_cast<int>(m.skeleton.size() - 1);
+    } else if (n.kind == NodeKind::kSite && n.children.empty() && item.parent_joint >= 0) {
+      m.skeleton.joints[item.parent_joint].end_sites.push_back(
+          MatGetTranslation(scene::ComposeTransform(n.transforms)));
+      continue;
+    } else if (!is_start) {
+      continue;  // a non-joint below a joint: not part of the skeleton
+    }
+    for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) {
+      stack.push_back({c->node, here, item.depth + 1});
+    }
+  }
+  if (m.skeleton.size() == 0) return InvalidArgumentError("scene motion: no joint nodes found");
+  std::vector<int> joint_of_node(sc.nodes.size(), -1);
+  for (size_t j = 0; j < joint_node.size(); ++j) joint_of_node[joint_node[j]] = static_cast<int>(j);
+
+  // Channels of the chosen animation that target a joint; validate their samplers.
+  std::vector<std::vector<const AnimationChannel*>> channels(m.skeleton.size());
+  const scene::Animation* anim = opt.animation >= 0 ? &sc.animations[opt.animation] : nullptr;
+  double duration = 0, min_dt = 1e300;
+  std::vector<bool> moves(m.skeleton.size(), false);
+  if (anim) {
+    for (const AnimationChannel& ch : anim->channels) {
+      if (ch.target_node < 0 || ch.target_node >= node_count) continue;
+      const int j = joint_of_node[ch.target_node];
+      if (j < 0) continue;
+      if (ch.sampler < 0 || ch.sampler >= static_cast<int>(anim->samplers.size())) {
+        return CorruptDataError("scene motion: channel sampler " + std::to_string(ch.sampler) +
+                                " out of range");
+      }
+      const AnimationSampler& smp = anim->samplers[ch.sampler];
+      const size_t k = static_cast<size_t>(std::max(smp.output_components, 0));
+      const size_t n = smp.input.size();
+      if (k == 0 || k > 16 || n == 0 ||
+          (smp.output.size() != n * k && smp.output.size() != 3 * n * k)) {
+        return CorruptDataError("scene motion: sampler " + std::to_string(ch.sampler) + " has " +
+                                std::to_string(smp.output.size()) + " values for " +
+                                std::to_string(n) + " keys of " + std::to_string(k));
+      }
+      for (size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(smp.input[i]) || (i > 0 && smp.input[i] < smp.input[i - 1])) {
+          return CorruptDataError("scene motion: sampler key times must be finite and ascending");
+        }
+      }
+      if (n > 1 && smp.input.back() > smp.input.front()) {
+        min_dt = std::min(min_dt, (double(smp.input.back()) - smp.input.front()) / double(n - 1));
+      }
+      for (float v : smp.output) {
+        if (!std::isfinite(v)) return CorruptDataError("scene motion: non-finite sampler value");
+      }
+      duration = std::max(duration, double(smp.input.back()));
+      channels[j].push_back(&ch);
+      const std::string& p = ch.target_path;
+      if (p.rfind("translat", 0) == 0 || p == "transform" || p.rfind("matrix", 0) == 0) {
+        moves[j] = true;
+      }
+    }
+  }
+  double ft = opt.frame_time;
+  if (!(ft > 0)) ft = min_dt < 1e299 ? std::max(min_dt, 1e-3) : 1.0 / 30;
+  // Key times are floats: tolerate a thousandth of a frame of rounding at the end.
+  const double frames_d = std::floor(duration / ft + 1e-3) + 1;
+  if (frames_d > double(limits.max_frames)) {
+    return ResourceLimitError("scene motion: " + std::to_string(frames_d) +
+                              " frames exceed the limit " + std::to_string(limits.max_frames));
+  }
+  m.frame_time = ft;
+  m.frame_count = static_cast<size_t>(frames_d);
+  for (size_t j = 0; j < m.skeleton.size(); ++j) {
+    Joint& joint = m.skeleton.joints[j];
+    if (moves[j] || joint.parent < 0) {
+      joint.channels = {ChannelType::kXposition, ChannelType::kYposition, ChannelType::kZposition};
+    }
+    joint.channels.insert(joint.channels.end(), {ChannelType::kZrotation, ChannelType::kXrotation,
+                                                 ChannelType::kYrotation});
+  }
+  const size_t nc = m.skeleton.ChannelCount();
+  uint64_t total = 0;
+  if (!CheckedMul(nc, m.frame_count, &total)) return ResourceLimitError("scene motion: overflow");
+  P25_RETURN_IF_ERROR(CheckLimit(total * sizeof(double), limits.max_bytes, "motion bytes"));
+  m.values.assign(static_cast<size_t>(total), 0.0);
+  const std::vector<size_t> offsets = m.skeleton.ChannelOffsets();
+  std::vector<double> v;
+  const std::array<int, 3> zxy{2, 0, 1};
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const double t = f * ft;
+    double* frame = m.MutableFrame(f);
+    for (size_t j = 0; j < m.skeleton.size(); ++j) {
+      const Node& n = sc.nodes[joint_node[j]];
+      std::vector<TransformOp> ops = n.transforms;
+      bool trs_override = false;
+      Vec3 trs_t{0, 0, 0}, trs_s{1, 1, 1};
+      Quat trs_r;
+      bool has_t = false, has_r = false, has_s = false;
+      for (const AnimationChannel* ch : channels[j]) {
+        const AnimationSampler& smp = anim->samplers[ch->sampler];
+        const std::string& p = ch->target_path;
+        const int op = ch->target_transform;
+        const bool op_ok = op >= 0 && op < static_cast<int>(ops.size());
+        const bool x3d = op_ok && ops[op].kind == TransformKind::kX3dTransform;
+        Sample(smp, p == "rotation" && smp.output_components == 4 && !x3d, t, &v);
+        if (x3d) {
+          std::vector<double>& vals = ops[op].values;
+          if (vals.size() < 17) vals.resize(17, 0.0);
+          if (p == "translation" && v.size() == 3) std::copy(v.begin(), v.end(), vals.begin());
+          if (p == "rotation" && v.size() == 4) std::copy(v.begin(), v.end(), vals.begin() + 3);
+          if (p == "scale" && v.size() == 3) std::copy(v.begin(), v.end(), vals.begin() + 7);
+          if (p == "center" && v.size() == 3) std::copy(v.begin(), v.end(), vals.begin() + 14);
+        } else if (op_ok && !(ops[op].sid == p && (p == "translation" || p == "rotation" ||
+                                                   p == "scale"))) {  // COLLADA-style op target
+          std::vector<double>& vals = ops[op].values;
+          const int comp = ComponentIndex(p);
+          if (comp >= 0 && v.size() == 1) {
+            if (static_cast<size_t>(comp) < vals.size()) vals[comp] = v[0];
+          } else if (comp == -1 && v.size() == vals.size()) {
+            vals.assign(v.begin(), v.end());
+          }
+        } else if (p == "translation" && v.size() == 3) {
+          trs_override = has_t = true;
+          trs_t = {v[0], v[1], v[2]};
+        } else if (p == "rotation" && v.size() == 4) {
+          trs_override = has_r = true;
+          trs_r = QuatNormalize({v[3], v[0], v[1], v[2]});
+        } else if (p == "scale" && v.size() == 3) {
+          trs_override = has_s = true;
+          trs_s = {v[0], v[1], v[2]};
+        }
+      }
+      Mat4 local = scene::ComposeTransform(ops);
+      if (trs_override) {
+        Vec3 t0, s0;
+        Quat r0;
+        DecomposeTrs(local, &t0, &r0, &s0);
+        local = MatMul(MatMul(MatTranslation(has_t ? trs_t : t0), MatFromQuat(has_r ? trs_r : r0)),
+                       MatScale(has_s ? trs_s : s0));
+      }
+      Vec3 tt, ss;
+      Quat rr;
+      DecomposeTrs(local, &tt, &rr, &ss);
+      const Joint& joint = m.skeleton.joints[j];
+      size_t c = offsets[j];
+      if (joint.channels.size() == 6) {
+        for (int a = 0; a < 3; ++a) frame[c + a] = tt[a] - joint.offset[a];
+        c += 3;
+      }
+      std::array<double, 3> hint;
+      const double* prev = f > 0 ? m.Frame(f - 1) + c : nullptr;
+      if (prev) {
+        for (int a = 0; a < 3; ++a) hint[a] = DegToRad(prev[a]);
+      }
+      const std::array<double, 3> e = EulerFromMat(MatFromQuat(rr), zxy, prev ? &hint : nullptr);
+      for (int a = 0; a < 3; ++a) frame[c + a] = RadToDeg(e[a]);
+    }
+  }
+  return m;
+}
+
+}  // namespace p25::bba

@@ -1,0 +1,309 @@
+// BBA encoder/decoder: round trip within the stated bounds on the corpus clips, compression
+// against the BVH text, determinism, golden stream, truncation sweep and header mutations.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "base/file_io.h"
+#include "bba/bba_decoder.h"
+#include "bba/bba_encoder.h"
+#include "bba/bvh_writer.h"
+#include "bba/bvh_reader.h"
+#include "tests/testing/shared_data.h"
+
+namespace p25::bba {
+namespace {
+
+using p25::testing::SharedPath;
+
+// CMU (cgspeed) BVH units are ASF units: 1/0.45 inch = 56.444 mm.
+constexpr double kCmuUnitMm = 25.4 / 0.45;
+// Bandai-Namco units are centimetres.
+constexpr double kBandaiUnitMm = 10.0;
+
+Motion Load(const std::string& rel) {
+  auto m = ReadBvhFile(SharedPath(rel), DecodeLimits());
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return m.ok() ? std::move(m).value() : Motion();
+}
+
+// Largest distance between corresponding joints and end sites over all frames.
+double WorstPositionError(const Motion& a, const Motion& b) {
+  double worst = 0;
+  for (size_t f = 0; f < a.frame_count; ++f) {
+    const auto ga = GlobalMatrices(a.skeleton, a.Frame(f));
+    const auto gb = GlobalMatrices(b.skeleton, b.Frame(f));
+    for (size_t j = 0; j < ga.size(); ++j) {
+      worst = std::max(worst, Norm(Sub(MatGetTranslation(ga[j]), MatGetTranslation(gb[j]))));
+    }
+    const auto ea = EndSitePositions(a.skeleton, ga), eb = EndSitePositions(b.skeleton, gb);
+    for (size_t e = 0; e < ea.size(); ++e) worst = std::max(worst, Norm(Sub(ea[e], eb[e])));
+  }
+  return worst;
+}
+
+uint64_t MotionHash(const Motion& m) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    const uint8_t* b = static_cast<const uint8_t*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const Joint& j : m.skeleton.joints) {
+    mix(j.name.data(), j.name.size());
+    mix(&j.parent, sizeof(j.parent));
+    mix(j.offset.data(), sizeof(double) * 3);
+    for (ChannelType c : j.channels) mix(&c, 1);
+  }
+  mix(&m.frame_time, sizeof(double));
+  mix(m.values.data(), m.values.size() * sizeof(double));
+  return h;
+}
+
+// The 30:1 target is NOT reached at 1 mm (about 20:1; 30:1 needs about 4 mm, see
+// docs/bba.md); the assertion below guards the achieved ratio against regressions.
+TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout20To1) {
+  P25_REQUIRE_SHARED();
+  const std::string path = SharedPath("corpus/bvh/cmu/01_01.bvh");
+  const Motion m = Load("corpus/bvh/cmu/01_01.bvh");
+  auto bytes = EncodeBba(m, BbaEncodeOptions());
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->frame_count, m.frame_count);
+  ASSERT_EQ(back->skeleton.size(), m.skeleton.size());
+  EXPECT_EQ(back->frame_time, m.frame_time);
+  const double err_mm = WorstPositionError(m, *back) * kCmuUnitMm;
+  std::vector<uint8_t> text;
+  ASSERT_TRUE(ReadFileBytes(path, 1 << 30, &text).ok());
+  const double ratio = double(text.size()) / bytes->size();
+  std::printf("CMU 01_01: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst joint error %.3f mm\n",
+              text.size(), bytes->size(), ratio, err_mm);
+  EXPECT_LT(err_mm, 1.0);
+  EXPECT_GE(ratio, 19.0);
+  // Determinism.
+  auto again = EncodeBba(m, BbaEncodeOptions());
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(*again == *bytes);
+  // A looser explicit tolerance (4 mm) reaches 30:1.
+  BbaEncodeOptions loose;
+  loose.tolerance = 4.0 / kCmuUnitMm;
+  auto lb = EncodeBba(m, loose);
+  ASSERT_TRUE(lb.ok());
+  auto lback = DecodeBba(lb->data(), lb->size(), DecodeLimits());
+  ASSERT_TRUE(lback.ok());
+  const double loose_mm = WorstPositionError(m, *lback) * kCmuUnitMm;
+  std::printf("CMU 01_01 at 4 mm: %zu bytes (%.1f:1), worst %.3f mm\n", lb->size(),
+              double(text.size()) / lb->size(), loose_mm);
+  EXPECT_LE(loose_mm, 4.0);
+  EXPECT_GE(double(text.size()) / lb->size(), 30.0);
+  // Random access: every segment starts with an intra frame; a coarser setting is smaller.
+  BbaEncodeOptions coarse;
+  coarse.tolerance = 0.05;
+  coarse.intra_period = 1000;
+  auto small = EncodeBba(m, coarse);
+  ASSERT_TRUE(small.ok());
+  EXPECT_LT(small->size(), bytes->size());
+  auto info = ReadBbaInfo(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->joints, 31u);
+  EXPECT_EQ(info->frames, 2752u);
+  EXPECT_EQ(info->channels, 96u);
+  EXPECT_EQ(info->intra_period, 120u);
+}
+
+TEST(BbaCodec, BandaiRoundTripWithinOneMillimetre) {
+  P25_REQUIRE_SHARED();
+  for (const char* name : {"bow_normal_001", "dash_normal_001", "kick_normal_001",
+                           "slash_normal_001", "walk_normal_001"}) {
+    SCOPED_TRACE(name);
+    const std::string rel = std::string("corpus/bvh/bandai_namco/dataset-1_") + name + ".bvh";
+    const Motion m = Load(rel);
+    auto bytes = EncodeBba(m, BbaEncodeOptions());
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    const double err_mm = WorstPositionError(m, *back) * kBandaiUnitMm;
+    std::vector<uint8_t> text;
+    ASSERT_TRUE(ReadFileBytes(SharedPath(rel), 1 << 30, &text).ok());
+    std::printf("%s: BVH %zu -> BBA %zu bytes (%.1f:1), worst error %.3f mm\n", name,
+                text.size(), bytes->size(), double(text.size()) / bytes->size(), err_mm);
+    EXPECT_LT(err_mm, 1.0);
+  }
+}
+
+// A small synthetic motion (3 joints, 2 roots, scale channels) for exhaustive sweeps.
+Motion Synthetic() {
+  Motion m;
+  m.frame_time = 0.01;
+  Joint a, b, c;
+  a.name = "a";
+  a.channels = {ChannelType::kXposition, ChannelType::kYposition, ChannelType::kZposition,
+                ChannelType::kZrotation, ChannelType::kXrotation, ChannelType::kYrotation};
+  b.name = "b";
+  b.parent = 0;
+  b.offset = {0, 1, 0};
+  b.channels = {ChannelType::kYrotation, ChannelType::kXscale};
+  b.end_sites = {{0, 1, 0}};
+  c.name = "c";
+  c.channels = {ChannelType::kZrotation};
+  m.skeleton.joints = {a, b, c};
+  m.frame_count = 30;
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const double t = double(f);
+    for (double v : {t * 0.1, 2.0, -t, 10 * std::sin(t), 0.0, 200.0 + t, 5 * t, 1 + 0.01 * t,
+                     (f % 7 == 0) ? 30.0 : 0.0}) {
+      m.values.push_back(v);
+    }
+  }
+  return m;
+}
+
+// Golden stream: tests/data/bba/synthetic_v1.bba, Synthetic() at default settings, frozen with
+// bitstream version 1 (a synthetic clip, so the repository carries no corpus-derived data).
+// Regenerate only with a version bump (P25_UPDATE_GOLDEN=1), which also rewrites the fuzz
+// regression input derived from it.
+constexpr uint64_t kGoldenDecodeHash = 0x66fda87c13b3ae8cull;
+
+TEST(BbaCodec, GoldenStreamDecodesToKnownHash) {
+  const std::string golden = p25::testing::RepoPath("tests/data/bba/synthetic_v1.bba");
+  const char* update = std::getenv("P25_UPDATE_GOLDEN");
+  if (update && std::string(update) == "1") {
+    auto bytes = EncodeBba(Synthetic(), BbaEncodeOptions());
+    ASSERT_TRUE(bytes.ok());
+    ASSERT_TRUE(WriteFileAtomic(golden, *bytes).ok());
+    auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(back.ok());
+    std::printf("golden written: %zu bytes, decode hash 0x%016llx\n", bytes->size(),
+                static_cast<unsigned long long>(MotionHash(*back)));
+    // Fuzz find (bba_decoder_fuzzer): a huge translation_step (offset 184) made q * step
+    // infinite; now refused (steps must be <= 1e30).
+    std::vector<uint8_t> bad = *bytes;
+    const double huge = 1e300;
+    std::memcpy(bad.data() + 184, &huge, 8);
+    ASSERT_TRUE(
+        WriteFileAtomic(p25::testing::RepoPath("tests/data/bba/regress/huge_step.bba"), bad).ok());
+  }
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(ReadFileBytes(golden, 1 << 20, &bytes).ok()) << golden;
+  auto m = DecodeBba(bytes.data(), bytes.size(), DecodeLimits());
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->skeleton.size(), 3u);
+  EXPECT_EQ(m->frame_count, 30u);
+  EXPECT_EQ(MotionHash(*m), kGoldenDecodeHash) << std::hex << MotionHash(*m);
+  // The current encoder still produces the golden bytes.
+  auto now = EncodeBba(Synthetic(), BbaEncodeOptions());
+  ASSERT_TRUE(now.ok());
+  EXPECT_TRUE(*now == bytes) << "encoder output changed: bump the bitstream version";
+}
+
+TEST(BbaCodec, SyntheticRoundTripAndEveryPrefixFailsCleanly) {
+  const Motion m = Synthetic();
+  BbaEncodeOptions o;
+  o.intra_period = 8;
+  auto bytes = EncodeBba(m, o);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->values.size(), m.values.size());
+  // The encoder's guarantee: every joint and End Site within the (default) tolerance; scale
+  // channels within half their step 2^-14.
+  const double tol = SkeletonSize(m.skeleton) / 2200;
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    EXPECT_LE(std::fabs(back->Frame(f)[7] - m.Frame(f)[7]), 1.0 / 32768 + 1e-12);
+  }
+  EXPECT_LE(WorstPositionError(m, *back), tol);
+  EXPECT_EQ(back->skeleton.Roots().size(), 2u);
+  EXPECT_EQ(back->skeleton.joints[1].end_sites.size(), 1u);
+  for (size_t n = 0; n < bytes->size(); ++n) {
+    auto r = DecodeBba(bytes->data(), n, DecodeLimits());
+    ASSERT_FALSE(r.ok()) << "prefix " << n << " of " << bytes->size() << " accepted";
+    EXPECT_TRUE(r.status().code() == StatusCode::kTruncated ||
+                r.status().code() == StatusCode::kCorruptData)
+        << r.status().ToString();
+  }
+  std::vector<uint8_t> longer = *bytes;
+  longer.push_back(0);
+  auto t = DecodeBba(longer.data(), longer.size(), DecodeLimits());
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.status().message().find("trailing"), std::string::npos);
+}
+
+TEST(BbaCodec, HeaderMutationsGiveCleanErrors) {
+  const Motion m = Synthetic();
+  auto bytes = EncodeBba(m, BbaEncodeOptions());
+  ASSERT_TRUE(bytes.ok());
+  // Magic, version, flags: any change is refused.
+  for (size_t i = 0; i < 6; ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<uint8_t> b = *bytes;
+      b[i] ^= static_cast<uint8_t>(1 << bit);
+      auto r = DecodeBba(b.data(), b.size(), DecodeLimits());
+      EXPECT_FALSE(r.ok()) << "byte " << i << " bit " << bit;
+    }
+  }
+  std::vector<uint8_t> v2 = *bytes;
+  v2[4] = 2;
+  EXPECT_EQ(DecodeBba(v2.data(), v2.size(), DecodeLimits()).status().code(),
+            StatusCode::kUnsupported);
+  // Every other byte, every value: no crash, and either a clean error or a valid motion.
+  for (size_t i = 6; i < bytes->size(); ++i) {
+    for (int v : {0x00, 0xFF, bytes->at(i) ^ 0x01, bytes->at(i) ^ 0x80}) {
+      std::vector<uint8_t> b = *bytes;
+      b[i] = static_cast<uint8_t>(v);
+      auto r = DecodeBba(b.data(), b.size(), DecodeLimits());
+      if (r.ok()) {
+        EXPECT_TRUE(r->Validate().ok());
+      }
+    }
+  }
+  // A huge declared joint count and frame count are refused before allocating.
+  std::vector<uint8_t> big = *bytes;
+  big[6] = big[7] = big[8] = 0xFF;
+  big[9] = 0x7F;
+  auto r = DecodeBba(big.data(), big.size(), DecodeLimits());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceLimit) << r.status().ToString();
+}
+
+// Fuzzer finds (tests/data/bba/regress/): each must decode to an error or to a valid motion
+// that the BVH writer accepts (what fuzz/bba_decoder_fuzzer.cc checks).
+TEST(BbaCodec, FuzzRegressions) {
+  const std::string dir = p25::testing::RepoPath("tests/data/bba/regress");
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    std::vector<uint8_t> b;
+    ASSERT_TRUE(ReadFileBytes(e.path().string(), 1 << 20, &b).ok());
+    auto m = DecodeBba(b.data(), b.size(), DecodeLimits());
+    if (m.ok()) {
+      EXPECT_TRUE(m->Validate().ok()) << e.path();
+      EXPECT_TRUE(WriteBvhToString(*m).ok()) << e.path();
+    }
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+  // The huge-step regression must be refused, not decoded.
+  std::vector<uint8_t> b;
+  ASSERT_TRUE(
+      ReadFileBytes(p25::testing::RepoPath("tests/data/bba/regress/huge_step.bba"), 1 << 20, &b)
+          .ok());
+  auto r = DecodeBba(b.data(), b.size(), DecodeLimits());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("translation_step"), std::string::npos)
+      << r.status().ToString();
+}
+
+TEST(BbaCodec, EncoderRefusesBadInput) {
+  Motion m = Synthetic();
+  BbaEncodeOptions o;
+  o.intra_period = 0;
+  EXPECT_EQ(EncodeBba(m, o).status().code(), StatusCode::kInvalidArgument);
+  m.values[0] = 1e300;
+  EXPECT_EQ(EncodeBba(m, BbaEncodeOptions()).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace p25::bba
