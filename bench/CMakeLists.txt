@@ -7,3 +7,16 @@ if(assimp_FOUND)
 else()
   message(STATUS "p25: assimp not found; bench/reader_bench skipped (apt-get install libassimp-dev)")
 endif()
+
+find_package(draco QUIET)
+find_path(MESHOPT_INCLUDE meshoptimizer.h)
+find_library(MESHOPT_LIB meshoptimizer)
+if(draco_FOUND AND MESHOPT_INCLUDE AND MESHOPT_LIB)
+  add_executable(codec_bench codec_bench.cc)
+  target_include_directories(codec_bench PRIVATE ${MESHOPT_INCLUDE} ${draco_INCLUDE_DIRS})
+  target_link_libraries(codec_bench PRIVATE p25_parsers p25_metrics p25_codec_enc p25_codec
+                        ${MESHOPT_LIB} draco::draco)
+else()
+  message(STATUS "p25: Draco or meshoptimizer not found; bench/codec_bench skipped "
+                 "(apt-get install libdraco-dev libmeshoptimizer-dev)")
+endif()

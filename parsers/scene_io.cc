@@ -102,6 +102,26 @@ StatusOr<scene::Scene> ReadScene(const std::string& path, const ReadOptions& opt
   return ReadSceneFromMemory(bytes.data(), bytes.size(), path, f, options, report);
 }
 
+StatusOr<std::string> WriteSceneToString(const scene::Scene& scene, SourceFormat format,
+                                         const std::string& out_path, const WriteOptions& options) {
+  (void)scene;
+  (void)out_path;
+  (void)options;
+  switch (format) {
+#ifdef P25_HAVE_COLLADA
+    case SourceFormat::kCollada: return WriteColladaString(scene, out_path, options);
+#endif
+#ifdef P25_HAVE_X3D
+    case SourceFormat::kX3d: return WriteX3dString(scene, out_path, options);
+#endif
+#ifdef P25_HAVE_XMT
+    case SourceFormat::kXmt: return WriteXmtString(scene, out_path, options);
+#endif
+    default: break;
+  }
+  return UnsupportedError(std::string("no XML writer for ") + scene::SourceFormatName(format));
+}
+
 Status WriteScene(const scene::Scene& scene, const std::string& path, const WriteOptions& options) {
   SourceFormat f = DetectFormat(path, nullptr, 0);
   (void)scene;

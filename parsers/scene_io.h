@@ -25,6 +25,12 @@ StatusOr<scene::Scene> ReadSceneFromMemory(const uint8_t* data, size_t size,
                                            const std::string& path, scene::SourceFormat format,
                                            const ReadOptions& options, scene::ReadReport* report);
 
+// Serializes `scene` as an XML document of `format` (kX3d, kCollada or kXmt) — used for the
+// scene description of an MP4, where meshes and textures with a stream_url are written as
+// references to their streams. `out_path` anchors texture files ("" writes none).
+StatusOr<std::string> WriteSceneToString(const scene::Scene& scene, scene::SourceFormat format,
+                                         const std::string& out_path, const WriteOptions& options);
+
 // Writes `scene` in the format named by `path`'s extension.
 Status WriteScene(const scene::Scene& scene, const std::string& path, const WriteOptions& options);
 

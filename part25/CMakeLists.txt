@@ -1,4 +1,6 @@
 # part25/: the MPEG-4 Part 25 system layer: scene <-> codec array adaptation, the binding of the
 # scene description to its elementary streams, and the MP4 encode/decode of whole scenes.
 p25_glob_sources(PART25_SRCS ${CMAKE_CURRENT_SOURCE_DIR})
-p25_library(p25_part25 SOURCES ${PART25_SRCS} DEPS p25_scene p25_codec)
+find_package(ZLIB REQUIRED)
+p25_library(p25_part25 SOURCES ${PART25_SRCS}
+  DEPS p25_parsers p25_mp4 p25_codec_enc p25_codec p25_scene ZLIB::ZLIB)

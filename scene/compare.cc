@@ -131,11 +131,6 @@ class Differ {
 
   void Instance(const GeometryInstance& ga, const GeometryInstance& gb, const std::string& where) {
     if ((ga.skin < 0) != (gb.skin < 0)) Add(where + ": skinned on one side only");
-    Eq(ga.materials.size(), gb.materials.size(), where + " material bindings");
-    for (size_t m = 0; m < ga.materials.size() && m < gb.materials.size(); ++m) {
-      Material(ga.materials[m].material, gb.materials[m].material,
-               where + " material[" + std::to_string(m) + "]");
-    }
     if (ga.geometry < 0 || gb.geometry < 0 || ga.geometry >= static_cast<int>(a_.geometries.size()) ||
         gb.geometry >= static_cast<int>(b_.geometries.size())) {
       if (ga.geometry != gb.geometry) Add(where + ": geometry missing on one side");
@@ -152,8 +147,17 @@ class Differ {
     for (size_t p = 0; p < a.primitives.size() && p < b.primitives.size() && !Full(); ++p) {
       std::string pw = gw + " primitive[" + std::to_string(p) + "]";
       CompareMeshes(a.primitives[p], b.primitives[p], o_, pw, out_);
-      Material(a.primitives[p].material, b.primitives[p].material, pw + " material");
+      // The material each primitive ends up with: a binding for its symbol, else its own.
+      Material(Effective(ga, a.primitives[p]), Effective(gb, b.primitives[p]), pw + " material");
     }
+  }
+
+  static int Effective(const GeometryInstance& gi, const Mesh& m) {
+    for (const MaterialBinding& b : gi.materials) {
+      if (b.symbol == m.material_symbol && b.material >= 0) return b.material;
+    }
+    if (m.material >= 0) return m.material;
+    return gi.materials.size() == 1 ? gi.materials[0].material : -1;
   }
 
   void Material(int ia, int ib, const std::string& where) {

@@ -1,34 +1,106 @@
 #include "tools/p25dec_lib.h"
 
 #include "base/file_io.h"
+#include "codec/sc3dmc_decoder.h"
 #include "parsers/scene_io.h"
+#include "part25/scene_codec.h"
+#include "scene/canonical.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
 namespace {
 
-const char* kUsage = "usage: p25dec [-h] [--version] [-q] [-v] -i IN -o OUT [-o OUT2 ...]\n";
+const char* kUsage =
+    "usage: p25dec [-h] [--version] [-q] [-v] -i IN [-o OUT ...] [--md5 | --verify MD5]\n";
 const char* kHelp =
     "p25dec: rebuild a scene and write it in any supported format.\n"
     "\n"
     "usage: p25dec [options] -i IN -o OUT...\n"
-    "  -i IN            input scene (.dae .x3d .xmt .gltf .glb .obj .ply .off)\n"
+    "  -i IN            .mp4 (MPEG-4 Part 25 file: the scene is rebuilt from its streams), a raw\n"
+    "                   SC3DMC stream (.s3d), or a scene (.dae .x3d .xmt .gltf .glb .obj .ply .off)\n"
     "  -o OUT           output; the extension picks the writer: .x3d .dae .xmt .gltf .glb .obj\n"
     "                   .ply .off (repeat -o for several outputs)\n"
     "  --embed-textures put texture bytes inside the output where the format allows it\n"
+    "  --md5            print the MD5 of the decoded scene's canonical dump (docs/conformance.md)\n"
+    "  --verify MD5     compare that MD5 with MD5; exit 3 on a mismatch\n"
+    "  --max-bytes N    refuse a decode that would allocate more than N bytes (default 4 GiB)\n"
     "  -q               print nothing but errors\n"
     "  -v               list every element the reader skipped or kept opaque\n"
     "  -h, --help       this help\n"
     "  --version        print the version\n"
     "\n"
-    "exit status: 0 ok, 1 usage error, 2 input or processing error\n";
+    "exit status: 0 ok, 1 usage error, 2 input or processing error, 3 verification mismatch\n";
+
+// A raw SC3DMC stream as a one-mesh scene (positions, normals, float and int attributes).
+StatusOr<scene::Scene> ReadS3d(const std::string& path, const DecodeLimits& limits) {
+  std::vector<uint8_t> bytes;
+  P25_RETURN_IF_ERROR(ReadFileBytes(path, limits.max_input_bytes, &bytes));
+  auto decoded = codec::DecodeSc3dmc(bytes.data(), bytes.size(), limits);
+  if (!decoded.ok()) return decoded.status().WithContext(path);
+  codec::MeshArrays a = std::move(decoded).value();
+  P25_RETURN_IF_ERROR(codec::RestoreInputVertexOrder(&a));
+  scene::Scene s;
+  s.source_path = path;
+  scene::Geometry g;
+  g.id = "sc3dmc";
+  scene::Mesh m;
+  m.face_sizes.assign(a.num_triangles(), 3);
+  m.corner_indices = std::move(a.triangles);
+  m.ccw = a.ccw;
+  m.crease_angle = a.crease_angle;
+  scene::Attribute pos;
+  pos.semantic = scene::AttributeSemantic::kPosition;
+  pos.floats = std::move(a.positions);
+  m.attributes.push_back(std::move(pos));
+  if (!a.normals.empty()) {
+    scene::Attribute n;
+    n.semantic = scene::AttributeSemantic::kNormal;
+    n.floats = std::move(a.normals);
+    m.attributes.push_back(std::move(n));
+  }
+  int sets[8] = {0};
+  for (codec::FloatAttribute& fa : a.float_attributes) {
+    scene::Attribute x;
+    switch (fa.type) {
+      case codec::FloatAttributeType::kTexCoord: x.semantic = scene::AttributeSemantic::kTexCoord; break;
+      case codec::FloatAttributeType::kColor: x.semantic = scene::AttributeSemantic::kColor; break;
+      case codec::FloatAttributeType::kNormal: x.semantic = scene::AttributeSemantic::kNormal; break;
+      case codec::FloatAttributeType::kWeight: x.semantic = scene::AttributeSemantic::kJointWeights; break;
+      default: x.semantic = scene::AttributeSemantic::kGeneric;
+    }
+    x.set = sets[static_cast<int>(x.semantic)]++;
+    if (x.semantic == scene::AttributeSemantic::kNormal) x.set += 1;  // set 0 is MeshArrays::normals
+    x.components = static_cast<int>(fa.dim);
+    x.floats = std::move(fa.values);
+    m.attributes.push_back(std::move(x));
+  }
+  for (codec::IntAttribute& ia : a.int_attributes) {
+    scene::Attribute x;
+    x.semantic = ia.type == codec::IntAttributeType::kJointId ? scene::AttributeSemantic::kJointIndices
+                                                              : scene::AttributeSemantic::kGeneric;
+    x.set = sets[static_cast<int>(x.semantic)]++;
+    x.is_int = true;
+    x.components = static_cast<int>(ia.dim);
+    x.ints = std::move(ia.values);
+    m.attributes.push_back(std::move(x));
+  }
+  g.primitives.push_back(std::move(m));
+  s.geometries.push_back(std::move(g));
+  scene::Node n;
+  n.id = "sc3dmc";
+  n.geometries.push_back({0, -1, "", {}, "", false});
+  s.nodes.push_back(std::move(n));
+  s.roots = {0};
+  return s;
+}
 
 }  // namespace
 
 int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   std::string input;
   std::vector<std::string> outputs;
-  bool quiet = false, verbose = false;
+  bool quiet = false, verbose = false, md5 = false;
+  std::string verify;
   parsers::ReadOptions read_options;
   parsers::WriteOptions write_options;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -60,6 +132,20 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
         return kExitUsage;
       }
       outputs.push_back(o);
+    } else if (a == "--md5") {
+      md5 = true;
+    } else if (a == "--verify") {
+      if (!value(&verify)) {
+        err << "p25dec: --verify needs an MD5\n" << kUsage;
+        return kExitUsage;
+      }
+    } else if (a == "--max-bytes") {
+      std::string v;
+      if (!value(&v) || v.empty() || v.find_first_not_of("0123456789") != std::string::npos) {
+        err << "p25dec: --max-bytes needs a number of bytes\n";
+        return kExitUsage;
+      }
+      read_options.limits.max_bytes = std::stoull(v);
     } else if (a == "--embed-textures") {
       write_options.embed_textures = true;
     } else if (a == "-q") {
@@ -71,8 +157,12 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       return kExitUsage;
     }
   }
-  if (input.empty() || outputs.empty()) {
+  if (input.empty() || (outputs.empty() && !md5 && verify.empty())) {
     err << kUsage;
+    return kExitUsage;
+  }
+  if (md5 && !verify.empty()) {
+    err << "p25dec: --md5 and --verify conflict (--verify prints the MD5 too)\n";
     return kExitUsage;
   }
   if (quiet && verbose) {
@@ -89,7 +179,10 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   }
 
   scene::ReadReport report;
-  auto loaded = parsers::ReadScene(input, read_options, &report);
+  const std::string in_ext = FileExtension(input);
+  StatusOr<scene::Scene> loaded = in_ext == "mp4"   ? part25::DecodeSceneFile(input, read_options.limits)
+                                  : in_ext == "s3d" ? ReadS3d(input, read_options.limits)
+                                                    : parsers::ReadScene(input, read_options, &report);
   if (!loaded.ok()) {
     err << "p25dec: " << loaded.status().ToString() << "\n";
     return kExitError;
@@ -98,6 +191,14 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     for (const std::string& m : report.skipped) err << "p25dec: skipped: " << m << "\n";
     for (const std::string& m : report.kept) err << "p25dec: kept: " << m << "\n";
     for (const std::string& m : report.warnings) err << "p25dec: repaired: " << m << "\n";
+  }
+  if (md5 || !verify.empty()) {
+    std::string digest = scene::CanonicalMd5(*loaded);
+    out << digest << "  " << input << "\n";
+    if (!verify.empty() && digest != verify) {
+      err << "p25dec: " << input << ": MD5 mismatch: decoded " << digest << ", expected " << verify << "\n";
+      return kExitMismatch;
+    }
   }
   for (const std::string& o : outputs) {
     Status st = parsers::WriteScene(*loaded, o, write_options);

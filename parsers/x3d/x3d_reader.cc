@@ -598,6 +598,12 @@ StatusOr<int> Reader::ReadTexture(xmlNode* use_or_def) {
   scene::Texture t;
   if (!opaque_.count(el)) t.id = Attr(el, "DEF");
   std::vector<std::string> urls = ParseMfString(Attr(el, "url"));
+  // p25 binding (docs/binding.md): in an MP4's scene description the first url names the stream
+  // that carries the image ("od:N"); the original url follows.
+  if (!urls.empty() && urls[0].rfind("od:", 0) == 0) {
+    t.stream_url = urls[0];
+    urls.erase(urls.begin());
+  }
   // The first url that loads through the resolver wins; http: and unsafe urls are refused there.
   for (const std::string& u : urls) {
     scene::Texture probe;
@@ -785,6 +791,21 @@ Status Reader::ReadMesh(xmlNode* el, Mesh* m, scene::Geometry* g) {
   double crease = 0;
   P25_RETURN_IF_ERROR(Fixed(el, "creaseAngle", 1, &crease));
   m->crease_angle = static_cast<float>(crease);
+  // p25 binding (docs/binding.md): a geometry whose arrays travel in an elementary stream holds
+  // <MetadataString name="p25:stream" value='"od:N"'/> instead of its index fields and data nodes.
+  for (xmlNode* c = el->children; c; c = c->next) {
+    if (IsElement(c, "MetadataString") && Attr(c, "name") == kP25StreamMetadata) {
+      std::vector<std::string> v = ParseMfString(Attr(c, "value"));
+      if (v.size() != 1 || v[0].rfind("od:", 0) != 0) {
+        return CorruptDataError(W(c) + ": <MetadataString name='p25:stream'> must hold one "
+                                "\"od:N\" reference");
+      }
+      m->stream_url = v[0];
+      m->kind = scene::PrimitiveKind::kPolygons;
+      RegisterOpaque(c, 0);
+      return Status::Ok();
+    }
+  }
   bool normal_per_vertex = BoolField(el, "normalPerVertex", true);
   bool color_per_vertex = BoolField(el, "colorPerVertex", true);
   std::set<std::string> consumed = {"ccw", "solid", "convex", "creaseAngle", "normalPerVertex",

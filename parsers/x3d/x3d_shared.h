@@ -9,6 +9,10 @@
 
 namespace p25::parsers {
 
+// p25 binding (docs/binding.md): the MetadataString name that marks a geometry whose arrays are
+// in an elementary stream.
+inline constexpr const char* kP25StreamMetadata = "p25:stream";
+
 // text = "<Tag attr=.../>": the element name and the attributes the model does not hold (on a
 // Node, Geometry, Material, Texture or Animation). The writer uses that element name and copies
 // the attributes.

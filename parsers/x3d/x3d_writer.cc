@@ -686,6 +686,8 @@ void Writer::EmitTexture(xmlNode* parent, int ti, const char* container_field,
   tex_done_[ti] = true;
   if (container_field) SetAttr(el, "containerField", container_field);
   std::vector<std::string> urls;
+  // p25 binding (docs/binding.md): the stream reference first, the original url after it.
+  if (!t.stream_url.empty()) urls.push_back(t.stream_url);
   if (!tex_uri_[ti].empty()) urls.push_back(tex_uri_[ti]);
   if (const Extra* u = FindMarker(t.extras, kUrlMarker)) {
     for (const std::string& x : ParseMfString(u->text)) {
@@ -744,6 +746,20 @@ std::string IndexList(const std::vector<uint32_t>& sizes, const std::vector<int3
 
 void Writer::EmitMesh(xmlNode* shape, const scene::Geometry& g, const Mesh& m,
                       const std::string& def, const std::string& coord_override) {
+  if (!m.stream_url.empty()) {
+    // p25 binding (docs/binding.md): the arrays travel in their own stream; the geometry keeps
+    // its DEF and flags and names the stream.
+    xmlNode* el = AddChild(shape, "IndexedFaceSet");
+    if (!def.empty()) SetAttr(el, "DEF", def);
+    if (!m.ccw) SetAttr(el, "ccw", "false");
+    if (!m.solid) SetAttr(el, "solid", "false");
+    if (!m.convex) SetAttr(el, "convex", "false");
+    if (m.crease_angle != 0) SetAttr(el, "creaseAngle", Num(m.crease_angle));
+    xmlNode* md = AddChild(el, "MetadataString");
+    SetAttr(md, "name", kP25StreamMetadata);
+    SetAttr(md, "value", FormatMfString({m.stream_url}));
+    return;
+  }
   int pi = m.position_attribute();
   static const Attribute kEmpty = [] {
     Attribute a;

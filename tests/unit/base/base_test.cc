@@ -6,6 +6,7 @@
 #include "base/file_io.h"
 #include "base/json_writer.h"
 #include "base/limits.h"
+#include "base/md5.h"
 #include "base/status.h"
 #include "tests/testing/shared_data.h"
 
@@ -69,6 +70,26 @@ TEST(JsonWriter, EscapesAndNests) {
   w.BeginObject().Field("s", "a\"b\n").Key("a").BeginArray().Int(1).Double(0.5).Null().EndArray();
   w.Field("ok", true).EndObject();
   EXPECT_EQ(w.str(), "{\n\"s\":\"a\\\"b\\n\",\n\"a\":[1,0.5,null],\n\"ok\":true\n}");
+}
+
+}  // namespace
+}  // namespace p25
+
+namespace p25 {
+namespace {
+
+TEST(Md5, MatchesRfc1321TestSuite) {
+  // RFC 1321 appendix A.5.
+  EXPECT_EQ(Md5Hex("", 0), "d41d8cd98f00b204e9800998ecf8427e");
+  EXPECT_EQ(Md5Hex("a", 1), "0cc175b9c0f1b6a831c399e269772661");
+  EXPECT_EQ(Md5Hex("abc", 3), "900150983cd24fb0d6963f7d28e17f72");
+  std::string digits =
+      "12345678901234567890123456789012345678901234567890123456789012345678901234567890";
+  EXPECT_EQ(Md5Hex(digits.data(), digits.size()), "57edf4a22be3c955ac49da2e2107b67a");
+  // Incremental updates across block boundaries give the same digest.
+  Md5 m;
+  for (char c : digits) m.Update(&c, 1);
+  EXPECT_EQ(m.HexDigest(), "57edf4a22be3c955ac49da2e2107b67a");
 }
 
 }  // namespace

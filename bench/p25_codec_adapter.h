@@ -1,0 +1,40 @@
+// p25's SC3DMC codec behind the small interface bench/codec_bench.cc drives.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "codec/sc3dmc_decoder.h"
+#include "codec/sc3dmc_encoder.h"
+
+namespace p25bench {
+
+class P25Codec {
+ public:
+  // TFAN, binary AC/EGC, parallelogram prediction for positions, surface-normal prediction for
+  // normals; range over the largest extent (the same grid as the other codecs).
+  std::vector<uint8_t> Encode(const std::vector<float>& positions, const std::vector<int32_t>& triangles,
+                              const std::vector<float>& normals, int position_bits, int normal_bits) {
+    p25::codec::MeshArrays m;
+    m.positions = positions;
+    m.triangles = triangles;
+    m.normals = normals;
+    p25::codec::EncodeSettings s;
+    s.position_bits = static_cast<uint32_t>(position_bits);
+    s.normal_bits = static_cast<uint32_t>(normal_bits);
+    auto r = p25::codec::EncodeSc3dmc(m, s);
+    if (!r.ok()) return {};
+    return std::move(r).value();
+  }
+
+  bool Decode(const std::vector<uint8_t>& bytes, std::vector<float>* positions,
+              std::vector<int32_t>* triangles) {
+    auto r = p25::codec::DecodeSc3dmc(bytes.data(), bytes.size(), p25::DecodeLimits());
+    if (!r.ok()) return false;
+    if (positions) *positions = std::move(r->positions);
+    if (triangles) *triangles = std::move(r->triangles);
+    return true;
+  }
+};
+
+}  // namespace p25bench

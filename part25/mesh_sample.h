@@ -1,0 +1,47 @@
+// One mesh as an MP4 sample of an SC3DMC (AFX 0x0C) track: the SC3DMC stream, followed by the
+// p25 mesh side info that lets the decoder give back exactly the scene model's mesh (attribute
+// descriptors, polygon sizes, the unweld flag). docs/bitstream.md, "p25 mesh sample", has the
+// syntax:
+//
+//   sc3dmc_stream        the whole SC3DMC stream; its header's stream-size field gives its length
+//   'P' '2' '5' 'M'      magic
+//   u8  version          1
+//   u8  flags            bit0 unwelded (last int attribute is the kIndex map), bit1 face sizes
+//   u32 attribute_count  descriptors of the scene mesh's attributes, in scene order:
+//       u8 semantic, u8 set, u8 components, u8 binding, u8 bits (bit0 is_int, bit1 indexed),
+//       u32 name_length, name bytes
+//   if flags bit1: u32 run_count, run_count x (u32 face_size, u32 faces)   run-length face sizes
+//
+// All integers little-endian. A tool that only knows SC3DMC (GPAC, Open3DGC) reads the stream
+// and ignores what follows its declared size.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "base/limits.h"
+#include "base/status.h"
+#include "codec/sc3dmc_encoder.h"
+#include "scene/scene.h"
+
+namespace p25::part25 {
+
+struct MeshSampleInfo {
+  size_t sc3dmc_bytes = 0;   // size of the SC3DMC part
+  size_t side_info_bytes = 0;
+  uint64_t dropped_values = 0;  // unreferenced per-corner values that could not be carried
+};
+
+// Encodes the arrays of `mesh` (a stream-split payload mesh: faces, corners, attribute arrays
+// and descriptors). Polygon meshes keep their triangle order in the stream so that polygons come
+// back; `settings.keep_vertex_order` is honoured as given.
+StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
+                                                codec::EncodeSettings settings,
+                                                MeshSampleInfo* info = nullptr);
+
+// Decodes a sample into a mesh with its attributes, faces and corner indices (metadata such as
+// id, name and material come from the scene description). Safe for untrusted input: every count
+// is checked against the bytes left and `limits`; trailing bytes are refused.
+StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const DecodeLimits& limits);
+
+}  // namespace p25::part25

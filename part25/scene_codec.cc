@@ -1,0 +1,323 @@
+#include "part25/scene_codec.h"
+
+#include <chrono>
+#include <cstring>
+#include <map>
+
+#include "base/file_io.h"
+#include "parsers/scene_io.h"
+#include "part25/gzip.h"
+#include "part25/mesh_sample.h"
+#include "scene/stream_split.h"
+
+namespace p25::part25 {
+namespace {
+
+constexpr uint8_t kOtiP25Image = 0xC1;  // p25 private: image bytes of a type MPEG-4 has no OTI for
+
+mp4::SceneSchema SchemaOf(scene::SourceFormat f) {
+  switch (f) {
+    case scene::SourceFormat::kCollada: return mp4::SceneSchema::kCollada;
+    case scene::SourceFormat::kXmt: return mp4::SceneSchema::kXmtA;
+    default: return mp4::SceneSchema::kX3d;
+  }
+}
+
+scene::SourceFormat FormatOf(mp4::SceneSchema s) {
+  switch (s) {
+    case mp4::SceneSchema::kCollada: return scene::SourceFormat::kCollada;
+    case mp4::SceneSchema::kXmtA: return scene::SourceFormat::kXmt;
+    case mp4::SceneSchema::kX3d: return scene::SourceFormat::kX3d;
+  }
+  return scene::SourceFormat::kX3d;
+}
+
+std::string OdUrl(uint16_t od) { return "od:" + std::to_string(od); }
+
+// "od:12" or "od://12" -> 12; 0 when `url` is not an OD reference.
+uint16_t ParseOdUrl(const std::string& url) {
+  size_t p = 0;
+  if (url.rfind("od://", 0) == 0) {
+    p = 5;
+  } else if (url.rfind("od:", 0) == 0) {
+    p = 3;
+  } else {
+    return 0;
+  }
+  uint32_t v = 0;
+  if (p >= url.size()) return 0;
+  for (; p < url.size(); ++p) {
+    if (url[p] < '0' || url[p] > '9' || v > 1023) return 0;
+    v = v * 10 + static_cast<uint32_t>(url[p] - '0');
+  }
+  return v >= 1 && v <= 1023 ? static_cast<uint16_t>(v) : 0;
+}
+
+std::string MeshOwner(const scene::Scene& s, int g, int p) {
+  return "geometry '" + s.geometries[static_cast<size_t>(g)].id + "' primitive " + std::to_string(p);
+}
+
+// Puts one payload's arrays back into its mesh (for meshes that stay inline).
+void PutBack(scene::Mesh* m, scene::Mesh&& arrays) {
+  m->face_sizes = std::move(arrays.face_sizes);
+  m->corner_indices = std::move(arrays.corner_indices);
+  m->holes = std::move(arrays.holes);
+  for (size_t a = 0; a < m->attributes.size() && a < arrays.attributes.size(); ++a) {
+    m->attributes[a].floats = std::move(arrays.attributes[a].floats);
+    m->attributes[a].ints = std::move(arrays.attributes[a].ints);
+    m->attributes[a].indices = std::move(arrays.attributes[a].indices);
+  }
+  m->stream = -1;
+}
+
+uint64_t RawBytes(const scene::Mesh& m) {
+  uint64_t n = m.corner_indices.size() * 4 + m.face_sizes.size() * 4;
+  for (const scene::Attribute& a : m.attributes) {
+    n += (a.floats.size() + a.ints.size() + a.indices.size()) * 4;
+  }
+  return n;
+}
+
+}  // namespace
+
+codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncodeSettings& settings) {
+  codec::EncodeSettings cs = settings.mesh;
+  cs.float_attributes.clear();
+  int pos = m.position_attribute(), nrm = -1;
+  for (size_t i = 0; i < m.attributes.size(); ++i) {
+    const scene::Attribute& a = m.attributes[i];
+    if (static_cast<int>(i) == pos) continue;
+    if (nrm < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int && a.components == 3) {
+      nrm = static_cast<int>(i);
+      continue;
+    }
+    if (a.is_int) continue;
+    cs.float_attributes.push_back(a.semantic == scene::AttributeSemantic::kTexCoord ? settings.texcoord
+                                  : a.semantic == scene::AttributeSemantic::kColor  ? settings.color
+                                                                                    : settings.other);
+  }
+  return cs;
+}
+
+StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEncodeSettings& settings,
+                                      SceneEncodeReport* report) {
+  SceneEncodeReport local;
+  SceneEncodeReport& rep = report ? *report : local;
+  scene::Scene s = input;
+  scene::StreamPayloads payloads = scene::SplitStreams(&s);
+
+  mp4::Part25File file;
+  uint32_t next_track = 3;  // 1 = scene description, 2 = object descriptors
+  uint16_t next_od = 10;    // ObjectDescriptorIDs of the elementary streams start at 10
+  file.scene.track_id = 1;
+  file.od_track_id = 2;
+
+  for (scene::MeshPayload& mp : payloads.meshes) {
+    scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)].primitives[static_cast<size_t>(mp.primitive)];
+    std::string owner = MeshOwner(s, mp.geometry, mp.primitive);
+    // The payload mesh carries the arrays; give it the descriptors' names for the side info.
+    for (size_t a = 0; a < mp.mesh.attributes.size() && a < m.attributes.size(); ++a) {
+      mp.mesh.attributes[a].name = m.attributes[a].name;
+    }
+    mp.mesh.kind = m.kind;
+    mp.mesh.ccw = m.ccw;
+    mp.mesh.solid = m.solid;
+    mp.mesh.convex = m.convex;
+    mp.mesh.crease_angle = m.crease_angle;
+    MeshSampleInfo info;
+    StatusOr<std::vector<uint8_t>> sample =
+        m.kind == scene::PrimitiveKind::kPolygons && !mp.mesh.face_sizes.empty()
+            ? EncodeMeshSample(mp.mesh, MeshEncodeSettings(mp.mesh, settings), &info)
+            : StatusOr<std::vector<uint8_t>>(UnsupportedError("not a non-empty polygon mesh"));
+    if (!sample.ok()) {
+      rep.warnings.push_back(owner + " stays in the scene description: " + sample.status().message());
+      PutBack(&m, std::move(mp.mesh));
+      continue;
+    }
+    if (info.dropped_values) {
+      rep.warnings.push_back(owner + ": " + std::to_string(info.dropped_values) +
+                             " attribute values no face uses were not coded");
+    }
+    uint16_t od = next_od++;
+    StreamReport sr;
+    sr.kind = "sc3dmc";
+    sr.owner = owner;
+    sr.track_id = next_track;
+    sr.od_id = od;
+    sr.raw_bytes = RawBytes(mp.mesh);
+    sr.coded_bytes = sample->size();
+    sr.detail = std::to_string(mp.mesh.vertex_count()) + " vertices, " +
+                std::to_string(mp.mesh.face_sizes.size()) + " faces";
+    rep.streams.push_back(sr);
+    file.streams.push_back(mp4::MakeAfxStream(next_track++, od, mp4::kAfxSc3dmc, std::move(sample).value()));
+    m.stream = -1;
+    m.stream_url = OdUrl(od);
+  }
+  for (scene::TexturePayload& tp : payloads.textures) {
+    scene::Texture& t = s.textures[static_cast<size_t>(tp.texture)];
+    uint16_t od = next_od++;
+    uint8_t oti = tp.mime_type == "image/png" ? mp4::kOtiPng
+                  : tp.mime_type == "image/jpeg" ? mp4::kOtiJpeg : kOtiP25Image;
+    StreamReport sr;
+    sr.kind = "texture";
+    sr.owner = "texture '" + t.id + "'";
+    sr.track_id = next_track;
+    sr.od_id = od;
+    sr.raw_bytes = sr.coded_bytes = tp.bytes.size();
+    sr.detail = tp.mime_type.empty() ? "unknown image type" : tp.mime_type;
+    rep.streams.push_back(sr);
+    mp4::ElementaryStream es = mp4::MakeTextureStream(next_track++, od, oti, std::move(tp.bytes));
+    if (oti == kOtiP25Image) es.decoder_specific_info.assign(tp.mime_type.begin(), tp.mime_type.end());
+    file.streams.push_back(std::move(es));
+    t.stream = -1;
+    t.stream_url = OdUrl(od);
+  }
+  // Skins and animations travel in the scene description until the BBA streams land.
+  for (scene::SkinPayload& sp : payloads.skins) {
+    scene::Skin& k = s.skins[static_cast<size_t>(sp.skin)];
+    k.inverse_bind_matrices = std::move(sp.inverse_bind_matrices);
+    k.influence_counts = std::move(sp.influence_counts);
+    k.influence_joints = std::move(sp.influence_joints);
+    k.influence_weights = std::move(sp.influence_weights);
+    k.stream = -1;
+  }
+  for (scene::AnimationPayload& ap : payloads.animations) {
+    scene::Animation& a = s.animations[static_cast<size_t>(ap.animation)];
+    a.samplers = std::move(ap.samplers);
+    a.stream = -1;
+  }
+
+  scene::SourceFormat df = settings.description;
+  if (df == scene::SourceFormat::kUnknown) {
+    // The input's own schema is the target (docs/binding.md); until the COLLADA and XMT-A
+    // readers/writers carry stream references, every scene description is X3D.
+    df = scene::SourceFormat::kX3d;
+  }
+  if (df != scene::SourceFormat::kX3d) {
+    return UnsupportedError(std::string("a ") + scene::SourceFormatName(df) +
+                            " scene description cannot carry stream references yet; use X3D");
+  }
+  parsers::WriteOptions wo;
+  wo.write_texture_files = false;
+  P25_ASSIGN_OR_RETURN(std::string xml, parsers::WriteSceneToString(s, df, "", wo));
+  rep.description_xml_bytes = xml.size();
+  mp4::SceneConfig sc;
+  sc.schema = SchemaOf(df);
+  sc.binarization = settings.gzip ? mp4::Binarization::kGzip : mp4::Binarization::kNone;
+  std::vector<uint8_t> desc = settings.gzip
+                                  ? GzipCompress(reinterpret_cast<const uint8_t*>(xml.data()), xml.size())
+                                  : std::vector<uint8_t>(xml.begin(), xml.end());
+  StreamReport sr;
+  sr.kind = "scene";
+  sr.owner = std::string(scene::SourceFormatName(df)) + " scene description" + (settings.gzip ? " (gzip)" : "");
+  sr.track_id = 1;
+  sr.raw_bytes = xml.size();
+  sr.coded_bytes = desc.size();
+  rep.streams.insert(rep.streams.begin(), sr);
+  file.scene.object_type_indication = mp4::kOtiP25SceneXml;
+  file.scene.stream_type = mp4::kStreamTypeSceneDescription;
+  file.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
+  mp4::Sample smp;
+  smp.data = std::move(desc);
+  file.scene.samples.push_back(std::move(smp));
+  P25_RETURN_IF_ERROR(mp4::ValidatePart25File(file));
+  return file;
+}
+
+StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimits& limits,
+                                   SceneDecodeReport* report) {
+  SceneDecodeReport local;
+  SceneDecodeReport& rep = report ? *report : local;
+  auto t0 = std::chrono::steady_clock::now();
+  if (file.scene.samples.empty()) return CorruptDataError("mp4: the scene-description track has no sample");
+  P25_ASSIGN_OR_RETURN(mp4::SceneConfig sc, mp4::DecodeSceneConfig(file.scene.decoder_specific_info));
+  const std::vector<uint8_t>& stored = file.scene.samples[0].data;
+  std::vector<uint8_t> xml;
+  if (sc.binarization == mp4::Binarization::kGzip) {
+    P25_ASSIGN_OR_RETURN(xml, GzipDecompress(stored.data(), stored.size(), limits.max_decompressed_bytes));
+  } else {
+    xml = stored;
+  }
+  rep.description_xml_bytes = xml.size();
+  parsers::ReadOptions ro;
+  ro.limits = limits;
+  ro.load_textures = false;  // textures come from their streams; nothing is read from disk
+  scene::ReadReport rr;
+  P25_ASSIGN_OR_RETURN(scene::Scene s, parsers::ReadSceneFromMemory(xml.data(), xml.size(), "scene description",
+                                                                    FormatOf(sc.schema), ro, &rr));
+  for (auto& w : rr.skipped) rep.warnings.push_back(w);
+  auto t1 = std::chrono::steady_clock::now();
+
+  std::map<uint16_t, const mp4::ElementaryStream*> by_od;
+  for (const mp4::ElementaryStream& es : file.streams) {
+    if (es.od_id) by_od[es.od_id] = &es;
+  }
+  auto find = [&](const std::string& url, const std::string& who) -> StatusOr<const mp4::ElementaryStream*> {
+    uint16_t od = ParseOdUrl(url);
+    if (!od) return CorruptDataError(who + " names stream '" + url + "', which is not an od:N reference");
+    auto it = by_od.find(od);
+    if (it == by_od.end()) {
+      return CorruptDataError(who + " names stream " + url + ", which the file does not have");
+    }
+    if (it->second->samples.empty()) return CorruptDataError(who + ": stream " + url + " has no sample");
+    return it->second;
+  };
+  for (scene::Geometry& g : s.geometries) {
+    for (size_t p = 0; p < g.primitives.size(); ++p) {
+      scene::Mesh& m = g.primitives[p];
+      if (m.stream_url.empty()) continue;
+      std::string who = "geometry '" + g.id + "' primitive " + std::to_string(p);
+      P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(m.stream_url, who));
+      if (es->object_type_indication != mp4::kOtiAfx || es->decoder_specific_info.empty() ||
+          es->decoder_specific_info[0] != mp4::kAfxSc3dmc) {
+        return CorruptDataError(who + ": stream " + m.stream_url + " is not an SC3DMC stream");
+      }
+      const std::vector<uint8_t>& data = es->samples[0].data;
+      auto decoded = DecodeMeshSample(data.data(), data.size(), limits);
+      if (!decoded.ok()) return decoded.status().WithContext(who + " (stream " + m.stream_url + ")");
+      scene::Mesh d = std::move(decoded).value();
+      m.face_sizes = std::move(d.face_sizes);
+      m.corner_indices = std::move(d.corner_indices);
+      m.attributes = std::move(d.attributes);
+      m.ccw = d.ccw;
+      m.crease_angle = d.crease_angle;
+      m.stream_url.clear();
+    }
+  }
+  for (scene::Texture& t : s.textures) {
+    if (t.stream_url.empty()) continue;
+    std::string who = "texture '" + t.id + "'";
+    P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(t.stream_url, who));
+    if (es->stream_type != mp4::kStreamTypeVisual) {
+      return CorruptDataError(who + ": stream " + t.stream_url + " is not a texture stream");
+    }
+    P25_RETURN_IF_ERROR(CheckLimit(es->samples[0].data.size(), limits.max_bytes, "texture bytes"));
+    t.bytes = es->samples[0].data;
+    if (t.mime_type.empty()) {
+      t.mime_type = es->object_type_indication == mp4::kOtiPng    ? "image/png"
+                    : es->object_type_indication == mp4::kOtiJpeg ? "image/jpeg"
+                    : std::string(es->decoder_specific_info.begin(), es->decoder_specific_info.end());
+    }
+    t.embedded = true;
+    t.stream_url.clear();
+  }
+  auto t2 = std::chrono::steady_clock::now();
+  rep.description_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  rep.streams_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  s.source_format = scene::SourceFormat::kMp4;
+  return s;
+}
+
+StatusOr<scene::Scene> DecodeSceneFile(const std::string& path, const DecodeLimits& limits,
+                                       SceneDecodeReport* report) {
+  std::vector<uint8_t> bytes;
+  P25_RETURN_IF_ERROR(ReadFileBytes(path, limits.max_input_bytes, &bytes));
+  auto file = mp4::ReadPart25File(bytes.data(), bytes.size(), limits);
+  if (!file.ok()) return file.status().WithContext(path);
+  auto s = DecodeScene(*file, limits, report);
+  if (!s.ok()) return s.status().WithContext(path);
+  s->source_path = path;
+  return s;
+}
+
+}  // namespace p25::part25

@@ -1,0 +1,384 @@
+#include "tools/p25enc_lib.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+#include "base/file_io.h"
+#include "base/json_writer.h"
+#include "codec/sc3dmc_encoder.h"
+#include "mp4/part25_file.h"
+#include "parsers/scene_io.h"
+#include "part25/mesh_adapter.h"
+#include "part25/scene_codec.h"
+#include "tools/cli_common.h"
+
+namespace p25::tools {
+namespace {
+
+const char* kUsage =
+    "usage: p25enc [-h] [--version] -i SCENE -o OUT.mp4|OUT.s3d [-qp N -qn N -qt N -qc N -qw N]\n"
+    "              [-m tfan] [-pp MODE] [-pn MODE] [-b acegc|ascii] [--keep-order]\n"
+    "              [--report FILE.json] [-q|-v] [--no-progress]\n";
+
+const char* kHelp =
+    "p25enc: encode a scene into one MPEG-4 Part 25 MP4 file (SC3DMC meshes, texture\n"
+    "streams, the XML scene description gzip'd), or one mesh into a raw SC3DMC stream (.s3d).\n"
+    "\n"
+    "input / output:\n"
+    "  -i SCENE         .dae .x3d .xmt .gltf .glb .obj .ply .off\n"
+    "  -o OUT           .mp4 (Part 25 file) or .s3d (the first mesh as a raw SC3DMC stream,\n"
+    "                   triangles only, comparable with Open3DGC's)\n"
+    "  --description F  schema of the stored scene description: auto (default: the input's\n"
+    "                   COLLADA/X3D/XMT-A, X3D for glTF/OBJ/PLY/OFF), x3d, dae, xmt\n"
+    "\n"
+    "quantization (bits per component, 0 = float32 kept exactly, 1..31):\n"
+    "  -qp N            positions            (default 12)\n"
+    "  -qn N            normals              (default 10; at most 30 with -pn normal)\n"
+    "  -qt N            texture coordinates  (default 10)\n"
+    "  -qc N            colors               (default 8)\n"
+    "  -qw N            joint weights and other float attributes (default 8)\n"
+    "  --range MODE     quantization range: extent (largest bounding-box extent, default),\n"
+    "                   diagonal (bounding-box diagonal), axis (per axis)\n"
+    "\n"
+    "coding:\n"
+    "  -m MODE          encoding mode: tfan (default). sva and qbcr are not implemented yet.\n"
+    "  -pp MODE         position prediction: parallelogram (default), diff, none\n"
+    "  -pn MODE         normal prediction: normal (surface normal, default), diff, none\n"
+    "  -pt MODE         texcoord prediction: parallelogram (default), diff, none\n"
+    "  -b MODE          binarization: acegc (arithmetic + Exp-Golomb, default); ascii (7-bit\n"
+    "                   ASCII flavour, .s3d only)\n"
+    "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
+    "\n"
+    "reporting:\n"
+    "  --report F.json  machine-readable statistics (sizes per stream, times)\n"
+    "  -q               print nothing but errors\n"
+    "  -v               also list what the reader skipped and what stayed in the XML\n"
+    "  --no-progress    no progress meter (it is shown on stderr only when it is a terminal)\n"
+    "  -h, --help       this help;  --version  print the version\n"
+    "\n"
+    "exit status: 0 ok, 1 usage error, 2 input or processing error\n";
+
+struct Flags {
+  std::string input, output, report, mode = "tfan", binarization = "acegc", description = "auto";
+  std::string range = "extent";
+  int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
+  std::string pp = "parallelogram", pn = "normal", pt = "parallelogram";
+  bool keep_order = false, quiet = false, verbose = false, progress = true;
+};
+
+bool ParseBits(const std::string& s, int* out) {
+  if (s.empty() || s.size() > 2) return false;
+  int v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + (c - '0');
+  }
+  if (v > 31) return false;
+  *out = v;
+  return true;
+}
+
+bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* out) {
+  static const std::map<std::string, codec::PredictionMode> kModes = {
+      {"none", codec::PredictionMode::kNone},
+      {"diff", codec::PredictionMode::kDifferential},
+      {"parallelogram", codec::PredictionMode::kParallelogram},
+      {"normal", codec::PredictionMode::kSurfaceNormal}};
+  auto it = kModes.find(s);
+  if (it == kModes.end()) return false;
+  if (it->second == codec::PredictionMode::kSurfaceNormal && !allow_normal) return false;
+  *out = it->second;
+  return true;
+}
+
+class Progress {
+ public:
+  explicit Progress(bool on) : on_(on && ::isatty(2)) {}
+  void Step(const char* what) {
+    if (!on_) return;
+    std::fprintf(stderr, "\rp25enc: %-40s", what);
+    std::fflush(stderr);
+  }
+  void Done() {
+    if (on_) std::fprintf(stderr, "\r%60s\r", "");
+  }
+
+ private:
+  bool on_;
+};
+
+}  // namespace
+
+int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Flags f;
+  // Every flag is checked before any work is done.
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string* dst) -> bool {
+      if (i + 1 >= args.size()) {
+        err << "p25enc: " << a << " needs a value\n" << kUsage;
+        return false;
+      }
+      *dst = args[++i];
+      return true;
+    };
+    auto bits = [&](int* dst) -> bool {
+      std::string v;
+      if (!value(&v)) return false;
+      if (!ParseBits(v, dst)) {
+        err << "p25enc: " << a << " " << v << ": bits must be an integer 0..31\n";
+        return false;
+      }
+      return true;
+    };
+    bool ok = true;
+    if (a == "-h" || a == "--help") {
+      out << kHelp;
+      return kExitOk;
+    } else if (a == "--version") {
+      out << kVersion << "\n";
+      return kExitOk;
+    } else if (a == "-i") {
+      ok = value(&f.input);
+    } else if (a == "-o") {
+      ok = value(&f.output);
+    } else if (a == "--report") {
+      ok = value(&f.report);
+    } else if (a == "-m") {
+      ok = value(&f.mode);
+    } else if (a == "-b") {
+      ok = value(&f.binarization);
+    } else if (a == "--description") {
+      ok = value(&f.description);
+    } else if (a == "--range") {
+      ok = value(&f.range);
+    } else if (a == "-qp") {
+      ok = bits(&f.qp);
+    } else if (a == "-qn") {
+      ok = bits(&f.qn);
+    } else if (a == "-qt") {
+      ok = bits(&f.qt);
+    } else if (a == "-qc") {
+      ok = bits(&f.qc);
+    } else if (a == "-qw") {
+      ok = bits(&f.qw);
+    } else if (a == "-pp") {
+      ok = value(&f.pp);
+    } else if (a == "-pn") {
+      ok = value(&f.pn);
+    } else if (a == "-pt") {
+      ok = value(&f.pt);
+    } else if (a == "--keep-order") {
+      f.keep_order = true;
+    } else if (a == "-q") {
+      f.quiet = true;
+    } else if (a == "-v") {
+      f.verbose = true;
+    } else if (a == "--no-progress") {
+      f.progress = false;
+    } else {
+      err << "p25enc: unknown argument '" << a << "'\n" << kUsage;
+      return kExitUsage;
+    }
+    if (!ok) return kExitUsage;
+  }
+  if (f.input.empty() || f.output.empty()) {
+    err << kUsage;
+    return kExitUsage;
+  }
+  if (f.quiet && f.verbose) {
+    err << "p25enc: -q and -v conflict (choose one)\n";
+    return kExitUsage;
+  }
+  const std::string ext = FileExtension(f.output);
+  if (ext != "mp4" && ext != "s3d") {
+    err << "p25enc: -o " << f.output << ": the output must end in .mp4 or .s3d\n";
+    return kExitUsage;
+  }
+  if (f.mode == "sva" || f.mode == "qbcr") {
+    err << "p25enc: -m " << f.mode << ": not implemented yet (only tfan)\n";
+    return kExitUsage;
+  }
+  if (f.mode != "tfan") {
+    err << "p25enc: -m " << f.mode << ": unknown encoding mode (tfan, sva, qbcr)\n";
+    return kExitUsage;
+  }
+  if (f.binarization != "acegc" && f.binarization != "ascii") {
+    err << "p25enc: -b " << f.binarization << ": unknown binarization (acegc, ascii)\n";
+    return kExitUsage;
+  }
+  if (f.binarization == "ascii" && ext == "mp4") {
+    err << "p25enc: -b ascii and -o " << f.output << " conflict: MP4 files carry binary SC3DMC\n";
+    return kExitUsage;
+  }
+  codec::EncodeSettings cs;
+  cs.flavour = f.binarization == "ascii" ? codec::StreamFlavour::kAscii : codec::StreamFlavour::kBinary;
+  cs.position_bits = static_cast<uint32_t>(f.qp);
+  cs.normal_bits = static_cast<uint32_t>(f.qn);
+  cs.keep_vertex_order = cs.keep_triangle_order = f.keep_order;
+  if (f.range == "extent") {
+    cs.range_mode = codec::RangeMode::kLargestExtent;
+  } else if (f.range == "diagonal") {
+    cs.range_mode = codec::RangeMode::kBoundingBoxDiagonal;
+  } else if (f.range == "axis") {
+    cs.range_mode = codec::RangeMode::kPerAxis;
+  } else {
+    err << "p25enc: --range " << f.range << ": use extent, diagonal or axis\n";
+    return kExitUsage;
+  }
+  codec::PredictionMode tex_pred = codec::PredictionMode::kParallelogram;
+  if (!Prediction(f.pp, false, &cs.position_prediction)) {
+    err << "p25enc: -pp " << f.pp << ": use parallelogram, diff or none\n";
+    return kExitUsage;
+  }
+  if (!Prediction(f.pn, true, &cs.normal_prediction) ||
+      cs.normal_prediction == codec::PredictionMode::kParallelogram) {
+    err << "p25enc: -pn " << f.pn << ": use normal, diff or none\n";
+    return kExitUsage;
+  }
+  if (!Prediction(f.pt, false, &tex_pred)) {
+    err << "p25enc: -pt " << f.pt << ": use parallelogram, diff or none\n";
+    return kExitUsage;
+  }
+  if (cs.normal_prediction == codec::PredictionMode::kSurfaceNormal && f.qn > 30) {
+    err << "p25enc: -qn " << f.qn << " with -pn normal: at most 30 bits\n";
+    return kExitUsage;
+  }
+  scene::SourceFormat desc = scene::SourceFormat::kUnknown;
+  if (f.description == "x3d") {
+    desc = scene::SourceFormat::kX3d;
+  } else if (f.description == "dae") {
+    desc = scene::SourceFormat::kCollada;
+  } else if (f.description == "xmt") {
+    desc = scene::SourceFormat::kXmt;
+  } else if (f.description != "auto") {
+    err << "p25enc: --description " << f.description << ": use auto, x3d, dae or xmt\n";
+    return kExitUsage;
+  }
+
+  Progress progress(f.progress && !f.quiet);
+  auto t0 = std::chrono::steady_clock::now();
+  progress.Step("reading the scene");
+  parsers::ReadOptions ro;
+  scene::ReadReport rr;
+  auto loaded = parsers::ReadScene(f.input, ro, &rr);
+  if (!loaded.ok()) {
+    progress.Done();
+    err << "p25enc: " << loaded.status().ToString() << "\n";
+    return kExitError;
+  }
+  part25::SceneEncodeSettings ss;
+  ss.mesh = cs;
+  ss.description = desc;
+  ss.texcoord = {static_cast<uint32_t>(f.qt), tex_pred};
+  ss.color.quant_bits = static_cast<uint32_t>(f.qc);
+  ss.other.quant_bits = static_cast<uint32_t>(f.qw);
+
+  uint64_t input_bytes = 0;
+  {
+    std::vector<uint8_t> tmp;
+    if (ReadFileBytes(f.input, ro.limits.max_input_bytes, &tmp).ok()) input_bytes = tmp.size();
+  }
+  JsonWriter report;
+  report.BeginObject().Field("input", f.input).Field("output", f.output).Field("input_bytes", input_bytes);
+  uint64_t output_bytes = 0;
+  part25::SceneEncodeReport er;
+  if (ext == "s3d") {
+    const scene::Mesh* mesh = nullptr;
+    for (const scene::Geometry& g : loaded->geometries) {
+      for (const scene::Mesh& m : g.primitives) {
+        if (!mesh && m.kind == scene::PrimitiveKind::kPolygons && !m.face_sizes.empty()) mesh = &m;
+      }
+    }
+    if (!mesh) {
+      err << "p25enc: " << f.input << ": no polygon mesh to encode\n";
+      return kExitError;
+    }
+    progress.Step("encoding SC3DMC");
+    auto adapted = part25::MeshToArrays(*mesh);
+    if (!adapted.ok()) {
+      progress.Done();
+      err << "p25enc: " << adapted.status().ToString() << "\n";
+      return kExitError;
+    }
+    auto bytes = codec::EncodeSc3dmc(adapted->arrays, part25::MeshEncodeSettings(*mesh, ss));
+    if (!bytes.ok()) {
+      progress.Done();
+      err << "p25enc: " << bytes.status().ToString() << "\n";
+      return kExitError;
+    }
+    Status st = WriteFileAtomic(f.output, *bytes);
+    if (!st.ok()) {
+      progress.Done();
+      err << "p25enc: " << st.ToString() << "\n";
+      return kExitError;
+    }
+    output_bytes = bytes->size();
+    if (!adapted->face_sizes.empty() && !f.quiet) {
+      err << "p25enc: note: polygons were triangulated; a raw .s3d stream keeps triangles only\n";
+    }
+  } else {
+    progress.Step("encoding streams");
+    auto file = part25::EncodeScene(*loaded, ss, &er);
+    if (!file.ok()) {
+      progress.Done();
+      err << "p25enc: " << file.status().ToString() << "\n";
+      return kExitError;
+    }
+    progress.Step("writing the MP4");
+    Status st = mp4::WritePart25FileToPath(*file, f.output);
+    if (!st.ok()) {
+      progress.Done();
+      err << "p25enc: " << st.ToString() << "\n";
+      return kExitError;
+    }
+    std::vector<uint8_t> tmp;
+    if (ReadFileBytes(f.output, UINT64_MAX, &tmp).ok()) output_bytes = tmp.size();
+  }
+  progress.Done();
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ratio = output_bytes ? static_cast<double>(input_bytes) / static_cast<double>(output_bytes) : 0;
+
+  report.Field("output_bytes", output_bytes).Field("ratio", ratio).Field("milliseconds", ms);
+  report.Key("streams").BeginArray();
+  for (const part25::StreamReport& s : er.streams) {
+    report.BeginObject().Field("kind", s.kind).Field("owner", s.owner).Field("track_id", static_cast<uint64_t>(s.track_id));
+    report.Field("od_id", static_cast<uint64_t>(s.od_id)).Field("raw_bytes", s.raw_bytes);
+    report.Field("coded_bytes", s.coded_bytes).Field("detail", s.detail).EndObject();
+  }
+  report.EndArray().Key("warnings").BeginArray();
+  for (const std::string& w : er.warnings) report.String(w);
+  report.EndArray().Key("reader_skipped").BeginArray();
+  for (const std::string& w : rr.skipped) report.String(w);
+  report.EndArray().EndObject();
+  if (!f.report.empty()) {
+    Status st = WriteFileAtomic(f.report, report.str() + "\n");
+    if (!st.ok()) {
+      err << "p25enc: --report: " << st.ToString() << "\n";
+      return kExitError;
+    }
+  }
+  if (!f.quiet) {
+    char line[256];
+    for (const part25::StreamReport& s : er.streams) {
+      std::snprintf(line, sizeof line, "  %-8s %-44s %10llu -> %9llu bytes  %s\n", s.kind.c_str(),
+                    s.owner.c_str(), static_cast<unsigned long long>(s.raw_bytes),
+                    static_cast<unsigned long long>(s.coded_bytes), s.detail.c_str());
+      out << line;
+    }
+    std::snprintf(line, sizeof line, "p25enc: %s (%llu bytes) -> %s (%llu bytes): %.1f:1 in %.0f ms\n",
+                  f.input.c_str(), static_cast<unsigned long long>(input_bytes), f.output.c_str(),
+                  static_cast<unsigned long long>(output_bytes), ratio, ms);
+    out << line;
+    if (f.verbose) {
+      for (const std::string& w : er.warnings) out << "  note: " << w << "\n";
+      for (const std::string& w : rr.skipped) out << "  reader skipped: " << w << "\n";
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace p25::tools
