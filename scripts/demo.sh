@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The main job on the bundled example (examples/duck, a real COLLADA scene): set up, build, read
-# the scene, print its node tree and its split into elementary streams, and write it back as X3D
-# and glTF under out/demo/. (When the SC3DMC codec and the MP4 muxer land, this encodes the scene
-# to MP4 and decodes it again.)
+# The main job on the bundled example (examples/duck, a real COLLADA scene): set up, build,
+# show the scene tree and its stream split, encode it to one MPEG-4 Part 25 MP4 (SC3DMC mesh
+# stream, PNG texture stream, gzip'd X3D scene description), list the MP4's tracks, decode the
+# scene straight from the streams, write it back as X3D and glTF, and print the sizes, the
+# ratio and the geometric error of the round trip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -14,7 +15,20 @@ out=out/demo
 mkdir -p "$out"
 echo "== p25info $in"
 "$bin/p25info" "$in"
-echo "== p25dec -i $in -o $out/duck.x3d -o $out/duck.gltf"
-"$bin/p25dec" -i "$in" -o "$out/duck.x3d" -o "$out/duck.gltf"
-echo "== sizes"
-ls -l "$in" "$out"/duck.x3d "$out"/duck.gltf "$out"/*.bin 2>/dev/null | awk '{print $5, $9}'
+echo
+echo "== p25enc -i $in -o $out/duck.mp4"
+"$bin/p25enc" -i "$in" -o "$out/duck.mp4" --report "$out/duck.report.json"
+echo
+echo "== p25info $out/duck.mp4"
+"$bin/p25info" "$out/duck.mp4"
+echo
+echo "== p25dec -i $out/duck.mp4 -o $out/duck.x3d -o $out/duck.gltf --md5"
+"$bin/p25dec" -i "$out/duck.mp4" -o "$out/duck.x3d" -o "$out/duck.gltf" --md5
+echo
+echo "== p25diff $in $out/duck.mp4   (surface distance of the round trip)"
+"$bin/p25diff" --samples 200000 "$in" "$out/duck.mp4"
+echo
+xml=$(stat -c %s "$in"); png=$(stat -c %s examples/duck/duckCM.png); mp4=$(stat -c %s "$out/duck.mp4")
+awk -v x="$xml" -v p="$png" -v m="$mp4" 'BEGIN {
+  printf "sizes: COLLADA %d bytes + PNG %d bytes = %d bytes -> MP4 %d bytes (%.1f:1; %.1f:1 without the texture, which travels unchanged)\n",
+    x, p, x + p, m, (x + p) / m, x / (m - p) }'
