@@ -4,33 +4,17 @@
 #include <vector>
 
 #include "base/file_io.h"
-
-#if __has_include("parsers/x3d/x3d_reader.h")
-#include "parsers/x3d/x3d_reader.h"
-#include "parsers/x3d/x3d_writer.h"
-#define P25_HAVE_X3D 1
-#endif
-#if __has_include("parsers/collada/collada_reader.h")
 #include "parsers/collada/collada_reader.h"
 #include "parsers/collada/collada_writer.h"
-#define P25_HAVE_COLLADA 1
-#endif
-#if __has_include("parsers/xmt/xmt_reader.h")
-#include "parsers/xmt/xmt_reader.h"
-#include "parsers/xmt/xmt_writer.h"
-#define P25_HAVE_XMT 1
-#endif
-#if __has_include("parsers/gltf/gltf_reader.h")
 #include "parsers/gltf/gltf_reader.h"
 #include "parsers/gltf/gltf_writer.h"
-#define P25_HAVE_GLTF 1
-#endif
-#if __has_include("parsers/meshio/obj_io.h")
 #include "parsers/meshio/obj_io.h"
 #include "parsers/meshio/off_io.h"
 #include "parsers/meshio/ply_io.h"
-#define P25_HAVE_MESHIO 1
-#endif
+#include "parsers/x3d/x3d_reader.h"
+#include "parsers/x3d/x3d_writer.h"
+#include "parsers/xmt/xmt_reader.h"
+#include "parsers/xmt/xmt_writer.h"
 
 namespace p25::parsers {
 
@@ -62,29 +46,15 @@ StatusOr<scene::Scene> ReadSceneFromMemory(const uint8_t* data, size_t size,
                                            const ReadOptions& options, scene::ReadReport* report) {
   scene::ReadReport local;
   scene::ReadReport* r = report ? report : &local;
-  (void)data;
-  (void)size;
-  (void)options;
-  (void)r;
   switch (format) {
-#ifdef P25_HAVE_COLLADA
     case SourceFormat::kCollada: return ReadCollada(data, size, path, options, r);
-#endif
-#ifdef P25_HAVE_X3D
     case SourceFormat::kX3d: return ReadX3d(data, size, path, options, r);
-#endif
-#ifdef P25_HAVE_XMT
     case SourceFormat::kXmt: return ReadXmt(data, size, path, options, r);
-#endif
-#ifdef P25_HAVE_GLTF
     case SourceFormat::kGltf:
     case SourceFormat::kGlb: return ReadGltf(data, size, path, options, r);
-#endif
-#ifdef P25_HAVE_MESHIO
     case SourceFormat::kObj: return ReadObj(data, size, path, options, r);
     case SourceFormat::kPly: return ReadPly(data, size, path, options, r);
     case SourceFormat::kOff: return ReadOff(data, size, path, options, r);
-#endif
     default: break;
   }
   return UnsupportedError(path + ": no reader for format " + scene::SourceFormatName(format));
@@ -104,19 +74,10 @@ StatusOr<scene::Scene> ReadScene(const std::string& path, const ReadOptions& opt
 
 StatusOr<std::string> WriteSceneToString(const scene::Scene& scene, SourceFormat format,
                                          const std::string& out_path, const WriteOptions& options) {
-  (void)scene;
-  (void)out_path;
-  (void)options;
   switch (format) {
-#ifdef P25_HAVE_COLLADA
     case SourceFormat::kCollada: return WriteColladaString(scene, out_path, options);
-#endif
-#ifdef P25_HAVE_X3D
     case SourceFormat::kX3d: return WriteX3dString(scene, out_path, options);
-#endif
-#ifdef P25_HAVE_XMT
     case SourceFormat::kXmt: return WriteXmtString(scene, out_path, options);
-#endif
     default: break;
   }
   return UnsupportedError(std::string("no XML writer for ") + scene::SourceFormatName(format));
@@ -124,27 +85,15 @@ StatusOr<std::string> WriteSceneToString(const scene::Scene& scene, SourceFormat
 
 Status WriteScene(const scene::Scene& scene, const std::string& path, const WriteOptions& options) {
   SourceFormat f = DetectFormat(path, nullptr, 0);
-  (void)scene;
-  (void)options;
   switch (f) {
-#ifdef P25_HAVE_COLLADA
     case SourceFormat::kCollada: return WriteCollada(scene, path, options);
-#endif
-#ifdef P25_HAVE_X3D
     case SourceFormat::kX3d: return WriteX3d(scene, path, options);
-#endif
-#ifdef P25_HAVE_XMT
     case SourceFormat::kXmt: return WriteXmt(scene, path, options);
-#endif
-#ifdef P25_HAVE_GLTF
     case SourceFormat::kGltf:
     case SourceFormat::kGlb: return WriteGltf(scene, path, options);
-#endif
-#ifdef P25_HAVE_MESHIO
     case SourceFormat::kObj: return WriteObj(scene, path, options);
     case SourceFormat::kPly: return WritePly(scene, path, options);
     case SourceFormat::kOff: return WriteOff(scene, path, options);
-#endif
     default: break;
   }
   return UnsupportedError(path + ": no writer for this extension (use .x3d, .dae, .xmt, .gltf, "
