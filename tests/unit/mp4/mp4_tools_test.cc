@@ -12,19 +12,12 @@
 
 #include "base/file_io.h"
 #include "mp4/part25_file.h"
+#include "tests/testing/external_tools.h"
 #include "tests/testing/shared_data.h"
 #include "tests/unit/mp4/mp4_test_util.h"
 
 namespace p25::mp4 {
 namespace {
-
-#define P25_REQUIRE_TOOL(available, what)                                              \
-  do {                                                                                 \
-    if (!(available)) {                                                                \
-      if (::p25::testing::UnderCi()) FAIL() << what << " is missing (CI=true)";        \
-      GTEST_SKIP() << what << " is not installed; skipping";                           \
-    }                                                                                  \
-  } while (0)
 
 // Real 8x8 JPEG and 4x2 PNG made with ffmpeg (so ffprobe's decoders accept the texture tracks).
 // clang-format off
@@ -61,44 +54,15 @@ const unsigned char kPng[] = {
 };
 // clang-format on
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-};
+using ::p25::testing::CommandResult;
+using ::p25::testing::HaveCommand;
+using ::p25::testing::NodeTools;
+using RunResult = CommandResult;
 
-RunResult RunCommand(const std::string& cmd) {
-  RunResult r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  int st = ::pclose(p);
-  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-bool HaveCommand(const char* name) {
-  const std::string cmd = std::string("command -v ") + name + " >/dev/null 2>&1 && echo yes";
-  return RunCommand(cmd).out == "yes\n";
-}
-
-std::string NodeTools() {
-  const char* env = std::getenv("P25_NODE_TOOLS");
-  return (env && *env) ? env : "/opt/p25-tools";
-}
-
-bool Exists(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
-
+CommandResult RunCommand(const std::string& cmd) { return ::p25::testing::RunCommand(cmd); }
+bool Exists(const std::string& p) { return ::p25::testing::PathExists(p); }
 size_t Count(const std::string& hay, const std::string& needle) {
-  size_t n = 0;
-  for (size_t pos = hay.find(needle); pos != std::string::npos; pos = hay.find(needle, pos + 1)) {
-    ++n;
-  }
-  return n;
+  return ::p25::testing::CountOccurrences(hay, needle);
 }
 
 // SampleFile() with real images in the texture tracks.
