@@ -197,6 +197,24 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     return UnsupportedError(std::string("a ") + scene::SourceFormatName(df) +
                             " scene description cannot carry stream references yet; use X3D");
   }
+  // Elements kept opaque by another schema's reader (COLLADA cameras and lights, glTF
+  // extensions...) cannot go into this schema's description: say so rather than lose them silently.
+  {
+    size_t foreign = 0;
+    auto count = [&](const std::vector<scene::Extra>& v) {
+      for (const scene::Extra& e : v) foreign += e.format != df && e.format != scene::SourceFormat::kUnknown;
+    };
+    count(s.extras);
+    for (const scene::Node& n : s.nodes) count(n.extras);
+    for (const scene::Geometry& g : s.geometries) count(g.extras);
+    for (const scene::Material& m : s.materials) count(m.extras);
+    if (foreign) {
+      rep.warnings.push_back(std::to_string(foreign) + " " + scene::SourceFormatName(input.source_format) +
+                             " elements kept opaque by the reader (cameras, lights, extensions...) "
+                             "are not carried by the " + scene::SourceFormatName(df) +
+                             " scene description");
+    }
+  }
   parsers::WriteOptions wo;
   wo.write_texture_files = false;
   P25_ASSIGN_OR_RETURN(std::string xml, parsers::WriteSceneToString(s, df, "", wo));

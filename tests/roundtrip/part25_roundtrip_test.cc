@@ -101,6 +101,12 @@ TEST(Part25RoundTrip, BundledDuckComesBackUpToQuantization) {
   Result r = RoundTrip(*in);
   EXPECT_TRUE(r.differences.empty()) << r.differences[0];
   EXPECT_EQ(r.sc3dmc_streams, 1u);
+  // The duck's camera and light (COLLADA extras) cannot enter the X3D description: reported.
+  part25::SceneEncodeReport rep;
+  ASSERT_TRUE(part25::EncodeScene(*in, part25::SceneEncodeSettings(), &rep).ok());
+  bool reported = false;
+  for (const std::string& w : rep.warnings) reported |= w.find("not carried") != std::string::npos;
+  EXPECT_TRUE(reported);
   EXPECT_EQ(r.texture_streams, 1u);
   EXPECT_GT(r.mp4_bytes, 0u);
 }
