@@ -4,7 +4,9 @@
 
 #include "base/json_writer.h"
 #include "metrics/mesh_distance.h"
+#include "base/file_io.h"
 #include "parsers/scene_io.h"
+#include "part25/scene_codec.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -15,7 +17,7 @@ const char* kHelp =
     "p25diff: distance between the surfaces of two meshes (like the MESH and Metro tools).\n"
     "\n"
     "usage: p25diff [options] A B\n"
-    "  A, B              scenes or meshes (.ply .obj .off .dae .x3d .xmt .gltf .glb); every\n"
+    "  A, B              scenes or meshes (.ply .obj .off .dae .x3d .xmt .gltf .glb .mp4); every\n"
     "                    polygon mesh is triangulated and node transforms are applied\n"
     "  --samples N       random points sampled on each surface (default 1000000); every\n"
     "                    vertex is sampled too\n"
@@ -90,7 +92,10 @@ int P25DiffMain(const std::vector<std::string>& args, std::ostream& out, std::os
   for (int k = 0; k < 2; ++k) {
     parsers::ReadOptions ro;
     ro.load_textures = false;
-    auto s = parsers::ReadScene(inputs[static_cast<size_t>(k)], ro, nullptr);
+    const std::string& in = inputs[static_cast<size_t>(k)];
+    // MP4 input is rebuilt from its streams, so a round trip can be measured directly.
+    auto s = FileExtension(in) == "mp4" ? part25::DecodeSceneFile(in, ro.limits)
+                                        : parsers::ReadScene(in, ro, nullptr);
     if (!s.ok()) {
       err << "p25diff: " << s.status().ToString() << "\n";
       return kExitError;

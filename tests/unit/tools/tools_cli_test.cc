@@ -2,6 +2,7 @@
 // example (examples/duck, in the repository) and, where noted, on the shared corpus.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "base/file_io.h"
@@ -119,6 +120,21 @@ TEST(P25Diff, IdenticalFilesAreZeroApartAndJsonHasBothSides) {
   EXPECT_NE(r.out.find("\"b_to_a\""), std::string::npos);
   CliRun usage = Call(P25DiffMain, {Duck()});
   EXPECT_EQ(usage.code, kExitUsage);
+}
+
+TEST(P25Diff, MeasuresAnMp4RoundTripWithinTheQuantizationStep) {
+  std::string mp4 = testing::TempDir("p25diff_mp4") + "/duck.mp4";
+  CliRun enc = Call(P25EncMain, {"-q", "-i", Duck(), "-o", mp4});
+  ASSERT_EQ(enc.code, kExitOk) << enc.err;
+  CliRun r = Call(P25DiffMain, {"--samples", "20000", "--json", Duck(), mp4});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  size_t at = r.out.find("\"symmetric_hausdorff_rel\":");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double rel = std::stod(r.out.substr(at + 26));
+  // 12-bit positions over the largest extent: a vertex moves at most sqrt(3)/2 steps of
+  // extent/4095, and the extent is at most the diagonal.
+  EXPECT_GT(rel, 0.0);
+  EXPECT_LT(rel, std::sqrt(3.0) / 2 / 4095 * 1.01) << r.out;
 }
 
 }  // namespace
