@@ -397,15 +397,8 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
   }
   if (static_cast<uint64_t>(max_pos + 1) > nc) return CorruptDataError("index map names more positions than coded");
   const size_t nv = static_cast<size_t>(max_pos + 1);
-  auto scatter = [&](const std::vector<float>& src, int comps, int slot, std::vector<float>* dst, size_t count) {
-    dst->assign(count * static_cast<size_t>(comps), 0.0f);
-    for (size_t v = 0; v < nc; ++v) {
-      int64_t to = map.values[v * dim + (slot < 0 ? 0 : 1 + static_cast<size_t>(slot))];
-      if (to < 0) continue;
-      for (int c = 0; c < comps; ++c) (*dst)[static_cast<size_t>(to) * comps + c] = src[v * comps + c];
-    }
-  };
-  auto scatter_int = [&](const std::vector<int32_t>& src, int comps, int slot, std::vector<int32_t>* dst, size_t count) {
+  // Scatters coded-vertex values back to their original indices (float or int arrays alike).
+  auto scatter = [&](const auto& src, int comps, int slot, auto* dst, size_t count) {
     dst->assign(count * static_cast<size_t>(comps), 0);
     for (size_t v = 0; v < nc; ++v) {
       int64_t to = map.values[v * dim + (slot < 0 ? 0 : 1 + static_cast<size_t>(slot))];
@@ -429,7 +422,7 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
     int slot = slot_of(ai);
     size_t count = slot < 0 ? nv : static_cast<size_t>(max_idx[static_cast<size_t>(slot)] + 1);
     if (a.is_int) {
-      scatter_int(*isrc, a.components, slot, &a.ints, count);
+      scatter(*isrc, a.components, slot, &a.ints, count);
     } else {
       scatter(*fsrc, a.components, slot, &a.floats, count);
     }
