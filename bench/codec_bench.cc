@@ -1,6 +1,6 @@
 // Codec benchmark: one (codec, mesh, position bits, attributes) measurement per process.
 //
-// usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--samples N]
+// usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--samples N]
 //   CODEC: p25-tfan | draco-cl7 | draco-cl10 | meshopt
 // Prints one JSON object: bytes, bits per vertex, median encode and decode times (ms, over the
 // repeats, in this process), peak RSS above the loaded input, and the geometric error of the
@@ -260,18 +260,22 @@ double Median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--samples N]\n");
+    std::fprintf(stderr, "usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--samples N]\n");
     return 1;
   }
   std::string codec = argv[1], path = argv[2];
   int bits = std::atoi(argv[3]);
   bool normals = false;
   int repeats = 5;
+  int decode_repeats = -1;  // --decode-repeats N: profile decoding (encodes `repeats` times)
+  unsigned threads = 0;     // --threads N: p25 decoder threads (0 = library default)
   uint64_t samples = 200000;
   for (int i = 4; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--normals") normals = true;
     else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--threads" && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    else if (a == "--decode-repeats" && i + 1 < argc) decode_repeats = std::max(1, std::atoi(argv[++i]));
     else if (a == "--samples" && i + 1 < argc) samples = std::strtoull(argv[++i], nullptr, 10);
   }
   Input in;
@@ -284,6 +288,7 @@ int main(int argc, char** argv) {
   DracoCodec draco{codec == "draco-cl10" ? 0 : 3, nullptr};
   MeshoptCodec meshopt;
   p25bench::P25Codec p25codec;
+  p25codec.threads = threads;
   std::function<std::vector<uint8_t>()> encode;
   std::function<bool(Decoded*)> decode;
   if (codec == "draco-cl7" || codec == "draco-cl10") {
@@ -312,7 +317,8 @@ int main(int argc, char** argv) {
     }
     enc_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
-  for (int r = 0; r < repeats; ++r) {
+  if (decode_repeats < 0) decode_repeats = repeats;
+  for (int r = 0; r < decode_repeats; ++r) {
     auto t0 = Clock::now();
     bool ok = decode(nullptr);
     auto t1 = Clock::now();
@@ -327,8 +333,10 @@ int main(int argc, char** argv) {
   p25::metrics::TriangleMesh a{in.positions, in.triangles}, b{decoded.positions, decoded.triangles};
   p25::metrics::DistanceOptions dopt;
   dopt.samples = samples;
-  auto dist = p25::metrics::MeshDistance(a, b, dopt);
   double rms = -1, haus = -1;
+  // --samples 0 skips the distance (profiling the codecs alone); rms/hausdorff print as -1.
+  auto dist = samples ? p25::metrics::MeshDistance(a, b, dopt)
+                      : p25::StatusOr<p25::metrics::DistanceResult>(p25::UnsupportedError("skipped"));
   if (dist.ok()) {
     rms = dist->symmetric_rms() / dist->diagonal;
     haus = dist->symmetric_hausdorff() / dist->diagonal;

@@ -12,3 +12,6 @@ if(NOT CODEC_ENC_SRCS)
 endif()
 p25_library(p25_codec SOURCES ${CODEC_SRCS} DEPS p25_base)
 p25_library(p25_codec_enc SOURCES ${CODEC_ENC_SRCS} DEPS p25_codec)
+# The decoder rebuilds the connectivity and decodes the positions on two threads (sc3dmc_decoder.h).
+find_package(Threads REQUIRED)
+target_link_libraries(p25_codec PUBLIC Threads::Threads)

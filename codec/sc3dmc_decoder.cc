@@ -1,6 +1,8 @@
 #include "codec/sc3dmc_decoder.h"
 
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 
 #include "codec/attributes/attribute_decoder.h"
@@ -37,7 +39,8 @@ Status CheckArrayBytes(uint64_t count, uint64_t dim, const DecodeLimits& limits)
 
 }  // namespace
 
-StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits) {
+StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits,
+                                  const Sc3dmcDecodeOptions& options) {
   if (data == nullptr && size != 0) return InvalidArgumentError("sc3dmc: null input");
   P25_RETURN_IF_ERROR(CheckLimit(size, limits.max_input_bytes, "sc3dmc: input bytes"));
   ByteReader all(data, size);
@@ -53,10 +56,70 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
   const StreamFlavour f = h.flavour;
   const uint32_t nv = h.num_coord;
 
-  TfanDecoded conn;
-  P25_RETURN_IF_ERROR(DecodeTfan(r, f, nv, h.num_triangles, limits, &conn));
+  // The vertex -> triangle table is filled by BuildTfan as focus vertices complete.
   VertexTriangles v2t;
-  BuildVertexTriangles(conn.triangles, nv, &v2t, &conn.valence);
+  TfanDecoded conn;
+  auto decode_connectivity = [&](ByteReader& cr, TfanProgress* progress) -> Status {
+    TfanCoded coded;
+    Status s = ReadTfanStreams(cr, f, nv, h.num_triangles, limits, &coded);
+    if (!s.ok()) {
+      // A concurrent position decoder must stop waiting (BuildTfan does this for its errors).
+      if (progress != nullptr) progress->failed.store(true, std::memory_order_release);
+      return s;
+    }
+    // Sized only now that the counts were checked against the bytes that carry them.
+    InitVertexTriangles(nv, h.num_triangles, &v2t);
+    return BuildTfan(coded, &v2t, progress, &conn);
+  };
+  auto position_input = [&]() {
+    ArrayDecodeInput in;
+    in.kind = ArrayKind::kFloat;
+    in.count = nv;
+    in.dim = 3;
+    in.min = h.coord_min;
+    in.max = h.coord_max;
+    in.quant_bits = h.coord_quant_bits;
+    in.is_position = true;
+    return in;
+  };
+  ArrayDecodeOutput positions;
+  bool positions_done = false;
+  unsigned threads = options.threads;
+  if (threads == 0) threads = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
+  ByteReader pr = r;
+  if (threads >= 2 && f == StreamFlavour::kBinary && nv >= kMinConcurrentVertices &&
+      SkipTfanStreams(pr).ok()) {
+    P25_RETURN_IF_ERROR(CheckArrayBytes(nv, 3, limits));
+    // The positions decode on a second thread right behind the connectivity (TfanProgress); the
+    // second thread starts at the attribute arrays, found by the connectivity's block sizes.
+    TfanProgress progress;
+    ArrayDecodeInput in = position_input();
+    in.progress = &progress;
+    const size_t positions_start = pr.position();
+    Status position_status;
+    std::thread worker;
+    bool started = false;
+    try {
+      worker = std::thread([&] {
+        position_status = DecodeAttributeArray(pr, f, in, v2t, &positions).WithContext("positions");
+      });
+      started = true;
+    } catch (const std::system_error&) {
+      // No thread available: decode sequentially below.
+    }
+    if (started) {
+      Status conn_status = decode_connectivity(r, &progress);
+      worker.join();
+      P25_RETURN_IF_ERROR(conn_status);
+      if (r.position() != positions_start) {
+        return r.Corrupt("tfan connectivity", "block sizes disagree with the blocks");
+      }
+      P25_RETURN_IF_ERROR(position_status);
+      r = pr;
+      positions_done = true;
+    }
+  }
+  if (!positions_done) P25_RETURN_IF_ERROR(decode_connectivity(r, nullptr));
 
   MeshArrays mesh;
   mesh.flavour = f;
@@ -68,18 +131,12 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
 
   BigBuffer<int64_t> quantized_positions;
   if (nv > 0) {
-    P25_RETURN_IF_ERROR(CheckArrayBytes(nv, 3, limits));
-    ArrayDecodeInput in;
-    in.kind = ArrayKind::kFloat;
-    in.count = nv;
-    in.dim = 3;
-    in.min = h.coord_min;
-    in.max = h.coord_max;
-    in.quant_bits = h.coord_quant_bits;
-    in.is_position = true;
-    ArrayDecodeOutput out;
-    P25_RETURN_IF_ERROR(
-        DecodeAttributeArray(r, f, in, v2t, &out).WithContext("positions"));
+    ArrayDecodeOutput& out = positions;
+    if (!positions_done) {
+      P25_RETURN_IF_ERROR(CheckArrayBytes(nv, 3, limits));
+      P25_RETURN_IF_ERROR(
+          DecodeAttributeArray(r, f, position_input(), v2t, &out).WithContext("positions"));
+    }
     mesh.positions = std::move(out.floats);
     quantized_positions = std::move(out.quantized);
     mesh.position_coding = MakeCoding(h.coord_quant_bits, out, h.coord_min, h.coord_max, 3);

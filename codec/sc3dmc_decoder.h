@@ -18,9 +18,19 @@
 
 namespace p25::codec {
 
+struct Sc3dmcDecodeOptions {
+  // Threads the decoder may use: 0 = up to 2 when the machine has them, 1 = the calling thread
+  // only. With 2, a binary TFAN stream of at least kMinConcurrentVertices vertices rebuilds its
+  // triangles on the calling thread while a second thread decodes the positions right behind it
+  // (the output is identical either way).
+  unsigned threads = 0;
+};
+inline constexpr uint32_t kMinConcurrentVertices = 16384;
+
 // Decodes one SC3DMC stream. The returned vertex order is the stream's traversal order; triangles
 // come in stream order (or in the transmitted triangle order when the stream has one).
-StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits);
+StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits,
+                                  const Sc3dmcDecodeOptions& options = {});
 
 // Applies mesh->vertex_order (from a stream encoded with keep_vertex_order): permutes every
 // per-vertex array back to the encoder's input order and renumbers the triangles. Clears

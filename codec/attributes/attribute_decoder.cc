@@ -136,6 +136,14 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
                   in.quantized_positions->size() < size_t{in.count} * 3 || in.dim != 3)) {
     return r.Corrupt("attribute array mode", "surface-normal prediction without positions");
   }
+  if (in.progress != nullptr) {
+    // Concurrent with BuildTfan: nothing of v2t may be touched, nor anything allocated from the
+    // counts, before the connectivity was checked and its first rows are final.
+    if (surface) return InvalidArgumentError("sc3dmc: surface-normal prediction needs all rows");
+    if (in.count > 0 && WaitForTfanRows(*in.progress, 1) < 1) {
+      return CorruptDataError("sc3dmc: connectivity failed to decode");
+    }
+  }
   if (in.count > 0 && (v2t.offsets.size() < size_t{in.count} + 1)) {
     return r.Corrupt("attribute array", "more values than vertices");
   }
@@ -203,7 +211,12 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
   const bool predict = mode != PredictionMode::kNone;
   const bool parallelogram = mode == PredictionMode::kParallelogram && in.kind != ArrayKind::kInt;
   PredictionCandidate cands[kMaxPredictionCandidates];
+  uint32_t rows_ready = in.progress != nullptr ? 0 : n;
   for (uint32_t v = 0; v < n; ++v) {
+    if (v >= rows_ready) {
+      rows_ready = WaitForTfanRows(*in.progress, v + 1);
+      if (rows_ready <= v) return CorruptDataError("sc3dmc: connectivity failed to decode");
+    }
     int64_t* qv = q.data() + size_t{v} * dim;
     int num = 0;
     if (predict) num = CollectCandidates(v, parallelogram, v2t, q.data(), dim, cands);

@@ -26,6 +26,9 @@ struct ArrayDecodeInput {
   bool is_position = false;  // positions may not use mode 6
   // Quantized positions (count x 3), needed by surface-normal prediction.
   const BigBuffer<int64_t>* quantized_positions = nullptr;
+  // Set when BuildTfan fills v2t on another thread at the same time: vertex v is decoded only
+  // once row v is final (rows of smaller vertices are final before it).
+  const TfanProgress* progress = nullptr;
 };
 
 struct ArrayDecodeOutput {

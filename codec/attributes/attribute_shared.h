@@ -18,44 +18,6 @@ struct PredictionCandidate {
   int64_t pred[kMaxAttributeDim];
 };
 
-// Key order: third element, then second, then first.
-inline bool KeyLess(int64_t a0, int64_t b0, int64_t c0, const PredictionCandidate& r) {
-  if (c0 != r.c) return c0 < r.c;
-  if (b0 != r.b) return b0 < r.b;
-  return a0 < r.a;
-}
-
-// Inserts key (a, b, c) into the sorted list of at most kMaxPredictionCandidates entries, keeping
-// the smallest keys. Returns the slot whose prediction the caller must fill, or -1 when the key is
-// already present or too large. Mirrors o3dgc's list exactly (the shifted entry keeps its
-// prediction).
-inline int InsertCandidate(int64_t a, int64_t b, int64_t c, uint32_t dim, int* n,
-                           PredictionCandidate* list) {
-  for (int j = 0; j < *n; ++j) {
-    if (a == list[j].a && b == list[j].b && c == list[j].c) return -1;
-    if (KeyLess(a, b, c, list[j])) {
-      if (*n < static_cast<int>(kMaxPredictionCandidates)) ++*n;
-      for (int h = *n - 1; h > j; --h) {
-        list[h].a = list[h - 1].a;
-        list[h].b = list[h - 1].b;
-        list[h].c = list[h - 1].c;
-        std::memcpy(list[h].pred, list[h - 1].pred, sizeof(int64_t) * dim);
-      }
-      list[j].a = a;
-      list[j].b = b;
-      list[j].c = c;
-      return j;
-    }
-  }
-  if (*n < static_cast<int>(kMaxPredictionCandidates)) {
-    list[*n].a = a;
-    list[*n].b = b;
-    list[*n].c = c;
-    return (*n)++;
-  }
-  return -1;
-}
-
 // Wrapping integer arithmetic: predictions of corrupt streams may overflow; valid ones never do.
 inline int64_t WrapAdd(int64_t x, int64_t y) {
   return static_cast<int64_t>(static_cast<uint64_t>(x) + static_cast<uint64_t>(y));
@@ -71,47 +33,63 @@ inline int64_t WrapMul(int64_t x, int64_t y) {
 // values of vertices < v (stride dim). `parallelogram` enables parallelogram candidates (float
 // arrays in mode 5); neighbour candidates are always collected. Returns the candidate count.
 // o3dgc scans the triangles of a for those containing b; the set found, the third vertex c and
-// hence the keys and predictions do not depend on the corner order, so rotated rows give
-// identical results.
+// hence the keys and predictions do not depend on the corner order, so rotated rows, and rows in
+// any order, give identical results: the list is the (at most) two smallest distinct keys.
+// Keys are gathered first as int32 triples and only the kept ones get a prediction.
 inline int CollectCandidates(uint32_t v, bool parallelogram, const VertexTriangles& v2t,
                              const int64_t* q, uint32_t dim, PredictionCandidate* list) {
+  struct Key {
+    int32_t a, b, c;  // neighbour x: (-1, -1, x); parallelogram (a, b, c): (a, b, -c - 1)
+  };
+  Key keys[kMaxPredictionCandidates];
   int n = 0;
+  auto insert = [&](int32_t a, int32_t b, int32_t c) {
+    for (int j = 0; j < n; ++j) {
+      const Key& k = keys[j];
+      if (a == k.a && b == k.b && c == k.c) return;
+      const bool less = c != k.c ? c < k.c : (b != k.b ? b < k.b : a < k.a);
+      if (less) {
+        if (n < static_cast<int>(kMaxPredictionCandidates)) ++n;
+        for (int h = n - 1; h > j; --h) keys[h] = keys[h - 1];
+        keys[j] = Key{a, b, c};
+        return;
+      }
+    }
+    if (n < static_cast<int>(kMaxPredictionCandidates)) keys[n++] = Key{a, b, c};
+  };
   const int32_t vi = static_cast<int32_t>(v);
   const int32_t* others = v2t.others.data();
   const uint32_t* offsets = v2t.offsets.data();
-  for (uint32_t u = offsets[v]; u < offsets[v + 1]; ++u) {
+  const uint32_t end = offsets[v + 1];
+  for (uint32_t u = offsets[v]; u < end; ++u) {
     const int32_t x = others[2 * u], y = others[2 * u + 1];
     if (parallelogram && x < vi && y < vi) {
       const int32_t a = x < y ? x : y, b = x < y ? y : x;
-      for (uint32_t w = offsets[a]; w < offsets[a + 1]; ++w) {
+      const uint32_t wend = offsets[a + 1];
+      for (uint32_t w = offsets[a]; w < wend; ++w) {
         const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
-        int32_t c;
-        if (p0 == b) {
-          c = p1;
-        } else if (p1 == b) {
-          c = p0;
-        } else {
-          continue;
-        }
-        if (c >= vi || c == a || c == b) continue;
-        const int p = InsertCandidate(a, b, -int64_t{c} - 1, dim, &n, list);
-        if (p >= 0) {
-          const int64_t* qa = q + int64_t{a} * dim;
-          const int64_t* qb = q + int64_t{b} * dim;
-          const int64_t* qc = q + int64_t{c} * dim;
-          for (uint32_t i = 0; i < dim; ++i) {
-            list[p].pred[i] = WrapSub(WrapAdd(qa[i], qb[i]), qc[i]);
-          }
-        }
+        const int32_t c = p0 == b ? p1 : (p1 == b ? p0 : -1);
+        if (c < 0 || c >= vi || c == a || c == b) continue;
+        insert(a, b, -c - 1);
       }
     }
-    if (x < vi) {
-      const int p = InsertCandidate(-1, -1, x, dim, &n, list);
-      if (p >= 0) std::memcpy(list[p].pred, q + int64_t{x} * dim, sizeof(int64_t) * dim);
-    }
-    if (y < vi) {
-      const int p = InsertCandidate(-1, -1, y, dim, &n, list);
-      if (p >= 0) std::memcpy(list[p].pred, q + int64_t{y} * dim, sizeof(int64_t) * dim);
+    // A neighbour key (c >= 0) never beats two parallelogram keys (c < 0).
+    if (n == static_cast<int>(kMaxPredictionCandidates) && keys[n - 1].c < 0) continue;
+    if (x < vi) insert(-1, -1, x);
+    if (y < vi) insert(-1, -1, y);
+  }
+  for (int j = 0; j < n; ++j) {
+    const Key& k = keys[j];
+    list[j].a = k.a;
+    list[j].b = k.b;
+    list[j].c = k.c;
+    if (k.a >= 0) {
+      const int64_t* qa = q + int64_t{k.a} * dim;
+      const int64_t* qb = q + int64_t{k.b} * dim;
+      const int64_t* qc = q + (-int64_t{k.c} - 1) * dim;
+      for (uint32_t i = 0; i < dim; ++i) list[j].pred[i] = WrapSub(WrapAdd(qa[i], qb[i]), qc[i]);
+    } else {
+      std::memcpy(list[j].pred, q + int64_t{k.c} * dim, sizeof(int64_t) * dim);
     }
   }
   return n;

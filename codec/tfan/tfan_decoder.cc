@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "codec/common/big_buffer.h"
 #include "codec/tfan/tfan_shared.h"
@@ -65,8 +66,8 @@ Status DecodeOrder(const std::vector<int32_t>& coded, uint32_t n, const char* na
 
 }  // namespace
 
-Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
-                  uint32_t num_triangles, const DecodeLimits& limits, TfanDecoded* out) {
+Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
+                       uint32_t num_triangles, const DecodeLimits& limits, TfanCoded* out) {
   // Corner indices are int32: refuse counts they cannot address whatever the limits say.
   if (num_triangles > INT32_MAX / 3 || num_vertices > INT32_MAX / 2) {
     return ResourceLimitError("sc3dmc: " + std::to_string(num_vertices) + " vertices / " +
@@ -130,6 +131,66 @@ Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
                             std::to_string(num_triangles) + " triangles");
   }
 
+  out->mask = mask;
+  out->max_v2t = max_v2t;
+  out->num_vertices = num_vertices;
+  out->num_triangles = num_triangles;
+  out->streams = std::move(s);
+  return Status::Ok();
+}
+
+Status SkipTfanStreams(ByteReader& r) {
+  uint8_t mask = 0;
+  uint32_t max_v2t = 0;
+  P25_RETURN_IF_ERROR(r.ReadUChar("tfan connectivity flags", &mask));
+  P25_RETURN_IF_ERROR(r.ReadUInt32("tfan maxV2T", &max_v2t));
+  const int blocks = 5 + ((mask & kTfanTriangleOrder) ? 1 : 0) + ((mask & kTfanVertexOrder) ? 1 : 0);
+  for (int b = 0; b < blocks; ++b) {
+    const size_t start = r.position();
+    uint32_t size = 0;
+    P25_RETURN_IF_ERROR(r.ReadUInt32("tfan block size", &size));
+    if (size < 8) return r.Corrupt("tfan block size", std::to_string(size));
+    P25_RETURN_IF_ERROR(r.Seek(start + size, "tfan block"));
+  }
+  return Status::Ok();
+}
+
+uint32_t WaitForTfanRows(const TfanProgress& progress, uint32_t need) {
+  for (uint32_t spins = 0;; ++spins) {
+    const uint32_t ready = progress.rows_ready.load(std::memory_order_acquire);
+    if (ready >= need) return ready;
+    if (progress.failed.load(std::memory_order_acquire)) {
+      return progress.rows_ready.load(std::memory_order_acquire);
+    }
+    if (spins > 64) std::this_thread::yield();
+  }
+}
+
+Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
+                 TfanDecoded* out) {
+  // Any early return tells a concurrent reader to stop waiting.
+  struct FailGuard {
+    TfanProgress* p;
+    bool ok = false;
+    ~FailGuard() {
+      if (p != nullptr && !ok) p->failed.store(true, std::memory_order_release);
+    }
+  } guard{progress};
+  const uint32_t num_vertices = coded.num_vertices, num_triangles = coded.num_triangles;
+  const uint32_t max_v2t = coded.max_v2t;
+  const uint8_t mask = coded.mask;
+  TfanStreams& s = coded.streams;
+  uint32_t* row_offsets = nullptr;
+  int32_t* row_others = nullptr;
+  if (v2t != nullptr) {
+    if (v2t->offsets.size() != size_t{num_vertices} + 1 ||
+        v2t->others.size() < size_t{num_triangles} * 6) {
+      return InvalidArgumentError("sc3dmc: tfan v2t table not sized for this mesh");
+    }
+    row_offsets = v2t->offsets.data();
+    row_others = v2t->others.data();
+    row_offsets[0] = 0;
+  }
   std::vector<int32_t> tris(size_t{num_triangles} * 3);
   // head[v] is the first corner of v plus one (0 = none), so zeroed memory means "empty".
   BigBuffer<int32_t> head(num_vertices, /*zeroed=*/true);
@@ -266,6 +327,21 @@ Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
         b = c;
       }
     }
+    if (row_offsets != nullptr) {
+      // Focus done: its row is final (every later triangle has vertices > focus).
+      uint32_t o = row_offsets[focus];
+      for (int32_t c = head[focus] - 1; c >= 0; c = next[c]) {
+        const int32_t* t = &tris[(c / 3) * 3];
+        const int k = c % 3;
+        row_others[2 * o] = t[k == 2 ? 0 : k + 1];
+        row_others[2 * o + 1] = t[k == 0 ? 2 : k - 1];
+        ++o;
+      }
+      row_offsets[focus + 1] = o;
+      if (progress != nullptr && (focus & 1023) == 1023) {
+        progress->rows_ready.store(focus + 1, std::memory_order_release);
+      }
+    }
   }
   if (tri_count != num_triangles) {
     return CorruptDataError("sc3dmc: tfan decoded " + std::to_string(tri_count) +
@@ -284,7 +360,21 @@ Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
   result.valence = std::move(valence);
   result.max_v2t = max_v2t;
   *out = std::move(result);
+  if (progress != nullptr) progress->rows_ready.store(num_vertices, std::memory_order_release);
+  guard.ok = true;
   return Status::Ok();
+}
+
+Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
+                  uint32_t num_triangles, const DecodeLimits& limits, TfanDecoded* out) {
+  TfanCoded coded;
+  P25_RETURN_IF_ERROR(ReadTfanStreams(r, flavour, num_vertices, num_triangles, limits, &coded));
+  return BuildTfan(coded, nullptr, nullptr, out);
+}
+
+void InitVertexTriangles(uint32_t num_vertices, uint32_t num_triangles, VertexTriangles* out) {
+  out->offsets.assign(size_t{num_vertices} + 1, 0);
+  out->others.Reset(size_t{num_triangles} * 6 + 1);
 }
 
 void BuildVertexTriangles(const std::vector<int32_t>& triangles, uint32_t num_vertices,

@@ -7,6 +7,7 @@
 // list buffer. No per-vertex heap allocation.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "codec/bitio/byte_reader.h"
 #include "codec/common/big_buffer.h"
 #include "codec/config/bitstream_ids.h"
+#include "codec/tfan/tfan_shared.h"
 
 namespace p25::codec {
 
@@ -34,9 +36,49 @@ struct TfanDecoded {
 // Reads the connectivity flags, maxV2T and the sub-streams at `r`, then rebuilds the triangles of
 // `num_vertices` vertices / `num_triangles` triangles. Errors: kCorruptData (inconsistent fan
 // data, indices out of range, triangle count mismatch), kTruncated, kResourceLimit. On failure
-// *out is untouched.
+// *out is untouched. Equivalent to ReadTfanStreams then BuildTfan without a v2t table.
 Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
                   uint32_t num_triangles, const DecodeLimits& limits, TfanDecoded* out);
+
+// The connectivity as read from the stream, before the fans are rebuilt.
+struct TfanCoded {
+  uint8_t mask = 0;  // connectivity flags (vertex / triangle order present)
+  uint32_t max_v2t = 0;
+  uint32_t num_vertices = 0, num_triangles = 0;
+  TfanStreams streams;  // (tfan_shared.h)
+};
+
+// Step 1: reads and checks the flags, maxV2T and every sub-stream; leaves `r` at the first
+// attribute array. The counts were checked against `limits` and the bytes present.
+Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
+                       uint32_t num_triangles, const DecodeLimits& limits, TfanCoded* out);
+
+// Binary streams only: moves `r` past the connectivity by its block sizes, without decoding or
+// checking the blocks (ReadTfanStreams does that), so that the attribute arrays can be decoded
+// concurrently. Fails when a block size runs past the end.
+Status SkipTfanStreams(ByteReader& r);
+
+// Publishes how far BuildTfan got, for an attribute decoder running concurrently on another
+// thread (sc3dmc_decoder.cc). Rows [0, rows_ready) of the v2t table are final: a TFAN focus
+// vertex gets no triangle after its own fans, so row f is complete once focus f is done.
+struct TfanProgress {
+  std::atomic<uint32_t> rows_ready{0};
+  std::atomic<bool> failed{false};  // BuildTfan returned an error: stop waiting
+};
+
+// Blocks until rows [0, need) are final or the build failed; returns rows_ready then (less than
+// `need` only after a failure).
+uint32_t WaitForTfanRows(const TfanProgress& progress, uint32_t need);
+
+struct VertexTriangles;
+
+// Step 2: rebuilds the triangles from `coded`. With `v2t` (sized beforehand by
+// InitVertexTriangles), also fills the vertex -> triangle table row by row as focus vertices
+// complete, publishing the progress in `progress` (optional) so that attribute decoding can run
+// on another thread at the same time. The table's rows list a vertex's corners in reverse
+// creation order (attribute prediction does not depend on the order, see attribute_shared.h).
+Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
+                 TfanDecoded* out);
 
 // Vertex -> incident triangle table in compressed-row form, built once after decoding for the
 // attribute predictors. Entry u in [offsets[v], offsets[v+1]) is one corner of vertex v (a
@@ -48,6 +90,9 @@ struct VertexTriangles {
   std::vector<uint32_t> offsets;
   BigBuffer<int32_t> others;  // 2 per incident corner
 };
+// Sizes `out` for a mesh of `num_vertices` / `num_triangles`, rows to be filled by BuildTfan.
+void InitVertexTriangles(uint32_t num_vertices, uint32_t num_triangles, VertexTriangles* out);
+
 // `valence` (optional) gives the incident corner count per vertex when already known.
 void BuildVertexTriangles(const std::vector<int32_t>& triangles, uint32_t num_vertices,
                           VertexTriangles* out, const std::vector<uint32_t>* valence = nullptr);
