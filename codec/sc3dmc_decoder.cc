@@ -152,8 +152,7 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
     in.quant_bits = h.normal_quant_bits;
     in.quantized_positions = &quantized_positions;
     ArrayDecodeOutput out;
-    P25_RETURN_IF_ERROR(
-        DecodeAttributeArray(r, f, in, v2t, &out).WithContext("normals"));
+    P25_RETURN_IF_ERROR(DecodeAttributeArray(r, f, in, v2t, &out).WithContext("normals"));
     mesh.normals = std::move(out.floats);
     mesh.normal_coding = MakeCoding(h.normal_quant_bits, out, h.normal_min, h.normal_max, 3);
   }
@@ -219,9 +218,8 @@ Status RestoreInputVertexOrder(MeshArrays* mesh) {
   const std::vector<uint32_t>& order = mesh->vertex_order;
   const size_t n = order.size();
   if (n != mesh->num_vertices()) {
-    return InvalidArgumentError("sc3dmc: vertex order has " + std::to_string(n) +
-                                " entries for " + std::to_string(mesh->num_vertices()) +
-                                " vertices");
+    return InvalidArgumentError("sc3dmc: vertex order has " + std::to_string(n) + " entries for " +
+                                std::to_string(mesh->num_vertices()) + " vertices");
   }
   std::vector<uint8_t> seen(n, 0);
   for (uint32_t s : order) {

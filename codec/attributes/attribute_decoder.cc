@@ -100,8 +100,7 @@ class AsciiSource final : public ValueSource {
 }  // namespace
 
 Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDecodeInput& in,
-                            const VertexTriangles& v2t,
-                            ArrayDecodeOutput* out) {
+                            const VertexTriangles& v2t, ArrayDecodeOutput* out) {
   const size_t block_start = r.position();
   const size_t block_offset = r.offset();
   uint32_t block_size = 0;
@@ -125,12 +124,12 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
                             " (only AC/EGC in binary and ASCII in ASCII streams)");
   }
   const bool surface = mode == PredictionMode::kSurfaceNormal;
-  const bool valid_mode =
-      mode == PredictionMode::kNone || mode == PredictionMode::kDifferential ||
-      mode == PredictionMode::kParallelogram || (surface && in.kind == ArrayKind::kNormal);
+  const bool valid_mode = mode == PredictionMode::kNone || mode == PredictionMode::kDifferential ||
+                          mode == PredictionMode::kParallelogram ||
+                          (surface && in.kind == ArrayKind::kNormal);
   if (!valid_mode) {
-    return UnsupportedError("sc3dmc: prediction mode " + std::to_string(mask & 7) +
-                            " at offset " + HexOffset(block_offset) + " for this array");
+    return UnsupportedError("sc3dmc: prediction mode " + std::to_string(mask & 7) + " at offset " +
+                            HexOffset(block_offset) + " for this array");
   }
   if (surface && (in.quantized_positions == nullptr ||
                   in.quantized_positions->size() < size_t{in.count} * 3 || in.dim != 3)) {
@@ -193,8 +192,7 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
     for (uint32_t v = 0; v < n; ++v) {
       if (!src->Orientation(&deltas[v])) return fail("truncated normal orientations");
     }
-    PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(),
-                          predicted_ab.data());
+    PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(), predicted_ab.data());
     for (uint32_t v = 0; v < n; ++v) {
       const int64_t predicted = face[v];
       const int64_t actual = predicted + deltas[v];

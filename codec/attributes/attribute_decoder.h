@@ -18,11 +18,11 @@ enum class ArrayKind { kFloat, kNormal, kInt };
 
 struct ArrayDecodeInput {
   ArrayKind kind = ArrayKind::kFloat;
-  uint32_t count = 0;  // values (vertices) in the array, <= vertices of v2t
-  uint32_t dim = 0;    // components per value (3 for positions and normals)
+  uint32_t count = 0;          // values (vertices) in the array, <= vertices of v2t
+  uint32_t dim = 0;            // components per value (3 for positions and normals)
   const float* min = nullptr;  // dim entries (float arrays)
   const float* max = nullptr;
-  uint32_t quant_bits = 0;  // 0 = p25 float32-exact extension
+  uint32_t quant_bits = 0;   // 0 = p25 float32-exact extension
   bool is_position = false;  // positions may not use mode 6
   // Quantized positions (count x 3), needed by surface-normal prediction.
   const BigBuffer<int64_t>* quantized_positions = nullptr;
@@ -34,14 +34,13 @@ struct ArrayDecodeInput {
 struct ArrayDecodeOutput {
   PredictionMode prediction = PredictionMode::kNone;
   Binarization binarization = Binarization::kAcEgc;
-  std::vector<float> floats;      // count x dim (float arrays and normals)
-  std::vector<int32_t> ints;      // count x dim (int arrays)
-  BigBuffer<int64_t> quantized;   // count x coded dim (kept for positions)
+  std::vector<float> floats;     // count x dim (float arrays and normals)
+  std::vector<int32_t> ints;     // count x dim (int arrays)
+  BigBuffer<int64_t> quantized;  // count x coded dim (kept for positions)
 };
 
 // Decodes one array block at `r` (advancing past it, and past the ASCII predictor block).
 Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDecodeInput& in,
-                            const VertexTriangles& v2t,
-                            ArrayDecodeOutput* out);
+                            const VertexTriangles& v2t, ArrayDecodeOutput* out);
 
 }  // namespace p25::codec

@@ -127,21 +127,33 @@ inline void SphereToCube(T x, T y, T z, T* a, T* b, int* face) {
   const T ax = x < 0 ? -x : x, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
   if (az >= ax && az >= ay) {
     if (z >= 0) {
-      *face = 0; *a = x; *b = y;
+      *face = 0;
+      *a = x;
+      *b = y;
     } else {
-      *face = 1; *a = -x; *b = -y;
+      *face = 1;
+      *a = -x;
+      *b = -y;
     }
   } else if (ay >= ax && ay >= az) {
     if (y >= 0) {
-      *face = 2; *a = z; *b = x;
+      *face = 2;
+      *a = z;
+      *b = x;
     } else {
-      *face = 3; *a = -z; *b = -x;
+      *face = 3;
+      *a = -z;
+      *b = -x;
     }
   } else {
     if (x >= 0) {
-      *face = 4; *a = y; *b = z;
+      *face = 4;
+      *a = y;
+      *b = z;
     } else {
-      *face = 5; *a = -y; *b = -z;
+      *face = 5;
+      *a = -y;
+      *b = -z;
     }
   }
 }
@@ -153,12 +165,36 @@ inline void CubeToSphere(float a, float b, int face, float* x, float* y, float* 
     return static_cast<float>(std::sqrt(d > 0.0 ? d : 0.0));
   };
   switch (face) {
-    case 0: *x = a; *y = b; *z = root(*x, *y); break;
-    case 1: *x = -a; *y = -b; *z = -root(*x, *y); break;
-    case 2: *z = a; *x = b; *y = root(*x, *z); break;
-    case 3: *z = -a; *x = -b; *y = -root(*x, *z); break;
-    case 4: *y = a; *z = b; *x = root(*y, *z); break;
-    default: *y = -a; *z = -b; *x = -root(*y, *z); break;
+    case 0:
+      *x = a;
+      *y = b;
+      *z = root(*x, *y);
+      break;
+    case 1:
+      *x = -a;
+      *y = -b;
+      *z = -root(*x, *y);
+      break;
+    case 2:
+      *z = a;
+      *x = b;
+      *y = root(*x, *z);
+      break;
+    case 3:
+      *z = -a;
+      *x = -b;
+      *y = -root(*x, *z);
+      break;
+    case 4:
+      *y = a;
+      *z = b;
+      *x = root(*y, *z);
+      break;
+    default:
+      *y = -a;
+      *z = -b;
+      *x = -root(*y, *z);
+      break;
   }
 }
 
@@ -195,21 +231,33 @@ inline void PredictSurfaceNormals(uint32_t n, const VertexTriangles& v2t, const 
     int f;
     if (az >= ax && az >= ay) {
       if (nz >= 0) {
-        f = 0; a = nx; b = ny;
+        f = 0;
+        a = nx;
+        b = ny;
       } else {
-        f = 1; a = WrapSub(0, nx); b = WrapSub(0, ny);
+        f = 1;
+        a = WrapSub(0, nx);
+        b = WrapSub(0, ny);
       }
     } else if (ay >= ax && ay >= az) {
       if (ny >= 0) {
-        f = 2; a = nz; b = nx;
+        f = 2;
+        a = nz;
+        b = nx;
       } else {
-        f = 3; a = WrapSub(0, nz); b = WrapSub(0, nx);
+        f = 3;
+        a = WrapSub(0, nz);
+        b = WrapSub(0, nx);
       }
     } else {
       if (nx >= 0) {
-        f = 4; a = ny; b = nz;
+        f = 4;
+        a = ny;
+        b = nz;
       } else {
-        f = 5; a = WrapSub(0, ny); b = WrapSub(0, nz);
+        f = 5;
+        a = WrapSub(0, ny);
+        b = WrapSub(0, nz);
       }
     }
     face[v] = static_cast<int8_t>(f);

@@ -53,8 +53,8 @@ Status DecodeOrder(const std::vector<int32_t>& coded, uint32_t n, const char* na
     const uint64_t u = static_cast<uint32_t>(coded[i]);
     const int64_t s = ZigZagDecode(u) + prev;
     if (s < 0 || s >= n || used[s]) {
-      return CorruptDataError(std::string("sc3dmc: tfan ") + name + " entry " +
-                              std::to_string(i) + " is not a permutation slot");
+      return CorruptDataError(std::string("sc3dmc: tfan ") + name + " entry " + std::to_string(i) +
+                              " is not a permutation slot");
     }
     used[s] = 1;
     slots[i] = static_cast<uint32_t>(s);
@@ -106,14 +106,14 @@ Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertic
     return r.Corrupt("numTFANs", std::to_string(total_fans) + " fans for " +
                                      std::to_string(num_triangles) + " triangles");
   }
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM,
-                                    total_fans, "degrees", &s.degrees));
+  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM, total_fans,
+                                    "degrees", &s.degrees));
   P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kUIntAc, kTfanConfigsM, total_fans,
                                     "configs", &s.configs));
   // Each fan has at most 3T fan vertices in total; ASCII packing may add 6 padding operations.
   const uint64_t max_ops = uint64_t{num_triangles} * 3 + 7;
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kBits, 0, max_ops, "operations",
-                                    &s.operations));
+  P25_RETURN_IF_ERROR(
+      ReadTfanBlock(r, flavour, TfanBlockKind::kBits, 0, max_ops, "operations", &s.operations));
   P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgcSigned, kTfanIndicesM,
                                     s.operations.size(), "indices", &s.indices));
   if (mask & kTfanTriangleOrder) {
@@ -127,8 +127,8 @@ Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertic
   // Structural bound (digest §3.4.3): every triangle adds one fan vertex, which is either new
   // (at most V), an endpoint fixed by the config (at most 2 per fan) or an old vertex with an op.
   if (num_triangles > uint64_t{num_vertices} + s.operations.size() + 2 * total_fans) {
-    return CorruptDataError("sc3dmc: tfan streams cannot produce " +
-                            std::to_string(num_triangles) + " triangles");
+    return CorruptDataError("sc3dmc: tfan streams cannot produce " + std::to_string(num_triangles) +
+                            " triangles");
   }
 
   out->mask = mask;
@@ -144,7 +144,8 @@ Status SkipTfanStreams(ByteReader& r) {
   uint32_t max_v2t = 0;
   P25_RETURN_IF_ERROR(r.ReadUChar("tfan connectivity flags", &mask));
   P25_RETURN_IF_ERROR(r.ReadUInt32("tfan maxV2T", &max_v2t));
-  const int blocks = 5 + ((mask & kTfanTriangleOrder) ? 1 : 0) + ((mask & kTfanVertexOrder) ? 1 : 0);
+  const int blocks =
+      5 + ((mask & kTfanTriangleOrder) ? 1 : 0) + ((mask & kTfanVertexOrder) ? 1 : 0);
   for (int b = 0; b < blocks; ++b) {
     const size_t start = r.position();
     uint32_t size = 0;
@@ -166,8 +167,7 @@ uint32_t WaitForTfanRows(const TfanProgress& progress, uint32_t need) {
   }
 }
 
-Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
-                 TfanDecoded* out) {
+Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress, TfanDecoded* out) {
   // Any early return tells a concurrent reader to stop waiting.
   struct FailGuard {
     TfanProgress* p;
@@ -301,8 +301,9 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
           for (int64_t u = 0; u < degree; ++u) P25_RETURN_IF_ERROR(add_coded());
           break;
       }
-      if (!ok) return FanError(focus, "config " + std::to_string(config) +
-                                          " refers to a missing or extra vertex");
+      if (!ok)
+        return FanError(
+            focus, "config " + std::to_string(config) + " refers to a missing or extra vertex");
       // Triangles (focus, fan[k-1], fan[k]) keep the encoder's orientation (digest §3.4.3).
       const size_t len = fan.size();
       if (len < 2 || tri_count + (len - 1) > num_triangles) {

@@ -77,8 +77,7 @@ struct VertexTriangles;
 // complete, publishing the progress in `progress` (optional) so that attribute decoding can run
 // on another thread at the same time. The table's rows list a vertex's corners in reverse
 // creation order (attribute prediction does not depend on the order, see attribute_shared.h).
-Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
-                 TfanDecoded* out);
+Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress, TfanDecoded* out);
 
 // Vertex -> incident triangle table in compressed-row form, built once after decoding for the
 // attribute predictors. Entry u in [offsets[v], offsets[v+1]) is one corner of vertex v (a
