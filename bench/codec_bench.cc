@@ -344,11 +344,11 @@ int main(int argc, char** argv) {
   const size_t raw = in.positions.size() * 4 + in.normals.size() * 4 + in.triangles.size() * 4;
   std::printf(
       "{\"codec\":\"%s\",\"mesh\":\"%s\",\"bits\":%d,\"normals\":%s,\"vertices\":%zu,"
-      "\"triangles\":%zu,\"bytes\":%zu,\"bpv\":%.4f,\"encode_ms\":%.3f,\"decode_ms\":%.3f,"
+      "\"triangles\":%zu,\"bytes\":%zu,\"bpv\":%.4f,\"encode_ms\":%.3f,\"decode_ms\":%.3f,\"decode_ms_min\":%.3f,"
       "\"peak_rss_above_input_kb\":%ld,\"peak_rss_kb\":%ld,\"raw_bytes\":%zu,\"rms_rel\":%.4e,"
       "\"hausdorff_rel\":%.4e}\n",
       codec.c_str(), path.c_str(), bits, normals ? "true" : "false", in.vertices(),
       in.triangles.size() / 3, bytes.size(), bytes.size() * 8.0 / in.vertices(), Median(enc_ms),
-      Median(dec_ms), rss_peak - rss_loaded, rss_peak, raw, rms, haus);
+      Median(dec_ms), *std::min_element(dec_ms.begin(), dec_ms.end()), rss_peak - rss_loaded, rss_peak, raw, rms, haus);
   return 0;
 }

@@ -212,13 +212,22 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
   for (uint32_t focus = 0; focus < num_vertices; ++focus) {
     if (focus == vertex_count) ++vertex_count;  // a new component or an isolated vertex
     // Conquered triangles around the focus and the visited list (digest §3.4.3 step 2).
+    // The focus's v2t row is written as we go: first these corners, then those of the triangles
+    // its fans create (its corners are not linked: no one walks the focus's list again).
     int32_t conquered = 0;
     candidates.clear();
+    uint32_t row = row_offsets != nullptr ? row_offsets[focus] : 0;
     for (int32_t c = head[focus] - 1; c >= 0; c = next[c]) {
       ++conquered;
       const int32_t* t = &tris[(c / 3) * 3];
       for (int k = 0; k < 3; ++k) {
         if (t[k] > static_cast<int32_t>(focus)) candidates.push_back(t[k]);
+      }
+      if (row_others != nullptr) {
+        const int k = c % 3;
+        row_others[2 * row] = t[k == 2 ? 0 : k + 1];
+        row_others[2 * row + 1] = t[k == 0 ? 2 : k - 1];
+        ++row;
       }
     }
     int32_t num_visited = BuildVisitedList(candidates, visited.data(), mult.data());
@@ -321,8 +330,16 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
             return FanError(focus, "vertex " + std::to_string(v) + " exceeds maxV2T " +
                                        std::to_string(max_v2t));
           }
-          next[corner + j] = head[v] - 1;
-          head[v] = corner + j + 1;
+          if (v == static_cast<int32_t>(focus)) {
+            if (row_others != nullptr) {  // the triangle rotated to start at this corner
+              row_others[2 * row] = verts[j == 2 ? 0 : j + 1];
+              row_others[2 * row + 1] = verts[j == 0 ? 2 : j - 1];
+              ++row;
+            }
+          } else {
+            next[corner + j] = head[v] - 1;
+            head[v] = corner + j + 1;
+          }
         }
         ++tri_count;
         b = c;
@@ -330,15 +347,7 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
     }
     if (row_offsets != nullptr) {
       // Focus done: its row is final (every later triangle has vertices > focus).
-      uint32_t o = row_offsets[focus];
-      for (int32_t c = head[focus] - 1; c >= 0; c = next[c]) {
-        const int32_t* t = &tris[(c / 3) * 3];
-        const int k = c % 3;
-        row_others[2 * o] = t[k == 2 ? 0 : k + 1];
-        row_others[2 * o + 1] = t[k == 0 ? 2 : k - 1];
-        ++o;
-      }
-      row_offsets[focus + 1] = o;
+      row_offsets[focus + 1] = row;
       if (progress != nullptr && (focus & 1023) == 1023) {
         progress->rows_ready.store(focus + 1, std::memory_order_release);
       }

@@ -74,7 +74,9 @@ TEST(ConcurrentDecode, SameOutputAsOneThread) {
     EXPECT_EQ(one->normals, two->normals);
     EXPECT_EQ(one->num_vertices(), grid.num_vertices());
     EXPECT_EQ(one->triangles.size(), grid.triangles.size());
-    if (normals) EXPECT_EQ(one->normals.size(), grid.positions.size());
+    if (normals) {
+      EXPECT_EQ(one->normals.size(), grid.positions.size());
+    }
   }
 }
 
