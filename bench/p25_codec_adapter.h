@@ -13,16 +13,18 @@ class P25Codec {
  public:
   // TFAN, binary AC/EGC, parallelogram prediction for positions, surface-normal prediction for
   // normals; range over the largest extent (the same grid as the other codecs).
-  std::vector<uint8_t> Encode(const std::vector<float>& positions, const std::vector<int32_t>& triangles,
-                              const std::vector<float>& normals, int position_bits, int normal_bits) {
-    p25::codec::MeshArrays m;
-    m.positions = positions;
-    m.triangles = triangles;
-    m.normals = normals;
+  // Builds the codec's input arrays (input conversion, not timed, as for Draco's mesh).
+  void Prepare(const std::vector<float>& positions, const std::vector<int32_t>& triangles,
+               const std::vector<float>& normals) {
+    mesh_.positions = positions;
+    mesh_.triangles = triangles;
+    mesh_.normals = normals;
+  }
+  std::vector<uint8_t> Encode(int position_bits, int normal_bits) {
     p25::codec::EncodeSettings s;
     s.position_bits = static_cast<uint32_t>(position_bits);
     s.normal_bits = static_cast<uint32_t>(normal_bits);
-    auto r = p25::codec::EncodeSc3dmc(m, s);
+    auto r = p25::codec::EncodeSc3dmc(mesh_, s);
     if (!r.ok()) return {};
     return std::move(r).value();
   }
@@ -40,6 +42,9 @@ class P25Codec {
     if (triangles) *triangles = std::move(r->triangles);
     return true;
   }
+
+ private:
+  p25::codec::MeshArrays mesh_;
 };
 
 }  // namespace p25bench

@@ -62,22 +62,14 @@ bool ModeIn(PredictionMode m, std::initializer_list<PredictionMode> allowed) {
   return false;
 }
 
-template <typename T>
-std::vector<T> ToTraversal(const std::vector<T>& values, uint32_t dim,
-                           const std::vector<int32_t>& inv_vmap) {
-  std::vector<T> out(values.size());
-  for (size_t i = 0; i < inv_vmap.size(); ++i) {
-    const size_t src = size_t(inv_vmap[i]) * dim;
-    for (uint32_t d = 0; d < dim; ++d) out[i * dim + d] = values[src + d];
-  }
-  return out;
-}
-
 AttributeSettings DefaultFor(FloatAttributeType type) {
   switch (type) {
-    case FloatAttributeType::kTexCoord: return {10, PredictionMode::kParallelogram};
-    case FloatAttributeType::kColor: return {8, PredictionMode::kDifferential};
-    default: return {12, PredictionMode::kDifferential};
+    case FloatAttributeType::kTexCoord:
+      return {10, PredictionMode::kParallelogram};
+    case FloatAttributeType::kColor:
+      return {8, PredictionMode::kDifferential};
+    default:
+      return {12, PredictionMode::kDifferential};
   }
 }
 
@@ -94,8 +86,8 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   const uint32_t nt = mesh.num_triangles();
   for (int32_t v : mesh.triangles) {
     if (v < 0 || static_cast<uint32_t>(v) >= nv) {
-      return Invalid("triangle index " + std::to_string(v) + " outside [0, " +
-                     std::to_string(nv) + ")");
+      return Invalid("triangle index " + std::to_string(v) + " outside [0, " + std::to_string(nv) +
+                     ")");
     }
   }
   if (s.flavour != StreamFlavour::kBinary && s.flavour != StreamFlavour::kAscii) {
@@ -209,6 +201,9 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   EncodeTfan(mesh.triangles.data(), nt, nv, s.flavour, topt, &w, &conn);
   VertexTriangles v2t;
   BuildVertexTriangles(conn.triangles, nv, &v2t);
+  // v2t holds every triangle now; the attribute coders need neither list (peak memory).
+  std::vector<int32_t>().swap(conn.triangles);
+  std::vector<int32_t>().swap(conn.vmap);
 
   // Int values coded unsigned (the first traversal vertex) must not be negative.
   for (size_t a = 0; a < mesh.int_attributes.size() && nv > 0; ++a) {
@@ -223,12 +218,12 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
 
   std::vector<int64_t> qpos;
   if (nv > 0) {
-    const std::vector<float> pos = ToTraversal(mesh.positions, 3, conn.inv_vmap);
     ArrayEncodeInput in;
     in.kind = ArrayKind::kFloat;
     in.count = nv;
     in.dim = 3;
-    in.floats = pos.data();
+    in.floats = mesh.positions.data();
+    in.order = conn.inv_vmap.data();
     in.min = h.coord_min;
     in.max = h.coord_max;
     in.quant_bits = s.position_bits;
@@ -236,12 +231,12 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     EncodeAttributeArray(s.flavour, in, v2t, &w, &qpos);
   }
   if (has_normals) {
-    const std::vector<float> nrm = ToTraversal(mesh.normals, 3, conn.inv_vmap);
     ArrayEncodeInput in;
     in.kind = ArrayKind::kNormal;
     in.count = nv;
     in.dim = 3;
-    in.floats = nrm.data();
+    in.floats = mesh.normals.data();
+    in.order = conn.inv_vmap.data();
     in.min = h.normal_min;
     in.max = h.normal_max;
     in.quant_bits = s.normal_bits;
@@ -251,12 +246,12 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   }
   for (size_t a = 0; a < mesh.float_attributes.size(); ++a) {
     const FloatAttribute& fa = mesh.float_attributes[a];
-    const std::vector<float> vals = ToTraversal(fa.values, fa.dim, conn.inv_vmap);
     ArrayEncodeInput in;
     in.kind = ArrayKind::kFloat;
     in.count = nv;
     in.dim = fa.dim;
-    in.floats = vals.data();
+    in.floats = fa.values.data();
+    in.order = conn.inv_vmap.data();
     in.min = h.float_attributes[a].min.data();
     in.max = h.float_attributes[a].max.data();
     in.quant_bits = fset[a].quant_bits;
@@ -265,12 +260,12 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   }
   for (size_t a = 0; a < mesh.int_attributes.size(); ++a) {
     const IntAttribute& ia = mesh.int_attributes[a];
-    const std::vector<int32_t> vals = ToTraversal(ia.values, ia.dim, conn.inv_vmap);
     ArrayEncodeInput in;
     in.kind = ArrayKind::kInt;
     in.count = nv;
     in.dim = ia.dim;
-    in.ints = vals.data();
+    in.ints = ia.values.data();
+    in.order = conn.inv_vmap.data();
     in.mode = iset[a];
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }

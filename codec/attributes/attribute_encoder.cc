@@ -74,19 +74,18 @@ class ValueSink {
 
 }  // namespace
 
-void QuantizeFloats(const float* values, uint32_t count, uint32_t dim, const float* min,
-                    const float* max, uint32_t bits, std::vector<int64_t>* out) {
+// `order` (optional): values row of output row v.
+void QuantizeFloats(const float* values, const int32_t* order, uint32_t count, uint32_t dim,
+                    const float* min, const float* max, uint32_t bits, std::vector<int64_t>* out) {
   out->resize(size_t{count} * dim);
-  if (bits == 0) {
-    for (size_t i = 0; i < out->size(); ++i) (*out)[i] = FloatToOrderedInt(values[i]);
-    return;
-  }
   float scale[kMaxAttributeDim];
-  for (uint32_t d = 0; d < dim; ++d) scale[d] = QuantScale(min[d], max[d], bits);
+  for (uint32_t d = 0; d < dim; ++d) scale[d] = bits == 0 ? 1.0f : QuantScale(min[d], max[d], bits);
   for (uint32_t v = 0; v < count; ++v) {
+    const float* row = values + (order != nullptr ? size_t(order[v]) : size_t{v}) * dim;
     for (uint32_t d = 0; d < dim; ++d) {
       const size_t i = size_t{v} * dim + d;
-      (*out)[i] = static_cast<int64_t>((values[i] - min[d]) * scale[d] + 0.5f);
+      (*out)[i] = bits == 0 ? FloatToOrderedInt(row[d])
+                            : static_cast<int64_t>((row[d] - min[d]) * scale[d] + 0.5f);
     }
   }
 }
@@ -112,7 +111,7 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
     PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(), ab.data());
     std::vector<float> residual(size_t{n} * 2);
     for (uint32_t v = 0; v < n; ++v) {
-      const float* nv = in.floats + size_t{v} * 3;
+      const float* nv = in.floats + (in.order != nullptr ? size_t(in.order[v]) : size_t{v}) * 3;
       float x = nv[0], y = nv[1], z = nv[2];
       const double dx = x, dy = y, dz = z;
       const float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
@@ -131,12 +130,16 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
       residual[2 * v + 1] = b1 - b0;
     }
     const float lo[2] = {-2.0f, -2.0f}, hi[2] = {2.0f, 2.0f};
-    QuantizeFloats(residual.data(), n, 2, lo, hi, in.quant_bits + 1, &q);
+    QuantizeFloats(residual.data(), nullptr, n, 2, lo, hi, in.quant_bits + 1, &q);
     dim = 2;
   } else if (in.kind == ArrayKind::kInt) {
-    q.assign(in.ints, in.ints + size_t{n} * dim);
+    q.resize(size_t{n} * dim);
+    for (uint32_t v = 0; v < n; ++v) {
+      const int32_t* row = in.ints + (in.order != nullptr ? size_t(in.order[v]) : size_t{v}) * dim;
+      for (uint32_t d = 0; d < dim; ++d) q[size_t{v} * dim + d] = row[d];
+    }
   } else {
-    QuantizeFloats(in.floats, n, dim, in.min, in.max, in.quant_bits, &q);
+    QuantizeFloats(in.floats, in.order, n, dim, in.min, in.max, in.quant_bits, &q);
   }
 
   const bool predict = in.mode != PredictionMode::kNone;

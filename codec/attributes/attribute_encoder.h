@@ -14,11 +14,14 @@ struct ArrayEncodeInput {
   ArrayKind kind = ArrayKind::kFloat;
   uint32_t count = 0;
   uint32_t dim = 0;
-  const float* floats = nullptr;   // count x dim, traversal order (float arrays, normals)
-  const int32_t* ints = nullptr;   // count x dim, traversal order (int arrays)
-  const float* min = nullptr;      // dim entries, as written in the header
+  const float* floats = nullptr;  // count x dim, traversal order (float arrays, normals)
+  const int32_t* ints = nullptr;  // count x dim, traversal order (int arrays)
+  // If set, floats / ints are in input order and order[v] is the input row of traversal vertex v
+  // (saves a reordered copy of every array).
+  const int32_t* order = nullptr;
+  const float* min = nullptr;  // dim entries, as written in the header
   const float* max = nullptr;
-  uint32_t quant_bits = 0;         // 0 = float32 exact (p25)
+  uint32_t quant_bits = 0;  // 0 = float32 exact (p25)
   PredictionMode mode = PredictionMode::kNone;
   const std::vector<int64_t>* quantized_positions = nullptr;  // mode 6
 };

@@ -37,12 +37,12 @@ class TfanEncoder {
   int32_t conquered_ = 0;
   std::vector<int32_t> candidates_, visited_, mult_;
   int32_t num_visited_ = 0;
-  std::vector<int32_t> open_;        // non-conquered triangles around the focus
+  std::vector<int32_t> open_;                   // non-conquered triangles around the focus
   std::vector<int32_t> edge_start_, edge_end_;  // their edges opposite the focus (input ids)
   std::vector<int32_t> in_degree_;
-  std::vector<uint32_t> link_off_;   // effective triangle->triangle links (o3dgc's list)
+  std::vector<uint32_t> link_off_;  // effective triangle->triangle links (o3dgc's list)
   std::vector<int32_t> links_;
-  std::vector<int32_t> order_;       // open triangles sorted by edge start
+  std::vector<int32_t> order_;  // open triangles sorted by edge start
   std::vector<int32_t> succ_;
   std::vector<int32_t> fan_vertices_;  // concatenated fans (input ids, focus excluded)
   std::vector<uint32_t> fan_off_;
@@ -69,8 +69,9 @@ void TfanEncoder::Run(TfanEncoded* out) {
   inv_tmap_.assign(nt_, -1);
   decoded_.clear();
   decoded_.reserve(size_t{nt_} * 3);
-  visited_.resize(std::max<uint32_t>(nv_, 1));
-  mult_.resize(std::max<uint32_t>(nv_, 1));
+  // Grown on demand: a visited list is a focus's neighbourhood, not the whole mesh.
+  visited_.resize(64);
+  mult_.resize(64);
   streams.num_fans.reserve(nv_);
 
   // The FIFO of o3dgc pops vertices in the order they were numbered, so it is the traversal
@@ -123,6 +124,10 @@ void TfanEncoder::ProcessVertex(int32_t focus) {
         if (w > fi) candidates_.push_back(w);
       }
     }
+  }
+  if (visited_.size() < candidates_.size()) {
+    visited_.resize(candidates_.size() * 2);
+    mult_.resize(candidates_.size() * 2);
   }
   num_visited_ = BuildVisitedList(candidates_, visited_.data(), mult_.data());
   DecomposeFans(focus);
@@ -261,6 +266,9 @@ void TfanEncoder::CompressFans(int32_t focus) {
         ops_.push_back(0);
         vmap_[v] = vertex_count_;
         inv_vmap_[vertex_count_++] = v;
+        if (static_cast<size_t>(num_visited_) >= visited_.size()) {
+          visited_.resize(visited_.size() * 2);
+        }
         visited_[num_visited_++] = vmap_[v];
       } else {
         ops_.push_back(1);
