@@ -307,7 +307,35 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
       add(std::string(AttributeSemanticName(at.semantic)) + " layout differs");
       return;
     }
+    if (o.exact_connectivity) {
+      std::string aw =
+          std::string(AttributeSemanticName(at.semantic)) + "[" + std::to_string(at.set) + "]";
+      if (at.count() != bt.count()) {
+        add(aw + " count " + std::to_string(at.count()) + " vs " + std::to_string(bt.count()));
+        return;
+      }
+      if (at.binding != bt.binding || at.indices.empty() != bt.indices.empty()) {
+        add(aw + " binding or indexing differs");
+        return;
+      }
+      if (o.compare_names && at.name != bt.name) {
+        add(aw + " name '" + at.name + "' vs '" + bt.name + "'");
+        return;
+      }
+    }
     pairs.push_back({&at, &bt, ToleranceFor(at.semantic, o)});
+  }
+  for (const Attribute& bt : b.attributes) {
+    if (a.FindAttribute(bt.semantic, bt.set) < 0) {
+      add(std::string(AttributeSemanticName(bt.semantic)) + "[" + std::to_string(bt.set) +
+          "] missing on the first side");
+      return;
+    }
+  }
+  if (o.exact_connectivity && a.corner_indices.size() != b.corner_indices.size()) {
+    add("corner count " + std::to_string(a.corner_indices.size()) + " vs " +
+        std::to_string(b.corner_indices.size()));
+    return;
   }
   auto value = [](const Attribute& x, int64_t idx, size_t c) -> double {
     size_t k = static_cast<size_t>(idx) * static_cast<size_t>(x.components) + c;
@@ -316,26 +344,67 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
     return k < x.floats.size() ? x.floats[k] : NAN;
   };
   size_t base = 0;
+  // The first difference of face f's corners against rotation r of b's, or "" when they agree
+  // (indices first when exact connectivity is asked for, then values).
+  auto mismatch = [&](size_t f, uint32_t s, uint32_t r, bool indices) -> std::string {
+    if (indices) {
+      if (base + s > a.corner_indices.size() || base + s > b.corner_indices.size()) {
+        return "corner indices end before the face";
+      }
+      for (uint32_t k = 0; k < s; ++k) {
+        const size_t ka = base + k, kb = base + (k + r) % s;
+        if (a.corner_indices[ka] != b.corner_indices[kb]) {
+          return "corner " + std::to_string(k) + " position index " +
+                 std::to_string(a.corner_indices[ka]) + " vs " +
+                 std::to_string(b.corner_indices[kb]);
+        }
+        for (const Pair& p : pairs) {
+          int64_t ia = ValueIndex(a, *p.x, f, ka), ib = ValueIndex(b, *p.y, f, kb);
+          if (ia != ib) {
+            return "corner " + std::to_string(k) + " " + AttributeSemanticName(p.x->semantic) +
+                   "[" + std::to_string(p.x->set) + "] index " + std::to_string(ia) + " vs " +
+                   std::to_string(ib);
+          }
+        }
+      }
+    }
+    for (const Pair& p : pairs) {
+      for (uint32_t k = 0; k < s; ++k) {
+        int64_t ia = ValueIndex(a, *p.x, f, base + k);
+        int64_t ib = ValueIndex(b, *p.y, f, base + (k + r) % s);
+        for (size_t c = 0; c < static_cast<size_t>(p.x->components); ++c) {
+          double x = value(*p.x, ia, c), y = value(*p.y, ib, c);
+          // Non-finite values (kept exactly where the codec cannot quantize) agree with themselves.
+          if (!(std::fabs(x - y) <= p.tol) && x != y && !(std::isnan(x) && std::isnan(y))) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "corner %u %s[%d] component %zu: %.9g vs %.9g (tolerance %g)", k,
+                          AttributeSemanticName(p.x->semantic), p.x->set, c, x, y, p.tol);
+            return buf;
+          }
+        }
+      }
+    }
+    return "";
+  };
   for (size_t f = 0; f < a.face_sizes.size(); ++f) {
     const uint32_t s = a.face_sizes[f];
     bool found = false;
-    for (uint32_t r = 0; r < s && !found; ++r) {
-      bool ok = true;
-      for (const Pair& p : pairs) {
-        for (uint32_t k = 0; k < s && ok; ++k) {
-          int64_t ia = ValueIndex(a, *p.x, f, base + k);
-          int64_t ib = ValueIndex(b, *p.y, f, base + (k + r) % s);
-          for (size_t c = 0; c < static_cast<size_t>(p.x->components) && ok; ++c) {
-            double x = value(*p.x, ia, c), y = value(*p.y, ib, c);
-            ok = std::fabs(x - y) <= p.tol;
-          }
-        }
-        if (!ok) break;
-      }
-      found = ok;
-    }
+    for (uint32_t r = 0; r < s && !found; ++r)
+      found = mismatch(f, s, r, o.exact_connectivity).empty();
     if (!found) {
-      add("face " + std::to_string(f) + " differs under every rotation of its corners");
+      // Say why: the values may agree under some rotation while the indices do not.
+      std::string why;
+      for (uint32_t r = 0; r < s && o.exact_connectivity && why.empty(); ++r) {
+        if (mismatch(f, s, r, false).empty()) {
+          why = "its values agree under rotation " + std::to_string(r) + " but not its indices (" +
+                mismatch(f, s, r, true) + ")";
+        }
+      }
+      if (why.empty())
+        why = "differs under every rotation of its corners (at rotation 0: " +
+              mismatch(f, s, 0, false) + ")";
+      add("face " + std::to_string(f) + " " + why);
       return;
     }
     base += s;

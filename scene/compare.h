@@ -24,6 +24,11 @@ struct CompareOptions {
   // same orientation), with every attribute value compared per corner (implies expanded corners).
   // Codec round trips need it: a TFAN decoder may start a triangle at another corner.
   bool allow_face_rotation = false;
+  // With allow_face_rotation: the rotation that matches a face's values must also match its
+  // indices (corner_indices and every attribute's value index at each corner), and each
+  // attribute's value count, binding and whether it is indexed must agree — the connectivity is
+  // then the same up to where each face starts. For codec round trips that keep the vertex order.
+  bool exact_connectivity = false;
   bool compare_names = true;    // node/mesh/material ids and names
   bool compare_extras = true;   // Extra elements (only meaningful within one format)
   bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares

@@ -173,6 +173,38 @@ TEST(CompareScenes, FaceRotationOptionAcceptsCyclicRotationsOnly) {
   EXPECT_NE(d[0].find("every rotation"), std::string::npos) << d[0];
 }
 
+TEST(CompareScenes, ExactConnectivityAlsoComparesIndices) {
+  Scene a = TwoQuadScene();
+  Scene b = TwoQuadScene();
+  CompareOptions o;
+  o.allow_face_rotation = true;
+  o.exact_connectivity = true;
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+  // Texcoord 4 duplicates value 0 and the triangle's first corner uses it: the values agree,
+  // the connectivity does not.
+  Attribute& uv = b.geometries[0].primitives[0].attributes[1];
+  uv.floats.insert(uv.floats.end(), {0, 0});
+  uv.indices[4] = 4;
+  o.exact_connectivity = false;
+  Attribute& uva = a.geometries[0].primitives[0].attributes[1];
+  uva.floats.insert(uva.floats.end(), {0, 0});
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+  o.exact_connectivity = true;
+  auto d = CompareScenes(a, b, o);
+  ASSERT_FALSE(d.empty());
+  EXPECT_NE(d[0].find("values agree under rotation 0 but not its indices"), std::string::npos)
+      << d[0];
+  // A value count that differs (a value no corner uses went missing) is a difference too.
+  b = TwoQuadScene();
+  b.geometries[0].primitives[0].attributes[1].floats.resize(6);
+  b.geometries[0].primitives[0].attributes[1].indices = {0, 1, 2, 0, 0, 2, 1};
+  a = TwoQuadScene();
+  a.geometries[0].primitives[0].attributes[1].indices = {0, 1, 2, 0, 0, 2, 1};
+  d = CompareScenes(a, b, o);
+  ASSERT_FALSE(d.empty());
+  EXPECT_NE(d[0].find("texcoord[0] count 4 vs 3"), std::string::npos) << d[0];
+}
+
 TEST(TriangulateMesh, FansPolygonsAndFollowsCornerAttributes) {
   Scene s = TwoQuadScene();
   Mesh m = s.geometries[0].primitives[0];
