@@ -1,5 +1,6 @@
 #include "part25/mesh_adapter.h"
 
+#include <algorithm>
 #include <unordered_map>
 
 namespace p25::part25 {
@@ -215,13 +216,34 @@ StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& m) {
         tuples.push_back(t);
       }
     }
+    // Values of indexed attributes that no corner uses (a shared source only part of which this
+    // primitive references) travel too: extra coded vertices carry them, the k-th unused value of
+    // every attribute on the k-th extra vertex. Such a vertex repeats position 0, so the decoder's
+    // scatter writes position 0's (identical) value again and the file needs nothing new.
+    std::vector<std::vector<int64_t>> unused(indexed.size());
+    size_t extra = 0;
     for (size_t j = 0; j < indexed.size(); ++j) {
       const Attribute& a = m.attributes[static_cast<size_t>(indexed[j])];
       std::vector<bool> seen(a.count(), false);
       for (const auto& t : tuples) {
         if (t[j + 1] >= 0) seen[static_cast<size_t>(t[j + 1])] = true;
       }
-      for (bool s : seen) out.dropped_values += s ? 0 : 1;
+      for (size_t x = 0; x < seen.size(); ++x) {
+        if (!seen[x]) unused[j].push_back(static_cast<int64_t>(x));
+      }
+      extra = std::max(extra, unused[j].size());
+    }
+    if (nv == 0) {
+      for (const auto& u : unused) out.dropped_values += u.size();  // no position to hang them on
+    } else {
+      for (size_t e = 0; e < extra; ++e) {
+        std::vector<int64_t> t(1 + indexed.size(), -1);
+        t[0] = 0;
+        for (size_t j = 0; j < indexed.size(); ++j) {
+          if (e < unused[j].size()) t[j + 1] = unused[j][e];
+        }
+        tuples.push_back(std::move(t));
+      }
     }
   }
 

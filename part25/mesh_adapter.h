@@ -11,8 +11,9 @@
 //    attribute) becomes one coded vertex ("unwelding"), in order of first use; an int attribute
 //    of type kIndex carries, per coded vertex, the original position index and each attribute's
 //    original value index, so that the decoder rebuilds the index arrays exactly. Positions that
-//    no face uses are appended as extra coded vertices. Attribute values that no corner uses
-//    cannot be carried and are counted in `dropped_values`.
+//    no face uses are appended as extra coded vertices, and so are attribute values that no
+//    corner uses (on vertices that repeat position 0), so every value array comes back whole;
+//    only a mesh without positions cannot carry them (counted in `dropped_values`).
 #pragma once
 
 #include <cstdint>

@@ -101,6 +101,26 @@ TEST(MeshAdapter, PolygonsAndPerCornerAttributesComeBackExactly) {
   EXPECT_TRUE(diff.empty()) << diff[0];
 }
 
+TEST(MeshAdapter, ValuesNoCornerUsesComeBackToo) {
+  // A primitive using part of a shared source (COLLADA multi-primitive meshes): texcoords 5..6
+  // and normal 2 are referenced by no corner, and must still be there, at the same indices.
+  scene::Mesh m = ObjLikeMesh();
+  m.attributes[1].floats.insert(m.attributes[1].floats.end(), {0.25f, 0.75f, 0.125f, 0.625f});
+  m.attributes[2].floats.insert(m.attributes[2].floats.end(), {1, 0, 0});
+  auto a = MeshToArrays(m);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ(a->dropped_values, 0u);
+  EXPECT_EQ(a->arrays.num_vertices(), 10u);  // 8 as above + 2 carrying the unused values
+  auto back = ArraysToMesh(a->arrays, a->face_sizes, a->unwelded, Descriptor(m));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->attributes[1].floats, m.attributes[1].floats);
+  EXPECT_EQ(back->attributes[2].floats, m.attributes[2].floats);
+  EXPECT_EQ(back->attributes[0].floats, m.attributes[0].floats);  // position 0 written twice, same
+  std::vector<std::string> diff;
+  scene::CompareMeshes(m, *back, {}, "mesh", &diff);
+  EXPECT_TRUE(diff.empty()) << diff[0];
+}
+
 TEST(MeshAdapter, SurvivesAVertexRenumberingOfTheCodedArrays) {
   // A codec may renumber coded vertices (TFAN traversal order). Permute the arrays the way a
   // decoder would and check the scene mesh still comes back.
