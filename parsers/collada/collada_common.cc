@@ -12,6 +12,30 @@ scene::AttributeSemantic SemanticFromCollada(const std::string& s) {
   return AttributeSemantic::kGeneric;
 }
 
+std::string StreamExtra(const std::string& url) {
+  std::string e;
+  for (char c : url) {
+    switch (c) {
+      case '&':
+        e += "&amp;";
+        break;
+      case '<':
+        e += "&lt;";
+        break;
+      case '>':
+        e += "&gt;";
+        break;
+      case '"':
+        e += "&quot;";
+        break;
+      default:
+        e += c;
+    }
+  }
+  return std::string("<extra><technique profile=\"") + kP25Profile + "\"><stream url=\"" + e +
+         "\"/></technique></extra>";
+}
+
 bool InterpolationFromCollada(const std::string& s, scene::Interpolation* out) {
   using scene::Interpolation;
   if (s == "LINEAR") *out = Interpolation::kLinear;

@@ -22,6 +22,12 @@ inline void RowMajorToColumnMajor(const float* row, double* col) {
 // model has no name for become kGeneric (the reader keeps the COLLADA name in Attribute::name).
 scene::AttributeSemantic SemanticFromCollada(const std::string& s);
 
+// The p25 stream binding (docs/binding.md): a primitive element or an <image> whose data travels
+// in an MP4 elementary stream holds
+// <extra><technique profile="p25"><stream url="od:N"/></technique></extra>.
+inline constexpr const char* kP25Profile = "p25";
+std::string StreamExtra(const std::string& url);  // the element above, url escaped
+
 // Sampler INTERPOLATION names (COLLADA 1.4.1 §"Common glossary" interpolation types).
 bool InterpolationFromCollada(const std::string& s, scene::Interpolation* out);
 const char* InterpolationToCollada(scene::Interpolation i);

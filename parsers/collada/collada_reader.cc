@@ -41,6 +41,20 @@ void ApplyP25Names(const xmlNode* extra, std::string* id, std::string* name, std
   }
 }
 
+// The p25 stream binding (docs/binding.md): <extra><technique profile="p25"><stream url="od:N"/>
+// on a primitive element or an <image>. Returns the <stream> element of the first such extra
+// among `parent`'s children, or null.
+const xmlNode* FindStreamExtra(const xmlNode* parent) {
+  for (const xmlNode* e = parent->children; e; e = e->next) {
+    if (!IsElement(e, "extra")) continue;
+    for (const xmlNode* t = e->children; t; t = t->next) {
+      if (!IsElement(t, "technique") || Attr(t, "profile") != collada::kP25Profile) continue;
+      if (const xmlNode* st = FirstChild(t, "stream")) return st;
+    }
+  }
+  return nullptr;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Allocation-free access to the libxml2 tree (the hot paths run once per element).
 
@@ -217,6 +231,7 @@ class Reader {
   StatusOr<std::vector<VertexInput>> ReadVertices(xmlNode* vertices);
   Status ReadPrimitive(xmlNode* prim, const std::string& vertices_id,
                        const std::vector<VertexInput>& vinputs, Mesh* out);
+  StatusOr<std::string> StreamUrl(const xmlNode* stream) const;
   Status ReadControllers(xmlNode* lib);
   Status ReadSkin(xmlNode* controller, xmlNode* skin, scene::Skin* out);
   StatusOr<int> ControllerGeometry(xmlNode* controller, int depth);
@@ -504,6 +519,15 @@ void Reader::ReadAsset(xmlNode* n) {
   }
 }
 
+StatusOr<std::string> Reader::StreamUrl(const xmlNode* stream) const {
+  std::string url = Trim(Attr(stream, "url"));
+  if (url.rfind("od:", 0) != 0 || url.size() == 3) {
+    return Corrupt(stream,
+                   "<stream> of the p25 profile must name an \"od:N\" stream, found '" + url + "'");
+  }
+  return url;
+}
+
 StatusOr<int> Reader::ImageTexture(xmlNode* image) {
   auto it = textures_.find(image);
   if (it != textures_.end()) return it->second;
@@ -516,7 +540,15 @@ StatusOr<int> Reader::ImageTexture(xmlNode* image) {
   } else if (FirstChild(image, "data")) {
     Skipped(image, "with inline <data> not loaded (only init_from images are read)");
   }
-  if (options_.load_textures) LoadTextureBytes(path_, limits_, &t, report_);
+  if (const xmlNode* st = FindStreamExtra(image)) {
+    // The image bytes travel in a stream (an MP4's scene description, read without loading
+    // textures); <init_from> holds the original URI, or the reference itself when there was none.
+    P25_ASSIGN_OR_RETURN(t.stream_url, StreamUrl(st));
+    if (t.uri == t.stream_url) t.uri.clear();
+  }
+  if (options_.load_textures && (t.stream_url.empty() || !t.uri.empty())) {
+    LoadTextureBytes(path_, limits_, &t, report_);
+  }
   if (t.mime_type.empty() && !t.uri.empty()) t.mime_type = SniffImageMime(t.bytes, t.uri);
   int index = static_cast<int>(scene_.textures.size());
   scene_.textures.push_back(std::move(t));
@@ -822,6 +854,60 @@ Status Reader::ReadPrimitive(xmlNode* prim, const std::string& vertices_id,
     }
     return Corrupt(prim, "<" + kind + "> has no VERTEX input");
   }
+  std::string stream_url;
+  bool index_data = false;
+  for (xmlNode* c = prim->children; c; c = c->next) {
+    index_data |= Named(c, "p") || Named(c, "ph") || Named(c, "vcount");
+  }
+  if (const xmlNode* st = FindStreamExtra(prim)) {
+    P25_ASSIGN_OR_RETURN(stream_url, StreamUrl(st));
+    if (lines) {
+      return Corrupt(prim, "<" + kind + "> names stream " + stream_url +
+                               ", but SC3DMC streams carry polygon meshes only");
+    }
+  }
+  if (!stream_url.empty() && !index_data) {
+    // p25 binding (docs/binding.md): faces and attribute arrays travel in an SC3DMC stream. Only
+    // the descriptors are read here (semantic, set, components, per-vertex or per-corner); their
+    // sources may be empty. (A primitive that names a stream and still has index data is read
+    // as usual and keeps the reference.)
+    m.stream_url = stream_url;
+    const uint32_t vo = inputs[static_cast<size_t>(vertex_input)].offset;
+    auto add_descriptor = [&](const std::string& semantic, const Source* src, int set,
+                              AttributeBinding binding) -> Status {
+      if (m.attributes.size() >= limits_.max_attributes) {
+        return ResourceLimitError(At(prim) + ": more attributes than the limit");
+      }
+      Attribute a;
+      a.semantic = collada::SemanticFromCollada(semantic);
+      a.name =
+          (a.semantic == AttributeSemantic::kGeneric || a.semantic == AttributeSemantic::kTangent)
+              ? semantic
+              : src->id;
+      while (m.FindAttribute(a.semantic, set) >= 0) ++set;
+      a.set = set;
+      a.components = std::max(1, src->components);
+      a.binding = binding;
+      m.attributes.push_back(std::move(a));
+      return Status::Ok();
+    };
+    bool have_position = false;
+    for (const VertexInput& v : *vinputs_used) {
+      have_position |= v.semantic == "POSITION";
+      P25_RETURN_IF_ERROR(
+          add_descriptor(v.semantic, v.source, v.set, AttributeBinding::kPerVertex));
+    }
+    if (!have_position)
+      return Corrupt(prim, "<vertices> '" + vertices_id + "' has no POSITION input");
+    for (const PrimInput& in : inputs) {
+      if (in.semantic == "VERTEX") continue;
+      P25_RETURN_IF_ERROR(add_descriptor(
+          in.semantic, in.source, in.set,
+          in.offset == vo ? AttributeBinding::kPerVertex : AttributeBinding::kPerCorner));
+    }
+    *out = std::move(m);
+    return Status::Ok();
+  }
   uint64_t declared = 0;
   bool have_count = ParseU64(AttrView(prim, "count"), &declared);
 
@@ -1054,6 +1140,7 @@ Status Reader::ReadPrimitive(xmlNode* prim, const std::string& vertices_id,
     }
     Warn(prim, "<ph> holes kept as position loops only (their other inputs are dropped)");
   }
+  m.stream_url = std::move(stream_url);
   *out = std::move(m);
   return Status::Ok();
 }
@@ -1110,7 +1197,7 @@ Status Reader::ReadGeometry(xmlNode* g, scene::Geometry* out) {
       }
       Mesh m;
       P25_RETURN_IF_ERROR(ReadPrimitive(p, vid, vinputs, &m));
-      if (m.corner_indices.empty() && m.attributes.empty()) continue;
+      if (m.corner_indices.empty() && m.attributes.empty() && m.stream_url.empty()) continue;
       if (out->primitives.size() >= limits_.max_attributes * 64) {
         return ResourceLimitError(At(p) + ": too many primitives in one mesh");
       }

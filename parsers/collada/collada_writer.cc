@@ -171,9 +171,12 @@ class Writer {
   void WriteEffect(size_t i);
   void WriteGeometries();
   void WriteGeometry(size_t g);
-  void WritePrimitive(const Mesh& m, const std::string& vertices_id, const std::string& gid,
-                      size_t pi, bool shared, int32_t vertex_base,
+  void WritePrimitive(const Mesh& m, const std::string& vertices_id,
+                      const std::vector<std::string>& source_ids, bool shared, int32_t vertex_base,
                       const std::vector<bool>& in_vertices);
+  void WriteStreamPrimitive(const Mesh& m, const std::string& vertices_id,
+                            const std::vector<std::string>& source_ids);
+  std::string SourceId(const std::string& want, const std::string& fallback);
   void WriteControllers();
   void WriteAnimations();
   void WriteNode(int n, std::vector<int>* stack);
@@ -344,6 +347,16 @@ void Writer::WriteImages() {
     if (!t.name.empty()) attrs += " name=\"" + Escape(NcName(t.name)) + "\"";
     Open(attrs);
     std::string uri = i < tex_uris_.size() ? tex_uris_[i] : t.uri;
+    if (!t.stream_url.empty()) {
+      // p25 binding (docs/binding.md): the image travels in its own stream; <init_from> keeps the
+      // original URI (the stream reference itself when there is none, or when it was a data: URI
+      // whose bytes are the stream), and the extra names the stream.
+      if (uri.empty() || uri.rfind("data:", 0) == 0) uri = t.stream_url;
+      Line("<init_from>" + Escape(uri) + "</init_from>");
+      Line(collada::StreamExtra(t.stream_url));
+      Close("image");
+      continue;
+    }
     if (o_.embed_textures && !t.bytes.empty()) uri = EncodeDataUri(t.bytes, t.mime_type);
     Line("<init_from>" + Escape(uri) + "</init_from>");
     Close("image");
@@ -518,9 +531,24 @@ bool SameValues(const Attribute& a, const Attribute& b) {
          a.ints == b.ints;
 }
 
-void Writer::WritePrimitive(const Mesh& m, const std::string& vertices_id, const std::string& gid,
-                            size_t pi, bool shared, int32_t vertex_base,
-                            const std::vector<bool>& in_vertices) {
+// `want` when it is a valid NCName that no id (nor its "-array") uses yet, else a unique id
+// made from `fallback`; both are reserved.
+std::string Writer::SourceId(const std::string& want, const std::string& fallback) {
+  std::string id;
+  if (!want.empty() && NcName(want) == want && !used_.count(want) &&
+      !used_.count(want + "-array")) {
+    id = want;
+    used_.insert(id);
+  } else {
+    id = Unique(fallback, fallback);
+  }
+  used_.insert(id + "-array");
+  return id;
+}
+
+void Writer::WritePrimitive(const Mesh& m, const std::string& vertices_id,
+                            const std::vector<std::string>& source_ids, bool shared,
+                            int32_t vertex_base, const std::vector<bool>& in_vertices) {
   const size_t faces = m.face_sizes.size();
   size_t corners = 0;
   for (uint32_t s : m.face_sizes) corners += s;
@@ -540,7 +568,7 @@ void Writer::WritePrimitive(const Mesh& m, const std::string& vertices_id, const
     if (static_cast<int>(ai) == pos) continue;
     if (in_vertices[ai]) continue;
     std::string sem = ColladaSemantic(a);
-    std::string src = gid + "-p" + std::to_string(pi) + "-" + std::to_string(ai);
+    const std::string& src = source_ids[ai];
     bool ws = a.set != 0 || a.semantic == AttributeSemantic::kTexCoord ||
               a.semantic == AttributeSemantic::kColor;
     std::vector<int32_t> idx;
@@ -667,6 +695,41 @@ void Writer::WritePrimitive(const Mesh& m, const std::string& vertices_id, const
       Line(line);
     }
   }
+  if (!m.stream_url.empty()) Line(collada::StreamExtra(m.stream_url));
+  Close(elem);
+}
+
+// p25 binding (docs/binding.md): a primitive whose arrays travel in an elementary stream keeps
+// its element, name, material symbol and inputs (semantics, sets; per-vertex inputs share the
+// VERTEX offset, every other input has its own), holds no index data, and names the stream in an
+// <extra>. Its sources are empty accessors of the right stride.
+void Writer::WriteStreamPrimitive(const Mesh& m, const std::string& vertices_id,
+                                  const std::vector<std::string>& source_ids) {
+  static const std::set<std::string> kPolygonElements = {"triangles", "polylist", "polygons",
+                                                         "tristrips", "trifans"};
+  std::string elem = kPolygonElements.count(m.source_primitive) ? m.source_primitive : "polylist";
+  std::string attrs = elem;
+  if (!m.name.empty()) attrs += " name=\"" + Escape(NcName(m.name)) + "\"";
+  attrs += " count=\"0\"";  // the faces are in the stream
+  std::string sym = PrimitiveSymbol(m);
+  if (!sym.empty()) attrs += " material=\"" + sym + "\"";
+  Open(attrs);
+  Line("<input semantic=\"VERTEX\" source=\"#" + vertices_id + "\" offset=\"0\"/>");
+  const int pos = m.position_attribute();
+  uint32_t next_offset = 1;
+  for (size_t ai = 0; ai < m.attributes.size(); ++ai) {
+    const Attribute& a = m.attributes[ai];
+    if (static_cast<int>(ai) == pos) continue;
+    uint32_t off = a.binding == AttributeBinding::kPerVertex ? 0 : next_offset++;
+    std::string l = "<input semantic=\"" + ColladaSemantic(a) + "\" source=\"#" + source_ids[ai] +
+                    "\" offset=\"" + std::to_string(off) + "\"";
+    if (a.set != 0 || a.semantic == AttributeSemantic::kTexCoord ||
+        a.semantic == AttributeSemantic::kColor) {
+      l += " set=\"" + std::to_string(a.set) + "\"";
+    }
+    Line(l + "/>");
+  }
+  Line(collada::StreamExtra(m.stream_url));
   Close(elem);
 }
 
@@ -691,7 +754,14 @@ void Writer::WriteGeometry(size_t gi) {
     // One <vertices> for the mesh: shared when every primitive has the same positions.
     bool shared = !prims.empty();
     const Attribute* pos0 = nullptr;
+    // Primitives bound to a stream (Mesh::stream_url) have no arrays here: they name the
+    // <vertices> for its POSITION semantic only and take no part in sharing decisions.
+    // A primitive that still has its arrays is written with them (and the stream extra).
+    auto streamed = [](const Mesh& m) { return !m.stream_url.empty() && m.face_sizes.empty(); };
+    bool any_streamed = false;
+    for (const Mesh& m : prims) any_streamed |= streamed(m);
     for (size_t p = 0; p < prims.size(); ++p) {
+      if (streamed(prims[p])) continue;
       int pa = prims[p].position_attribute();
       if (pa < 0) {
         shared = false;
@@ -701,7 +771,7 @@ void Writer::WriteGeometry(size_t gi) {
       if (!pos0) pos0 = &a;
       else if (!SameValues(*pos0, a)) shared = false;
     }
-    if (!pos0) shared = false;
+    if (!pos0) shared = any_streamed;
     // Per-vertex attributes present identically (by semantic and set 0 -- <vertices> inputs have
     // no set) in every primitive go into <vertices>.
     std::vector<std::vector<bool>> in_vertices(prims.size());
@@ -709,7 +779,7 @@ void Writer::WriteGeometry(size_t gi) {
     for (size_t p = 0; p < prims.size(); ++p) {
       in_vertices[p].assign(prims[p].attributes.size(), false);
     }
-    if (shared) {
+    if (shared && !any_streamed) {
       const Mesh& m0 = prims[0];
       for (size_t ai = 0; ai < m0.attributes.size(); ++ai) {
         const Attribute& a = m0.attributes[ai];
@@ -737,19 +807,52 @@ void Writer::WriteGeometry(size_t gi) {
         vertex_attrs.push_back(&a);
       }
     }
-    // Sources.
+    // Sources. An attribute read from COLLADA is named after its source (position, normal,
+    // texcoord, color): that id is kept when it is free, and primitives whose attribute has the
+    // same name and values share one source, so a write and read gives the names back.
+    std::map<std::string, std::pair<const Attribute*, std::string>> by_name;
+    auto source_for = [&](const Attribute& a, const std::string& fallback, bool* reused) {
+      const bool named =
+          !a.name.empty() &&
+          (a.semantic == AttributeSemantic::kPosition || a.semantic == AttributeSemantic::kNormal ||
+           a.semantic == AttributeSemantic::kTexCoord || a.semantic == AttributeSemantic::kColor);
+      *reused = false;
+      if (!named) return SourceId("", fallback);
+      auto it = by_name.find(a.name);
+      if (it != by_name.end()) {
+        if (SameValues(*it->second.first, a)) {
+          *reused = true;
+          return it->second.second;
+        }
+        return SourceId("", fallback);
+      }
+      std::string id = SourceId(a.name, fallback);
+      by_name[a.name] = {&a, id};
+      return id;
+    };
+    bool reused = false;
     std::vector<int32_t> base(prims.size(), 0);
-    const std::string pos_id = gid + "-positions";
-    if (shared) {
+    std::string pos_id;
+    if (shared && !pos0) {
+      // Every primitive is in a stream: an empty POSITION source with the accessor layout.
+      int pa = prims[0].position_attribute();
+      const Attribute* d = pa >= 0 ? &prims[0].attributes[static_cast<size_t>(pa)] : nullptr;
+      int comps = d ? d->components : 3;
+      pos_id = d ? source_for(*d, gid + "-positions", &reused) : SourceId("", gid + "-positions");
+      FloatSource(pos_id, nullptr, 0, comps,
+                  d ? ParamNames(*d) : std::vector<std::string>{"X", "Y", "Z"});
+    } else if (shared) {
       std::vector<float> v = AttributeFloats(*pos0);
+      pos_id = source_for(*pos0, gid + "-positions", &reused);
       FloatSource(pos_id, v.data(), pos0->count(), pos0->components, ParamNames(*pos0));
     } else {
+      pos_id = SourceId("", gid + "-positions");
       std::vector<float> all;
       int comps = 3;
       for (size_t p = 0; p < prims.size(); ++p) {
         int pa = prims[p].position_attribute();
         base[p] = static_cast<int32_t>(all.size() / 3);
-        if (pa < 0) continue;
+        if (pa < 0 || streamed(prims[p])) continue;
         const Attribute& a = prims[p].attributes[static_cast<size_t>(pa)];
         std::vector<float> v = AttributeFloats(a);
         // Positions are padded/truncated to xyz so the concatenation stays one accessor.
@@ -765,23 +868,29 @@ void Writer::WriteGeometry(size_t gi) {
     std::vector<std::string> vertex_source_ids;
     for (size_t k = 0; k < vertex_attrs.size(); ++k) {
       const Attribute& a = *vertex_attrs[k];
-      std::string id = gid + "-v" + std::to_string(k);
+      std::string id = source_for(a, gid + "-v" + std::to_string(k), &reused);
       std::vector<float> v = AttributeFloats(a);
-      FloatSource(id, v.data(), a.count(), a.components, ParamNames(a));
+      if (!reused) FloatSource(id, v.data(), a.count(), a.components, ParamNames(a));
       vertex_source_ids.push_back(id);
     }
+    std::vector<std::vector<std::string>> prim_sources(prims.size());
     for (size_t p = 0; p < prims.size(); ++p) {
       const Mesh& m = prims[p];
       const int pa = m.position_attribute();
+      prim_sources[p].resize(m.attributes.size());
       for (size_t ai = 0; ai < m.attributes.size(); ++ai) {
         if (static_cast<int>(ai) == pa || in_vertices[p][ai]) continue;
         const Attribute& a = m.attributes[ai];
-        std::vector<float> v = AttributeFloats(a);
-        FloatSource(gid + "-p" + std::to_string(p) + "-" + std::to_string(ai), v.data(), a.count(),
+        std::string id =
+            source_for(a, gid + "-p" + std::to_string(p) + "-" + std::to_string(ai), &reused);
+        prim_sources[p][ai] = id;
+        if (reused) continue;
+        std::vector<float> v = streamed(m) ? std::vector<float>() : AttributeFloats(a);
+        FloatSource(id, v.data(), v.size() / static_cast<size_t>(std::max(1, a.components)),
                     a.components, ParamNames(a));
       }
     }
-    const std::string vid = gid + "-vertices";
+    const std::string vid = SourceId("", gid + "-vertices");
     Open("vertices id=\"" + vid + "\"");
     Line("<input semantic=\"POSITION\" source=\"#" + pos_id + "\"/>");
     for (size_t k = 0; k < vertex_attrs.size(); ++k) {
@@ -790,7 +899,12 @@ void Writer::WriteGeometry(size_t gi) {
     }
     Close("vertices");
     for (size_t p = 0; p < prims.size(); ++p) {
-      WritePrimitive(prims[p], vid, gid, p, shared, shared ? 0 : base[p], in_vertices[p]);
+      if (streamed(prims[p])) {
+        WriteStreamPrimitive(prims[p], vid, prim_sources[p]);
+      } else {
+        WritePrimitive(prims[p], vid, prim_sources[p], shared, shared ? 0 : base[p],
+                       in_vertices[p]);
+      }
     }
     for (const Extra& e : g.extras) {
       if (e.format == SourceFormat::kCollada && e.tag == "mesh_extra") Line(e.text);
