@@ -79,8 +79,9 @@ class Reader {
     if (options_.load_textures) {
       for (scene::Texture& t : scene_.textures) {
         if (!XmtOdUrlTarget(t.uri).empty()) {
-          Note(&report_->kept, path_ + ": texture '" + t.uri +
-                                   "' is a stream reference (resolved through the OD stream)");
+          Note(report_ ? &report_->kept : nullptr,
+               path_ + ": texture '" + t.uri +
+                   "' is a stream reference (resolved through the OD stream)");
           continue;
         }
         LoadTextureBytes(path_, limits_, &t, report_);
@@ -632,10 +633,21 @@ class Reader {
     scene::Texture t;
     t.id = Attr(el, "DEF");
     std::vector<std::string> urls = ParseXmtMfString(Attr(el, "url"));
-    if (!urls.empty()) t.uri = urls[0];
-    if (!urls.empty() && !XmtOdUrlTarget(urls[0]).empty()) t.stream_url = urls[0];
+    size_t taken = 0;
+    if (!urls.empty()) {
+      t.uri = urls[0];
+      taken = 1;
+    }
+    if (!urls.empty() && !XmtOdUrlTarget(urls[0]).empty()) {
+      // A stream reference; a second URL is the image's own (the p25 binding writes both).
+      t.stream_url = urls[0];
+      if (urls.size() >= 2 && XmtOdUrlTarget(urls[1]).empty()) {
+        t.uri = urls[1];
+        taken = 2;
+      }
+    }
     std::vector<const char*> consumed = {"DEF"};
-    if (urls.size() <= 1) consumed.push_back("url");
+    if (urls.size() <= taken) consumed.push_back("url");
     std::string shell = Shell(el, consumed, false);
     if (!shell.empty()) t.extras.push_back(MakeExtra("@node", shell, -1));
     scene_.textures.push_back(std::move(t));

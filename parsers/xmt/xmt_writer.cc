@@ -613,8 +613,12 @@ class Writer {
         written_textures_[ti] = tdef;
         std::string uri = static_cast<size_t>(ti) < uris_.size() ? uris_[static_cast<size_t>(ti)]
                                                                  : t.uri;
-        if (uri.empty()) uri = t.stream_url;
-        if (!uri.empty()) SetAttr(tex, "url", FormatXmtMfString({uri}));
+        // p25 binding (docs/binding.md): the stream reference first, the original URL after it.
+        std::vector<std::string> urls;
+        if (!t.stream_url.empty()) urls.push_back(t.stream_url);
+        if (!uri.empty() && uri != t.stream_url && uri.rfind("data:", 0) != 0) urls.push_back(uri);
+        if (urls.empty() && !uri.empty()) urls.push_back(uri);
+        if (!urls.empty()) SetAttr(tex, "url", FormatXmtMfString(urls));
         ApplyShell(FindExtra(t.extras, "@node"), tex);
       }
     }
@@ -755,6 +759,20 @@ class Writer {
       if (!m.solid) SetAttr(el, "solid", "false");
       if (!m.convex) SetAttr(el, "convex", "false");
       if (m.crease_angle != 0.0f) SetAttr(el, "creaseAngle", JoinNumbers(&m.crease_angle, 1));
+    }
+    if (!m.stream_url.empty() && m.face_sizes.empty() &&
+        m.kind == scene::PrimitiveKind::kPolygons) {
+      // p25 binding (docs/binding.md): the wrapped node keeps its DEF and flags, the arrays are in
+      // the BitWrapper's stream (arrays still present are written as usual below).
+      int nn = m.FindAttribute(AttributeSemantic::kNormal, 0);
+      int cc = m.FindAttribute(AttributeSemantic::kColor, 0);
+      if (nn >= 0 && m.attributes[static_cast<size_t>(nn)].binding == AttributeBinding::kPerFace) {
+        SetAttr(el, "normalPerVertex", "false");
+      }
+      if (cc >= 0 && m.attributes[static_cast<size_t>(cc)].binding == AttributeBinding::kPerFace) {
+        SetAttr(el, "colorPerVertex", "false");
+      }
+      return Status::Ok();
     }
     if (!m.face_sizes.empty()) SetAttr(el, "coordIndex", FaceIndexList(m, m.corner_indices));
     int na = m.FindAttribute(AttributeSemantic::kNormal, 0);
