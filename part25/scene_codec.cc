@@ -1,6 +1,7 @@
 #include "part25/scene_codec.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <map>
 
@@ -70,6 +71,76 @@ void PutBack(scene::Mesh* m, scene::Mesh&& arrays) {
   m->stream = -1;
 }
 
+// True when every xyz triple has length 1 within 1e-3 (the surface-normal coding error stays
+// well inside the 10-bit tolerance then).
+bool UnitVectors(const std::vector<float>& v) {
+  for (size_t i = 0; i + 2 < v.size(); i += 3) {
+    double l2 = double{v[i]} * v[i] + double{v[i + 1]} * v[i + 1] + double{v[i + 2]} * v[i + 2];
+    if (!(std::fabs(l2 - 1.0) <= 2e-3)) return false;
+  }
+  return true;
+}
+
+// What the scene description of schema `df` cannot say about skins and animations (the writers'
+// conversion rules, parsers/x3d/x3d_writer.h and parsers/xmt/xmt_writer.h), one warning each.
+void ReportSchemaLimits(const scene::Scene& s, scene::SourceFormat df,
+                        std::vector<std::string>* out) {
+  if (df == scene::SourceFormat::kXmt) {
+    if (!s.skins.empty()) {
+      out->push_back(std::to_string(s.skins.size()) +
+                     " skins are not carried by the XMT-A scene description (BIFS needs BBA "
+                     "streams); their meshes stay unskinned");
+    }
+    if (!s.animations.empty()) {
+      out->push_back(std::to_string(s.animations.size()) +
+                     " animations are not carried by the XMT-A scene description (BIFS needs BBA "
+                     "streams)");
+    }
+    return;
+  }
+  if (df != scene::SourceFormat::kX3d) return;
+  // X3D skins are H-Anim: a skin instanced on a humanoid node. Any other is written unskinned in
+  // the bind pose and its joints become Transforms.
+  size_t plain_skins = 0;
+  for (size_t k = 0; k < s.skins.size(); ++k) {
+    bool humanoid = false;
+    for (const scene::Node& n : s.nodes) {
+      for (const scene::GeometryInstance& gi : n.geometries) {
+        humanoid |= gi.skin == static_cast<int>(k) && n.kind == scene::NodeKind::kHumanoid;
+      }
+    }
+    plain_skins += !humanoid;
+  }
+  if (plain_skins) {
+    out->push_back(std::to_string(plain_skins) +
+                   " skins not on an H-Anim humanoid are not carried by the X3D scene "
+                   "description: their meshes are written unskinned in the bind pose and their "
+                   "joints as Transforms");
+  }
+  size_t dropped = 0, converted = 0;
+  for (const scene::Animation& a : s.animations) {
+    for (const scene::AnimationChannel& ch : a.channels) {
+      int comps = ch.sampler >= 0 && ch.sampler < static_cast<int>(a.samplers.size())
+                      ? a.samplers[static_cast<size_t>(ch.sampler)].output_components
+                      : 0;
+      bool ok = (comps == 3 && (ch.target_path == "translation" || ch.target_path == "scale" ||
+                                ch.target_path == "center")) ||
+                (comps == 4 && ch.target_path == "rotation");
+      (ok ? converted : dropped)++;
+    }
+  }
+  if (dropped) {
+    out->push_back(std::to_string(dropped) +
+                   " animation channels (morph weights, other targets) have no X3D interpolator "
+                   "and are not carried by the X3D scene description");
+  }
+  if (converted && s.source_format != scene::SourceFormat::kX3d) {
+    out->push_back(std::to_string(converted) +
+                   " animation channels become X3D interpolators: rotations as axis-angle "
+                   "(renormalised), STEP/BEZIER/HERMITE as linear, tangents dropped");
+  }
+}
+
 uint64_t RawBytes(const scene::Mesh& m) {
   uint64_t n = m.corner_indices.size() * 4 + m.face_sizes.size() * 4;
   for (const scene::Attribute& a : m.attributes) {
@@ -80,6 +151,17 @@ uint64_t RawBytes(const scene::Mesh& m) {
 
 }  // namespace
 
+scene::SourceFormat DescriptionSchemaFor(scene::SourceFormat input) {
+  switch (input) {
+    case scene::SourceFormat::kCollada:
+    case scene::SourceFormat::kX3d:
+    case scene::SourceFormat::kXmt:
+      return input;
+    default:
+      return scene::SourceFormat::kX3d;
+  }
+}
+
 codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncodeSettings& settings) {
   codec::EncodeSettings cs = settings.mesh;
   cs.float_attributes.clear();
@@ -89,6 +171,12 @@ codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncode
     if (static_cast<int>(i) == pos) continue;
     if (nrm < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int && a.components == 3) {
       nrm = static_cast<int>(i);
+      // Surface-normal prediction codes directions: it renormalises each normal (as Open3DGC
+      // does). Normals that are not unit length (exporters write unnormalised or garbage ones)
+      // would not come back, so they are coded as values over their range instead.
+      if (cs.normal_prediction == codec::PredictionMode::kSurfaceNormal && !UnitVectors(a.floats)) {
+        cs.normal_prediction = codec::PredictionMode::kDifferential;
+      }
       continue;
     }
     if (a.is_int) continue;
@@ -104,6 +192,32 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   SceneEncodeReport local;
   SceneEncodeReport& rep = report ? *report : local;
   scene::Scene s = input;
+  // References the input already held (an XMT-A BitWrapper or ImageTexture naming a stream of its
+  // own OD framework, a scene description read back) name streams of another file: they are
+  // replaced by this file's streams below, or refused / reported when nothing replaces them.
+  std::map<std::pair<size_t, size_t>, std::string> foreign_mesh_refs;
+  for (size_t g = 0; g < s.geometries.size(); ++g) {
+    for (size_t p = 0; p < s.geometries[g].primitives.size(); ++p) {
+      scene::Mesh& m = s.geometries[g].primitives[p];
+      if (!m.stream_url.empty()) foreign_mesh_refs[{g, p}] = std::move(m.stream_url);
+      m.stream_url.clear();
+    }
+  }
+  for (scene::Texture& t : s.textures) {
+    if (t.stream_url.empty()) continue;
+    if (t.bytes.empty()) {
+      // No bytes to give it a stream of this file: the reference cannot stay a reference.
+      std::string what = "texture '" + t.id + "' names stream " + t.stream_url +
+                         " of its source, which the input does not hold: ";
+      if (t.uri.empty() || t.uri == t.stream_url) {
+        t.uri = t.stream_url;
+        rep.warnings.push_back(what + "the scene description keeps it as the texture's URL");
+      } else {
+        rep.warnings.push_back(what + "dropped, the texture keeps its URL '" + t.uri + "'");
+      }
+    }
+    t.stream_url.clear();
+  }
   scene::StreamPayloads payloads = scene::SplitStreams(&s);
 
   mp4::Part25File file;
@@ -125,9 +239,10 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     mp.mesh.convex = m.convex;
     mp.mesh.crease_angle = m.crease_angle;
     MeshSampleInfo info;
+    const codec::EncodeSettings mesh_settings = MeshEncodeSettings(mp.mesh, settings);
     StatusOr<std::vector<uint8_t>> sample =
         m.kind == scene::PrimitiveKind::kPolygons && !mp.mesh.face_sizes.empty()
-            ? EncodeMeshSample(mp.mesh, MeshEncodeSettings(mp.mesh, settings), &info)
+            ? EncodeMeshSample(mp.mesh, mesh_settings, &info)
             : StatusOr<std::vector<uint8_t>>(UnsupportedError("not a non-empty polygon mesh"));
     if (!sample.ok()) {
       rep.warnings.push_back(owner + " stays in the scene description: " + sample.status().message());
@@ -148,10 +263,22 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     sr.coded_bytes = sample->size();
     sr.detail = std::to_string(mp.mesh.vertex_count()) + " vertices, " +
                 std::to_string(mp.mesh.face_sizes.size()) + " faces";
+    if (mesh_settings.normal_prediction != settings.mesh.normal_prediction) {
+      sr.detail += ", normals not unit length: coded over their range";
+    }
     rep.streams.push_back(sr);
     file.streams.push_back(mp4::MakeAfxStream(next_track++, od, mp4::kAfxSc3dmc, std::move(sample).value()));
     m.stream = -1;
     m.stream_url = OdUrl(od);
+  }
+  for (const auto& [gp, url] : foreign_mesh_refs) {
+    const scene::Mesh& m = s.geometries[gp.first].primitives[gp.second];
+    if (m.stream_url.empty()) {
+      return UnsupportedError(
+          MeshOwner(s, static_cast<int>(gp.first), static_cast<int>(gp.second)) + " names stream " +
+          url + " of its source, which this file cannot carry (only meshes coded here as SC3DMC "
+          "get a stream)");
+    }
   }
   for (scene::TexturePayload& tp : payloads.textures) {
     scene::Texture& t = s.textures[static_cast<size_t>(tp.texture)];
@@ -188,14 +315,11 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   }
 
   scene::SourceFormat df = settings.description;
-  if (df == scene::SourceFormat::kUnknown) {
-    // The input's own schema is the target (docs/binding.md); until the COLLADA and XMT-A
-    // readers/writers carry stream references, every scene description is X3D.
-    df = scene::SourceFormat::kX3d;
-  }
-  if (df != scene::SourceFormat::kX3d) {
-    return UnsupportedError(std::string("a ") + scene::SourceFormatName(df) +
-                            " scene description cannot carry stream references yet; use X3D");
+  if (df == scene::SourceFormat::kUnknown) df = DescriptionSchemaFor(input.source_format);
+  if (df != scene::SourceFormat::kX3d && df != scene::SourceFormat::kCollada &&
+      df != scene::SourceFormat::kXmt) {
+    return InvalidArgumentError(std::string("a scene description is COLLADA, X3D or XMT-A, not ") +
+                                scene::SourceFormatName(df));
   }
   // Elements kept opaque by another schema's reader (COLLADA cameras and lights, glTF
   // extensions...) cannot go into this schema's description: say so rather than lose them silently.
@@ -208,6 +332,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     for (const scene::Node& n : s.nodes) count(n.extras);
     for (const scene::Geometry& g : s.geometries) count(g.extras);
     for (const scene::Material& m : s.materials) count(m.extras);
+    ReportSchemaLimits(input, df, &rep.warnings);
     if (foreign) {
       rep.warnings.push_back(std::to_string(foreign) + " " + scene::SourceFormatName(input.source_format) +
                              " elements kept opaque by the reader (cameras, lights, extensions...) "
@@ -305,6 +430,16 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   for (scene::Texture& t : s.textures) {
     if (t.stream_url.empty()) continue;
     std::string who = "texture '" + t.id + "'";
+    uint16_t od = ParseOdUrl(t.stream_url);
+    if (!od || !by_od.count(od)) {
+      // A texture may name an image stream of another file (XMT-A input keeps its ImageTexture
+      // "od:" URLs, docs/binding.md): it stays a URL without bytes, which a scene can be.
+      rep.warnings.push_back(who + " names stream " + t.stream_url +
+                             ", which the file does not have; kept as its URL");
+      if (t.uri.empty()) t.uri = t.stream_url;
+      t.stream_url.clear();
+      continue;
+    }
     P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(t.stream_url, who));
     if (es->stream_type != mp4::kStreamTypeVisual) {
       return CorruptDataError(who + ": stream " + t.stream_url + " is not a texture stream");

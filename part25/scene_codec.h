@@ -8,7 +8,11 @@
 // description is the source XML schema (XMT-A, COLLADA or X3D; glTF and OBJ/PLY/OFF input go
 // out as X3D) written with each coded mesh and texture replaced by a reference to its stream
 // ("od:N", the stream's ObjectDescriptorID), gzip'd, in the scene-description track.
-// Line and point meshes, skins and animations stay in the scene description for now.
+// Line and point meshes, skins and animations stay in the scene description for now. What the
+// chosen schema cannot carry (another schema's opaque elements, non-H-Anim skins in X3D...) is
+// listed in SceneEncodeReport::warnings. Stream references the input already had are replaced
+// by this file's streams; a mesh whose old reference cannot be replaced is refused
+// (kUnsupported), a texture's is reported and kept as its URL (docs/binding.md).
 //
 // Decoding reads the scene description once, decodes each referenced stream into memory and
 // puts the arrays and bytes in place (scene::Mesh / scene::Texture), without writing or parsing
@@ -38,6 +42,10 @@ struct SceneEncodeSettings {
   scene::SourceFormat description = scene::SourceFormat::kUnknown;
   bool gzip = true;
 };
+
+// The schema EncodeScene stores for a scene read from `input`: the input's own for COLLADA, X3D
+// and XMT-A, X3D for everything else (glTF, OBJ, PLY, OFF, unknown).
+scene::SourceFormat DescriptionSchemaFor(scene::SourceFormat input);
 
 // One line per stream of the written file (p25enc --report, p25info).
 struct StreamReport {
@@ -70,8 +78,8 @@ struct SceneDecodeReport {
 };
 
 // Safe for untrusted input: the scene description inflates under limits.max_decompressed_bytes,
-// every stream decodes under `limits`, and a reference to a stream the file does not have is a
-// kCorruptData error naming it.
+// every stream decodes under `limits`, and a mesh reference to a stream the file does not have is
+// a kCorruptData error naming it (a texture's leaves the texture a URL, with a warning).
 StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimits& limits,
                                    SceneDecodeReport* report = nullptr);
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the bundled example (examples/duck, a real COLLADA scene): set up, build,
 # show the scene tree and its stream split, encode it to one MPEG-4 Part 25 MP4 (SC3DMC mesh
-# stream, PNG texture stream, gzip'd X3D scene description), list the MP4's tracks, decode the
+# stream, PNG texture stream, gzip'd COLLADA scene description), list the MP4's tracks, decode the
 # scene straight from the streams, write it back as X3D and glTF, and print the sizes, the
 # ratio and the geometric error of the round trip.
 set -euo pipefail

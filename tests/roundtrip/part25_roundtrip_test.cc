@@ -1,5 +1,6 @@
 // Scene -> MPEG-4 Part 25 MP4 bytes -> scene, through the whole stack (parsers, stream split,
-// SC3DMC, mp4 muxer/demuxer, the X3D scene description with stream references).
+// SC3DMC, mp4 muxer/demuxer, the scene description with stream references in the input's own
+// schema). part25_corpus_test runs the same over the whole corpus.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -81,9 +82,12 @@ Result RoundTrip(const scene::Scene& in, int qp = 12, int qt = 10, bool keep_ord
   }
   scene::CompareOptions o;
   o.allow_face_rotation = true;
-  o.compare_names = false;          // X3D DEF names are sanitised
-  o.compare_extras = false;         // extras of another schema do not cross into X3D
-  o.compare_transform_ops = false;  // COLLADA op lists become one X3D Transform
+  // glTF, PLY and OBJ inputs go out as X3D, which sanitises DEF names, cannot say another
+  // schema's extras and composes op lists into one Transform (part25_corpus_test compares
+  // same-schema round trips strictly).
+  o.compare_names = false;
+  o.compare_extras = false;
+  o.compare_transform_ops = false;
   o.transform_tolerance = 1e-5;
   // Half a quantization step (plus float rounding) of the largest range in the scene.
   o.position_tolerance = MaxExtent(in, scene::AttributeSemantic::kPosition) / ((1 << qp) - 1) * 0.5 * 1.001 + 1e-7;
@@ -101,14 +105,113 @@ TEST(Part25RoundTrip, BundledDuckComesBackUpToQuantization) {
   Result r = RoundTrip(*in);
   EXPECT_TRUE(r.differences.empty()) << r.differences[0];
   EXPECT_EQ(r.sc3dmc_streams, 1u);
-  // The duck's camera and light (COLLADA extras) cannot enter the X3D description: reported.
-  part25::SceneEncodeReport rep;
-  ASSERT_TRUE(part25::EncodeScene(*in, part25::SceneEncodeSettings(), &rep).ok());
-  bool reported = false;
-  for (const std::string& w : rep.warnings) reported |= w.find("not carried") != std::string::npos;
-  EXPECT_TRUE(reported);
   EXPECT_EQ(r.texture_streams, 1u);
   EXPECT_GT(r.mp4_bytes, 0u);
+  // COLLADA in, COLLADA scene description: the duck's camera and light (COLLADA extras) travel
+  // with it and come back; nothing is reported as not carried.
+  part25::SceneEncodeReport rep;
+  auto file = part25::EncodeScene(*in, part25::SceneEncodeSettings(), &rep);
+  ASSERT_TRUE(file.ok());
+  auto sc = mp4::DecodeSceneConfig(file->scene.decoder_specific_info);
+  ASSERT_TRUE(sc.ok());
+  EXPECT_EQ(sc->schema, mp4::SceneSchema::kCollada);
+  for (const std::string& w : rep.warnings)
+    EXPECT_EQ(w.find("not carried"), std::string::npos) << w;
+  auto out = part25::DecodeScene(*file, DecodeLimits());
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->extras.size(), in->extras.size());  // library_cameras, library_lights
+  ASSERT_EQ(out->nodes.size(), in->nodes.size());
+  for (size_t n = 0; n < in->nodes.size(); ++n)
+    EXPECT_EQ(out->nodes[n].extras.size(), in->nodes[n].extras.size());
+  // An X3D description (--description x3d) cannot carry them: reported.
+  part25::SceneEncodeSettings x3d;
+  x3d.description = scene::SourceFormat::kX3d;
+  part25::SceneEncodeReport rx;
+  auto fx = part25::EncodeScene(*in, x3d, &rx);
+  ASSERT_TRUE(fx.ok());
+  EXPECT_EQ(mp4::DecodeSceneConfig(fx->scene.decoder_specific_info)->schema,
+            mp4::SceneSchema::kX3d);
+  bool reported = false;
+  for (const std::string& w : rx.warnings) reported |= w.find("not carried") != std::string::npos;
+  EXPECT_TRUE(reported);
+}
+
+TEST(Part25RoundTrip, EachInputIsStoredInItsOwnSchema) {
+  using F = scene::SourceFormat;
+  EXPECT_EQ(part25::DescriptionSchemaFor(F::kCollada), F::kCollada);
+  EXPECT_EQ(part25::DescriptionSchemaFor(F::kX3d), F::kX3d);
+  EXPECT_EQ(part25::DescriptionSchemaFor(F::kXmt), F::kXmt);
+  for (F f : {F::kGltf, F::kGlb, F::kObj, F::kPly, F::kOff, F::kUnknown}) {
+    EXPECT_EQ(part25::DescriptionSchemaFor(f), F::kX3d) << scene::SourceFormatName(f);
+  }
+  parsers::ReadOptions ro;
+  auto in = parsers::ReadScene(testing::RepoPath("examples/duck/duck.dae"), ro, nullptr);
+  ASSERT_TRUE(in.ok());
+  // Every schema the description can take carries the duck's mesh and texture as streams.
+  for (F want : {F::kCollada, F::kX3d, F::kXmt}) {
+    part25::SceneEncodeSettings st;
+    st.description = want;
+    auto file = part25::EncodeScene(*in, st);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    auto back = part25::DecodeScene(*file, DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    ASSERT_EQ(back->textures.size(), 1u);
+    EXPECT_EQ(back->textures[0].bytes, in->textures[0].bytes) << scene::SourceFormatName(want);
+    EXPECT_EQ(back->geometries[0].primitives[0].face_sizes,
+              in->geometries[0].primitives[0].face_sizes);
+  }
+  part25::SceneEncodeSettings gltf;
+  gltf.description = F::kGltf;
+  auto refused = part25::EncodeScene(*in, gltf);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Part25RoundTrip, ReferencesOfTheInputToStreamsItDoesNotHold) {
+  parsers::ReadOptions ro;
+  auto in = parsers::ReadScene(testing::RepoPath("examples/duck/duck.dae"), ro, nullptr);
+  ASSERT_TRUE(in.ok());
+  // A mesh with its arrays and an old reference (an XMT-A BitWrapper): coded, the reference
+  // replaced by this file's stream.
+  scene::Scene s = *in;
+  s.geometries[0].primitives[0].stream_url = "od:99";
+  auto file = part25::EncodeScene(s, part25::SceneEncodeSettings());
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  EXPECT_TRUE(part25::DecodeScene(*file, DecodeLimits()).ok());
+  // Without arrays there is nothing to carry: refused, naming the reference.
+  scene::Scene empty = *in;
+  scene::Mesh& m = empty.geometries[0].primitives[0];
+  m.stream_url = "od:99";
+  m.face_sizes.clear();
+  m.corner_indices.clear();
+  for (auto& a : m.attributes) a.floats.clear(), a.indices.clear();
+  auto refused = part25::EncodeScene(empty, part25::SceneEncodeSettings());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kUnsupported);
+  EXPECT_NE(refused.status().message().find("od:99"), std::string::npos)
+      << refused.status().ToString();
+  // A texture naming an image stream of another file (XMT-A ImageTexture url "od:..."), without
+  // bytes: reported, kept as its URL, and the decoder keeps it as a URL too.
+  scene::Scene tex = *in;
+  tex.textures[0].bytes.clear();
+  tex.textures[0].uri = "od://od10";
+  tex.textures[0].stream_url = "od://od10";
+  part25::SceneEncodeReport rep;
+  part25::SceneEncodeSettings xmt;
+  xmt.description = scene::SourceFormat::kXmt;
+  auto tf = part25::EncodeScene(tex, xmt, &rep);
+  ASSERT_TRUE(tf.ok()) << tf.status().ToString();
+  bool warned = false;
+  for (const std::string& w : rep.warnings) warned |= w.find("od://od10") != std::string::npos;
+  EXPECT_TRUE(warned);
+  part25::SceneDecodeReport drep;
+  auto back = part25::DecodeScene(*tf, DecodeLimits(), &drep);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->textures[0].uri, "od://od10");
+  EXPECT_TRUE(back->textures[0].bytes.empty());
+  warned = false;
+  for (const std::string& w : drep.warnings) warned |= w.find("od://od10") != std::string::npos;
+  EXPECT_TRUE(warned);
 }
 
 TEST(Part25RoundTrip, CoarserQuantizationIsDetectedByTheComparison) {
