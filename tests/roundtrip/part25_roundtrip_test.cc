@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/file_io.h"
 #include "metrics/mesh_distance.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
@@ -271,6 +272,33 @@ TEST(Part25RoundTrip, DefaultOrderRenumbersButKeepsEveryVertexAndTriangle) {
   ASSERT_TRUE(dist.ok());
   const double step = MaxExtent(*in, scene::AttributeSemantic::kPosition) / 4095;
   EXPECT_LE(dist->symmetric_hausdorff(), step * 0.5 * std::sqrt(3.0) * 1.001);
+}
+
+// The fuzz seeds (a textured quad with per-corner normals and texcoords, stored with each
+// schema's description): each decodes, and every prefix of each fails cleanly.
+TEST(Part25RoundTrip, DescriptionSeedsDecodeAndEveryPrefixFailsCleanly) {
+  for (const char* name : {"collada_description", "x3d_description", "xmt_description"}) {
+    SCOPED_TRACE(name);
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(
+        ReadFileBytes(testing::RepoPath(std::string("fuzz/part25_decoder_seeds/") + name + ".mp4"),
+                      1 << 20, &bytes)
+            .ok());
+    auto file = mp4::ReadPart25File(bytes.data(), bytes.size(), DecodeLimits());
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    auto s = part25::DecodeScene(*file, DecodeLimits());
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    ASSERT_EQ(s->geometries.size(), 1u);
+    EXPECT_EQ(s->geometries[0].primitives[0].face_sizes, (std::vector<uint32_t>{4, 3}));
+    ASSERT_EQ(s->textures.size(), 1u);
+    EXPECT_EQ(s->textures[0].bytes.size(), 69u);
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      auto f = mp4::ReadPart25File(bytes.data(), n, DecodeLimits());
+      if (f.ok()) {
+        EXPECT_FALSE(part25::DecodeScene(*f, DecodeLimits()).ok()) << n;
+      }
+    }
+  }
 }
 
 // Every corpus scene of each kind that the readers accept goes through the MP4 and back.
