@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "codec/attributes/attribute_shared.h"
 #include "codec/entropy/arithmetic_decoder.h"
@@ -209,39 +210,53 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
   const bool predict = mode != PredictionMode::kNone;
   const bool parallelogram = mode == PredictionMode::kParallelogram && in.kind != ArrayKind::kInt;
   PredictionCandidate cands[kMaxPredictionCandidates];
-  uint32_t rows_ready = in.progress != nullptr ? 0 : n;
-  for (uint32_t v = 0; v < n; ++v) {
-    if (v >= rows_ready) {
-      rows_ready = WaitForTfanRows(*in.progress, v + 1);
-      if (rows_ready <= v) return CorruptDataError("sc3dmc: connectivity failed to decode");
+  // Called with the concrete (final) source type so that no value read is a virtual call.
+  const uint32_t coded_dim = dim;
+  auto decode_values = [&](auto* source, auto fixed_dim) -> Status {
+    constexpr uint32_t kDim = decltype(fixed_dim)::value;
+    const uint32_t dim = kDim != 0 ? kDim : coded_dim;
+    uint32_t rows_ready = in.progress != nullptr ? 0 : n;
+    for (uint32_t v = 0; v < n; ++v) {
+      if (v >= rows_ready) {
+        rows_ready = WaitForTfanRows(*in.progress, v + 1);
+        if (rows_ready <= v) return CorruptDataError("sc3dmc: connectivity failed to decode");
+      }
+      int64_t* qv = q.data() + size_t{v} * dim;
+      int num = 0;
+      if (predict) num = CollectCandidates<kDim>(v, parallelogram, v2t, q.data(), dim, cands);
+      if (num > 1) {
+        uint32_t best;
+        if (!source->PredictorIndex(&best)) return fail("truncated predictor index");
+        if (best >= static_cast<uint32_t>(num)) return fail("predictor index out of range");
+        for (uint32_t i = 0; i < dim; ++i) {
+          int64_t res;
+          if (!source->Signed(&res)) return fail("bad residual");
+          qv[i] = WrapAdd(res, cands[best].pred[i]);
+        }
+      } else if (v > 0 && predict) {
+        const int64_t* prev = qv - dim;
+        for (uint32_t i = 0; i < dim; ++i) {
+          int64_t res;
+          if (!source->Signed(&res)) return fail("bad residual");
+          qv[i] = WrapAdd(res, prev[i]);
+        }
+      } else {
+        for (uint32_t i = 0; i < dim; ++i) {
+          uint64_t u;
+          if (!source->Unsigned(&u)) return fail("bad value");
+          qv[i] = static_cast<int64_t>(u);
+        }
+      }
+      if (ac && (v & 255) == 0 && ac->overran()) break;
     }
-    int64_t* qv = q.data() + size_t{v} * dim;
-    int num = 0;
-    if (predict) num = CollectCandidates(v, parallelogram, v2t, q.data(), dim, cands);
-    if (num > 1) {
-      uint32_t best;
-      if (!src->PredictorIndex(&best)) return fail("truncated predictor index");
-      if (best >= static_cast<uint32_t>(num)) return fail("predictor index out of range");
-      for (uint32_t i = 0; i < dim; ++i) {
-        int64_t res;
-        if (!src->Signed(&res)) return fail("bad residual");
-        qv[i] = WrapAdd(res, cands[best].pred[i]);
-      }
-    } else if (v > 0 && predict) {
-      const int64_t* prev = qv - dim;
-      for (uint32_t i = 0; i < dim; ++i) {
-        int64_t res;
-        if (!src->Signed(&res)) return fail("bad residual");
-        qv[i] = WrapAdd(res, prev[i]);
-      }
-    } else {
-      for (uint32_t i = 0; i < dim; ++i) {
-        uint64_t u;
-        if (!src->Unsigned(&u)) return fail("bad value");
-        qv[i] = static_cast<int64_t>(u);
-      }
-    }
-    if (ac && (v & 255) == 0 && ac->overran()) break;
+    return Status::Ok();
+  };
+  if (ac && dim == 3) {
+    P25_RETURN_IF_ERROR(decode_values(ac.get(), std::integral_constant<uint32_t, 3>()));
+  } else if (ac) {
+    P25_RETURN_IF_ERROR(decode_values(ac.get(), std::integral_constant<uint32_t, 0>()));
+  } else {
+    P25_RETURN_IF_ERROR(decode_values(ascii.get(), std::integral_constant<uint32_t, 0>()));
   }
   if (ac && ac->overran()) {
     return TruncatedError("sc3dmc: attribute array at offset " + HexOffset(block_offset) +

@@ -35,27 +35,39 @@ inline int64_t WrapMul(int64_t x, int64_t y) {
 // o3dgc scans the triangles of a for those containing b; the set found, the third vertex c and
 // hence the keys and predictions do not depend on the corner order, so rotated rows, and rows in
 // any order, give identical results: the list is the (at most) two smallest distinct keys.
-// Keys are gathered first as int32 triples and only the kept ones get a prediction.
+// Keys are gathered first as int32 triples and only the kept ones get a prediction. kDim != 0
+// fixes the component count at compile time (positions: 3); `dim` is then ignored.
+template <uint32_t kDim = 0>
 inline int CollectCandidates(uint32_t v, bool parallelogram, const VertexTriangles& v2t,
-                             const int64_t* q, uint32_t dim, PredictionCandidate* list) {
+                             const int64_t* q, uint32_t dim_any, PredictionCandidate* list) {
+  const uint32_t dim = kDim != 0 ? kDim : dim_any;
   struct Key {
     int32_t a, b, c;  // neighbour x: (-1, -1, x); parallelogram (a, b, c): (a, b, -c - 1)
   };
-  Key keys[kMaxPredictionCandidates];
+  static_assert(kMaxPredictionCandidates == 2, "the list below keeps two keys");
+  Key keys[2];
   int n = 0;
+  auto same = [](const Key& l, const Key& r) { return l.a == r.a && l.b == r.b && l.c == r.c; };
+  auto less = [](const Key& l, const Key& r) {
+    return l.c != r.c ? l.c < r.c : (l.b != r.b ? l.b < r.b : l.a < r.a);
+  };
   auto insert = [&](int32_t a, int32_t b, int32_t c) {
-    for (int j = 0; j < n; ++j) {
-      const Key& k = keys[j];
-      if (a == k.a && b == k.b && c == k.c) return;
-      const bool less = c != k.c ? c < k.c : (b != k.b ? b < k.b : a < k.a);
-      if (less) {
-        if (n < static_cast<int>(kMaxPredictionCandidates)) ++n;
-        for (int h = n - 1; h > j; --h) keys[h] = keys[h - 1];
-        keys[j] = Key{a, b, c};
-        return;
-      }
+    const Key k{a, b, c};
+    if (n == 0) {
+      keys[0] = k;
+      n = 1;
+    } else if (same(k, keys[0])) {
+      return;
+    } else if (less(k, keys[0])) {
+      keys[1] = keys[0];  // with two keys, the second one drops out
+      keys[0] = k;
+      n = 2;
+    } else if (n == 1) {
+      keys[1] = k;
+      n = 2;
+    } else if (!same(k, keys[1]) && less(k, keys[1])) {
+      keys[1] = k;
     }
-    if (n < static_cast<int>(kMaxPredictionCandidates)) keys[n++] = Key{a, b, c};
   };
   const int32_t vi = static_cast<int32_t>(v);
   const int32_t* others = v2t.others.data();
