@@ -1,6 +1,7 @@
 #include "codec/attributes/attribute_encoder.h"
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "codec/attributes/attribute_shared.h"
@@ -11,6 +12,29 @@ namespace {
 
 // o3dgc's log2 (log(n) / log(2)); kept literally because the predictor choice compares costs.
 double Log2(double x) { return std::log(x) / std::log(2.0); }
+
+// log2(x) for x >= 1 within 2e-7: exponent plus a 1024-step table of the mantissa's log with
+// linear interpolation. Only used to see which predictor is clearly cheaper (below).
+class FastLog2 {
+ public:
+  FastLog2() {
+    for (int i = 0; i <= kSteps; ++i) table_[i] = std::log2(1.0 + static_cast<double>(i) / kSteps);
+  }
+  double operator()(double x) const {
+    uint64_t bits;
+    std::memcpy(&bits, &x, 8);
+    const int exponent = static_cast<int>((bits >> 52) & 0x7FF) - 1023;
+    const uint64_t mantissa = bits & ((uint64_t{1} << 52) - 1);
+    const uint64_t index = mantissa >> (52 - kStepBits);
+    const double frac = static_cast<double>(mantissa & ((uint64_t{1} << (52 - kStepBits)) - 1)) /
+                        static_cast<double>(uint64_t{1} << (52 - kStepBits));
+    return exponent + table_[index] + (table_[index + 1] - table_[index]) * frac;
+  }
+
+ private:
+  static constexpr int kStepBits = 10, kSteps = 1 << kStepBits;
+  double table_[kSteps + 1];
+};
 
 class ValueSink {
  public:
@@ -151,14 +175,42 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
   uint64_t freq_preds[kMaxPredictionCandidates] = {0, 0};
   uint64_t num_symbols = m + 1, num_predictors = kMaxPredictionCandidates;
   PredictionCandidate cands[kMaxPredictionCandidates];
+  static const FastLog2 fast_log2;
   for (uint32_t v = 0; v < n; ++v) {
     const int64_t* qv = q.data() + size_t{v} * dim;
     int num = 0;
-    if (predict) num = CollectCandidates(v, parallelogram, v2t, q.data(), dim, cands);
+    if (predict) {
+      num = dim == 3 ? CollectCandidates<3>(v, parallelogram, v2t, q.data(), dim, cands)
+                     : CollectCandidates(v, parallelogram, v2t, q.data(), dim, cands);
+    }
     if (num > 1) {
       int best = -1;
+      // o3dgc's choice below costs 8 log() calls per vertex. Both candidates share the counts'
+      // denominators, so the difference of their costs is a difference of log2(count + 1) terms:
+      // when the fast estimate of it is clearly away from zero its sign is o3dgc's choice; close
+      // calls (and o3dgc's log2(0) escape quirk) take the exact formula, so the bytes stay the
+      // same as o3dgc's.
+      static_assert(kMaxPredictionCandidates == 2, "two candidates");
+      double fast[2];
+      bool exact = false;
+      for (int p = 0; p < 2; ++p) {
+        double cost = -fast_log2(freq_preds[p] + 1.0);
+        for (uint32_t i = 0; i < dim; ++i) {
+          const uint64_t r = ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
+          if (r < m) {
+            cost -= fast_log2(freq_symbols[r] + 1.0);
+          } else if (r == m) {
+            exact = true;
+          } else {
+            cost += -fast_log2(freq_symbols[m] + 1.0) + fast_log2(static_cast<double>(r - m));
+          }
+        }
+        fast[p] = cost;
+      }
+      if (!exact && std::fabs(fast[0] - fast[1]) > 1e-4) best = fast[1] < fast[0] ? 1 : 0;
+      const bool need_exact = best < 0;
       double best_cost = 1.79769e+308;
-      for (int p = 0; p < num; ++p) {
+      for (int p = 0; need_exact && p < num; ++p) {
         double cost = -Log2((freq_preds[p] + 1.0) / num_predictors);
         for (uint32_t i = 0; i < dim; ++i) {
           const uint64_t r = ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
