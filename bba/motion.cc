@@ -34,7 +34,7 @@ Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame) {
     const double x = v ? v[c] : 0.0;
     const int axis = ChannelAxis(ch);
     if (IsPosition(ch)) {
-      t[axis] += x;
+      if (v) t[axis] = x;  // a position channel replaces the offset on its axis
     } else if (IsRotation(ch)) {
       if (x != 0) ops = MatMul(ops, MatAxisRotation(axis, DegToRad(x)));
     } else if (v) {  // scale: absent from the rest pose (all channels 0 would collapse it)
@@ -64,7 +64,7 @@ std::vector<Mat4> GlobalMatrices(const Skeleton& s, const double* frame) {
       const double x = v ? v[c] : 0.0;
       const int axis = ChannelAxis(ch);
       if (IsPosition(ch)) {
-        t[axis] += x;
+        if (v) t[axis] = x;
       } else if (IsRotation(ch)) {
         if (x != 0) ops = MatMul(ops, MatAxisRotation(axis, DegToRad(x)));
       } else if (v) {

@@ -1,12 +1,15 @@
 // p25 bba: a BVH-style motion (skeleton + per-frame channel values) and its forward kinematics.
 //
 // Forward kinematics follows the seed thesis, chapter 4.3:
-//   local(j)  = T(offset_j + position channels) * [rotation/scale channels composed in file order]
+//   local(j)  = T(t_j) * [rotation/scale channels composed in file order], where t_j is the
+//              offset with each axis that has a position channel replaced by the channel's value
 //              e.g. "CHANNELS 3 Zrotation Xrotation Yrotation" gives R = Rz * Rx * Ry   (eq. 4.1)
 //              as a homogeneous roto-translation matrix                                  (eq. 4.2)
 //   global(j) = global(parent(j)) * local(j)                                             (eq. 4.3)
-// Position channels are ADDED to the rest offset (the seed: "T represent the summation of a bone's
-// base position and frame translation data"). Rotations are right-handed, in degrees.
+// Position channels REPLACE the rest offset on their axis (as Blender's BVH importer reads them,
+// and as the Bandai-Namco files are written: their non-root position channels repeat the
+// OFFSET); the seed's "summation of a bone's base position and frame translation data" is the
+// same thing for its data, whose root offsets are zero. Rotations are right-handed, in degrees.
 // All functions here are total for a Motion that passes Validate(); they never throw.
 #pragma once
 

@@ -153,7 +153,7 @@ StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const Bo
       for (size_t c = 0; c < joint.channels.size(); ++c) {
         if (!IsPosition(joint.channels[c])) continue;
         const int a = ChannelAxis(joint.channels[c]);
-        frame[toff[moving_root] + c] = w[a] * scale - joint.offset[a];
+        frame[toff[moving_root] + c] = w[a] * scale;
       }
     }
   }

@@ -167,7 +167,7 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
           Vec3 t = joint.offset;
           for (size_t c = 0; c < joint.channels.size(); ++c) {
             if (IsPosition(joint.channels[c])) {
-              t[ChannelAxis(joint.channels[c])] += m.Frame(f)[offsets[j] + c];
+              t[ChannelAxis(joint.channels[c])] = m.Frame(f)[offsets[j] + c];
             }
           }
           for (double v : t) o.push_back(static_cast<float>(v));
@@ -404,7 +404,7 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
       const Joint& joint = m.skeleton.joints[j];
       size_t c = offsets[j];
       if (joint.channels.size() == 6) {
-        for (int a = 0; a < 3; ++a) frame[c + a] = tt[a] - joint.offset[a];
+        for (int a = 0; a < 3; ++a) frame[c + a] = tt[a];
         c += 3;
       }
       std::array<double, 3> hint;

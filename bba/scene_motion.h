@@ -6,7 +6,7 @@
 // parent -> child; each End Site becomes a NodeKind::kSite leaf "<joint>_end" with a kTranslate.
 // One scene::Animation "<name>" holds per joint a LINEAR sampler of rotation quaternions
 // (x, y, z, w; 4 components, target_path "rotation") when the joint has rotation channels, and a
-// translation sampler (offset + position channels, "translation") when it has position
+// translation sampler (position channels replacing the offset, "translation") when it has position
 // channels; key times are frame * frame_time. Values are floats (the scene model's type), so a
 // round trip is exact to float precision (~1e-7 relative), not bit-exact.
 //
