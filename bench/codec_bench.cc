@@ -1,6 +1,6 @@
 // Codec benchmark: one (codec, mesh, position bits, attributes) measurement per process.
 //
-// usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--samples N]
+// usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--normal-bits N] [--samples N]
 //   CODEC: p25-tfan | draco-cl7 | draco-cl10 | meshopt
 // Prints one JSON object: bytes, bits per vertex, median encode and decode times (ms, over the
 // repeats, in this process), peak RSS above the loaded input, and the geometric error of the
@@ -23,6 +23,8 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "bench/p25_codec_adapter.h"
@@ -42,7 +44,56 @@ struct Input {
 struct Decoded {
   std::vector<float> positions;
   std::vector<int32_t> triangles;
+  std::vector<float> normals;  // per decoded vertex, when coded
 };
+
+// Angular error of decoded normals (degrees): each decoded vertex is matched to the nearest input
+// vertex by position (a hash grid of 2-step cells; decoders renumber vertices), and the angle
+// between the unit normals is taken. Returns {mean, max}; {-1, -1} without normals.
+std::pair<double, double> NormalErrorDeg(const std::vector<float>& in_pos, const std::vector<float>& in_nrm,
+                                         const Decoded& d, double cell) {
+  if (in_nrm.empty() || d.normals.size() != d.positions.size() || d.positions.empty()) return {-1, -1};
+  auto key = [&](const float* p, int dx, int dy, int dz) {
+    const int64_t x = static_cast<int64_t>(std::floor(p[0] / cell)) + dx;
+    const int64_t y = static_cast<int64_t>(std::floor(p[1] / cell)) + dy;
+    const int64_t z = static_cast<int64_t>(std::floor(p[2] / cell)) + dz;
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  std::unordered_multimap<int64_t, uint32_t> grid;
+  grid.reserve(in_pos.size() / 3);
+  for (uint32_t i = 0; i < in_pos.size() / 3; ++i) grid.emplace(key(&in_pos[i * 3], 0, 0, 0), i);
+  double sum = 0, worst = 0;
+  size_t n = d.positions.size() / 3;
+  for (size_t v = 0; v < n; ++v) {
+    const float* p = &d.positions[v * 3];
+    double best = 1e300;
+    uint32_t bi = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto range = grid.equal_range(key(p, dx, dy, dz));
+          for (auto it = range.first; it != range.second; ++it) {
+            const float* q = &in_pos[it->second * 3];
+            const double dd = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                              (p[2] - q[2]) * (p[2] - q[2]);
+            if (dd < best) {
+              best = dd;
+              bi = it->second;
+            }
+          }
+        }
+    const float* a = &in_nrm[bi * 3];
+    const float* b = &d.normals[v * 3];
+    const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    const double lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    double c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / std::max(1e-30, la * lb);
+    c = std::max(-1.0, std::min(1.0, c));
+    const double deg = std::acos(c) * 180.0 / M_PI;
+    sum += deg;
+    worst = std::max(worst, deg);
+  }
+  return {sum / n, worst};
+}
 
 // VmHWM / VmRSS from /proc/self/status (kB); -1 if unreadable.
 long StatusKb(const char* key) {
@@ -155,11 +206,11 @@ struct DracoCodec {
     }
   }
 
-  std::vector<uint8_t> Encode(int bits, bool normals) {
+  std::vector<uint8_t> Encode(int bits, bool normals, int normal_bits) {
     draco::Encoder enc;
     enc.SetSpeedOptions(speed, speed);
     enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-    if (normals) enc.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, 10);
+    if (normals) enc.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, normal_bits);
     draco::EncoderBuffer buf;
     if (!enc.EncodeMeshToBuffer(*mesh, &buf).ok()) return {};
     return std::vector<uint8_t>(buf.data(), buf.data() + buf.size());
@@ -177,6 +228,11 @@ struct DracoCodec {
     out->positions.resize(dm.num_points() * 3);
     for (draco::PointIndex i(0); i < dm.num_points(); ++i)
       pa->GetMappedValue(i, &out->positions[i.value() * 3]);
+    if (const draco::PointAttribute* na = dm.GetNamedAttribute(draco::GeometryAttribute::NORMAL)) {
+      out->normals.resize(dm.num_points() * 3);
+      for (draco::PointIndex i(0); i < dm.num_points(); ++i)
+        na->GetMappedValue(i, &out->normals[i.value() * 3]);
+    }
     out->triangles.resize(dm.num_faces() * 3);
     for (draco::FaceIndex f(0); f < dm.num_faces(); ++f)
       for (int k = 0; k < 3; ++k) out->triangles[f.value() * 3 + k] = static_cast<int32_t>(dm.face(f)[k].value());
@@ -264,6 +320,14 @@ struct MeshoptCodec {
       std::memcpy(p, &vs[i * vsize], 8);
       for (int d = 0; d < 3; ++d) out->positions[i * 3 + d] = lo[d] + p[d] * scale;
     }
+    if (with_normals) {
+      out->normals.resize(nv * 3);
+      for (size_t i = 0; i < nv; ++i) {
+        int8_t n[4];
+        std::memcpy(n, &vs[i * vsize + 8], 4);
+        for (int d = 0; d < 3; ++d) out->normals[i * 3 + d] = n[d] / 127.0f;
+      }
+    }
     out->triangles.assign(idx.begin(), idx.end());
     return true;
   }
@@ -278,7 +342,7 @@ double Median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--samples N]\n");
+    std::fprintf(stderr, "usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--normal-bits N] [--samples N]\n");
     return 1;
   }
   std::string codec = argv[1], path = argv[2];
@@ -287,11 +351,13 @@ int main(int argc, char** argv) {
   int repeats = 5;
   int decode_repeats = -1;  // --decode-repeats N: profile decoding (encodes `repeats` times)
   unsigned threads = 0;     // --threads N: p25 decoder threads (0 = library default)
+  int normal_bits = 10;     // --normal-bits N: p25 / Draco normal quantization
   uint64_t samples = 200000;
   for (int i = 4; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--normals") normals = true;
     else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--normal-bits" && i + 1 < argc) normal_bits = std::atoi(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (a == "--decode-repeats" && i + 1 < argc) decode_repeats = std::max(1, std::atoi(argv[++i]));
     else if (a == "--samples" && i + 1 < argc) samples = std::strtoull(argv[++i], nullptr, 10);
@@ -310,16 +376,17 @@ int main(int argc, char** argv) {
   std::function<bool(Decoded*)> decode;
   if (codec == "draco-cl7" || codec == "draco-cl10") {
     draco.Prepare(in);  // building draco::Mesh is input conversion, not timed
-    encode = [&] { return draco.Encode(bits, normals); };
+    encode = [&] { return draco.Encode(bits, normals, normal_bits); };
     decode = [&](Decoded* d) { return draco.Decode(bytes, d); };
   } else if (codec == "meshopt") {
     encode = [&] { return meshopt.Encode(in, bits, normals); };
     decode = [&](Decoded* d) { return meshopt.Decode(bytes, d); };
   } else if (codec == "p25-tfan") {
     p25codec.Prepare(in.positions, in.triangles, normals ? in.normals : std::vector<float>());
-    encode = [&] { return p25codec.Encode(bits, 10); };
+    encode = [&] { return p25codec.Encode(bits, normal_bits); };
     decode = [&](Decoded* d) {
-      return d ? p25codec.Decode(bytes, &d->positions, &d->triangles) : p25codec.Decode(bytes, nullptr, nullptr);
+      return d ? p25codec.Decode(bytes, &d->positions, &d->triangles, &d->normals)
+               : p25codec.Decode(bytes, nullptr, nullptr, nullptr);
     };
   } else {
     std::fprintf(stderr, "unknown codec %s\n", codec.c_str());
@@ -363,14 +430,26 @@ int main(int argc, char** argv) {
     rms = dist->symmetric_rms() / dist->diagonal;
     haus = dist->symmetric_hausdorff() / dist->diagonal;
   }
+  // Normals: the position grid step over the largest extent sets the matching cell.
+  double ext = 0;
+  for (int dd = 0; dd < 3; ++dd) {
+    float lo = 1e30f, hi = -1e30f;
+    for (size_t i = dd; i < in.positions.size(); i += 3) {
+      lo = std::min(lo, in.positions[i]);
+      hi = std::max(hi, in.positions[i]);
+    }
+    ext = std::max(ext, double(hi) - lo);
+  }
+  const auto nerr = normals ? NormalErrorDeg(in.positions, in.normals, decoded, 2 * ext / ((1u << bits) - 1))
+                            : std::pair<double, double>(-1, -1);
   const size_t raw = in.positions.size() * 4 + in.normals.size() * 4 + in.triangles.size() * 4;
   std::printf(
-      "{\"codec\":\"%s\",\"mesh\":\"%s\",\"bits\":%d,\"normals\":%s,\"vertices\":%zu,"
+      "{\"codec\":\"%s\",\"mesh\":\"%s\",\"bits\":%d,\"normal_bits\":%d,\"normals\":%s,\"vertices\":%zu,"
       "\"triangles\":%zu,\"bytes\":%zu,\"bpv\":%.4f,\"encode_ms\":%.3f,\"decode_ms\":%.3f,\"decode_ms_min\":%.3f,"
       "\"encode_peak_rss_above_input_kb\":%ld,\"peak_rss_above_input_kb\":%ld,\"peak_rss_kb\":%ld,\"raw_bytes\":%zu,\"rms_rel\":%.4e,"
-      "\"hausdorff_rel\":%.4e}\n",
-      codec.c_str(), path.c_str(), bits, normals ? "true" : "false", in.vertices(),
+      "\"hausdorff_rel\":%.4e,\"normal_mean_deg\":%.4f,\"normal_max_deg\":%.4f}\n",
+      codec.c_str(), path.c_str(), bits, normal_bits, normals ? "true" : "false", in.vertices(),
       in.triangles.size() / 3, bytes.size(), bytes.size() * 8.0 / in.vertices(), Median(enc_ms),
-      Median(dec_ms), *std::min_element(dec_ms.begin(), dec_ms.end()), rss_encode_peak - rss_loaded, rss_peak - rss_loaded, rss_peak, raw, rms, haus);
+      Median(dec_ms), *std::min_element(dec_ms.begin(), dec_ms.end()), rss_encode_peak - rss_loaded, rss_peak - rss_loaded, rss_peak, raw, rms, haus, nerr.first, nerr.second);
   return 0;
 }

@@ -33,13 +33,14 @@ class P25Codec {
   unsigned threads = 0;
 
   bool Decode(const std::vector<uint8_t>& bytes, std::vector<float>* positions,
-              std::vector<int32_t>* triangles) {
+              std::vector<int32_t>* triangles, std::vector<float>* normals) {
     p25::codec::Sc3dmcDecodeOptions o;
     o.threads = threads;
     auto r = p25::codec::DecodeSc3dmc(bytes.data(), bytes.size(), p25::DecodeLimits(), o);
     if (!r.ok()) return false;
     if (positions) *positions = std::move(r->positions);
     if (triangles) *triangles = std::move(r->triangles);
+    if (normals) *normals = std::move(r->normals);
     return true;
   }
 

@@ -21,7 +21,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.environ.get("P25_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
 MESHES = ["bunny.ply", "nefertiti.ply", "igea.ply", "human_neutral.obj", "igea_loop1.ply.xz",
           "igea_loop2.ply.xz"]
-CODECS = ["p25-tfan", "draco-cl7", "draco-cl10", "meshopt"]
+CODECS = ["p25-tfan", "p25-tfan-qn9", "draco-cl7", "draco-cl10", "meshopt"]
+# Normals are quantized to 10 bits for every codec; p25's 10-bit normals (SC3DMC surface-normal
+# prediction) come out about twice as precise as Draco's 10-bit octahedral ones (the table's
+# angular errors), so p25 also runs at 9 normal bits ("p25-tfan-qn9", positions+normals rows
+# only), the setting whose error is closest to Draco's 10 bits.
 BITS = [8, 10, 11, 12, 14]
 
 
@@ -62,10 +66,15 @@ def main():
         for normals in (False, True):
             for b in bits:
                 for c in codecs:
+                    if c == "p25-tfan-qn9" and not normals:
+                        continue
                     reps = args.repeats if "loop2" not in m else max(1, min(args.repeats, 3))
-                    cmd = [bench, c, path, str(b), "--repeats", str(reps)]
+                    cmd = [bench, "p25-tfan" if c == "p25-tfan-qn9" else c, path, str(b),
+                           "--repeats", str(reps)]
                     if normals:
                         cmd.append("--normals")
+                    if c == "p25-tfan-qn9":
+                        cmd += ["--normal-bits", "9"]
                     r = subprocess.run(cmd, capture_output=True, text=True)
                     if r.returncode != 0:
                         rows.append({"codec": c, "mesh": m, "bits": b, "normals": normals,
@@ -73,18 +82,20 @@ def main():
                     else:
                         row = json.loads(r.stdout)
                         row["mesh"] = m
+                        row["codec"] = c
                         rows.append(row)
                     print(json.dumps(rows[-1]), file=sys.stderr)
-    lines = ["| mesh | attrs | bits | codec | bytes | bpv | enc ms | dec ms | peak MB over input | RMS/diag | Hausdorff/diag |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| mesh | attrs | bits | codec | bytes | bpv | enc ms | dec ms | enc peak MB over input | RMS/diag | Hausdorff/diag | normal err mean / max deg |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         attrs = "pos+nrm" if r["normals"] else "pos"
         if "error" in r:
-            lines.append(f"| {r['mesh']} | {attrs} | {r['bits']} | {r['codec']} | error: {r['error'][:60]} | | | | | | |")
+            lines.append(f"| {r['mesh']} | {attrs} | {r['bits']} | {r['codec']} | error: {r['error'][:60]} | | | | | | | |")
             continue
         lines.append(f"| {r['mesh']} | {attrs} | {r['bits']} | {r['codec']} | {r['bytes']} | {r['bpv']:.2f} | "
-                     f"{r['encode_ms']:.1f} | {r['decode_ms']:.1f} | {r['peak_rss_above_input_kb']/1024:.1f} | "
-                     f"{r['rms_rel']:.2e} | {r['hausdorff_rel']:.2e} |")
+                     f"{r['encode_ms']:.1f} | {r['decode_ms']:.1f} | {r['encode_peak_rss_above_input_kb']/1024:.1f} | "
+                     f"{r['rms_rel']:.2e} | {r['hausdorff_rel']:.2e} | "
+                     + (f"{r['normal_mean_deg']:.3f} / {r['normal_max_deg']:.3f} |" if r['normals'] else "|"))
     table = "\n".join(lines) + "\n"
     if args.markdown:
         with open(args.markdown, "w") as fh:
