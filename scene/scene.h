@@ -278,6 +278,8 @@ struct Node {
 
 struct Asset {
   std::string generator, version, copyright, title;
+  // ISO 8601 dates as the source gave them (COLLADA <created>/<modified>); empty when absent.
+  std::string created, modified;
   double unit_meter = 1.0;
   std::string unit_name;
   std::string up_axis;  // "Y_UP", "Z_UP", "X_UP" or ""

@@ -502,6 +502,10 @@ void Reader::ReadAsset(xmlNode* n) {
       }
     } else if (Named(c, "title")) {
       a.title = Trim(Text(c));
+    } else if (Named(c, "created")) {
+      a.created = Trim(Text(c));
+    } else if (Named(c, "modified")) {
+      a.modified = Trim(Text(c));
     } else if (Named(c, "unit")) {
       std::string m = Attr(c, "meter");
       if (!m.empty()) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <set>
@@ -319,13 +320,18 @@ void Writer::WriteAsset() {
     Line("<copyright>" + Escape(a.copyright) + "</copyright>");
   }
   Close("contributor");
+  // The source's dates are kept, so that writing the same scene twice gives the same bytes (the
+  // MP4 scene description, the conformance suite). A scene without them gets the time of writing,
+  // or SOURCE_DATE_EPOCH when set (reproducible builds).
   char when[32];
   std::time_t t = std::time(nullptr);
+  if (const char* epoch = std::getenv("SOURCE_DATE_EPOCH")) t = static_cast<std::time_t>(std::atoll(epoch));
   std::tm tm{};
   gmtime_r(&t, &tm);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  Line(std::string("<created>") + when + "</created>");
-  Line(std::string("<modified>") + when + "</modified>");
+  auto date = [&](const std::string& d) { return d.empty() ? std::string(when) : Escape(d); };
+  Line("<created>" + date(a.created) + "</created>");
+  Line("<modified>" + date(a.modified.empty() ? a.created : a.modified) + "</modified>");
   if (!a.title.empty()) Line("<title>" + Escape(a.title) + "</title>");
   if (a.unit_meter != 1.0 || !a.unit_name.empty()) {
     std::string u = "<unit meter=\"" + Num(a.unit_meter) + "\"";
