@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace p25::scene {
@@ -307,7 +308,7 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
       add(std::string(AttributeSemanticName(at.semantic)) + " layout differs");
       return;
     }
-    if (o.exact_connectivity) {
+    if (o.exact_connectivity || o.renumbered_connectivity) {
       std::string aw =
           std::string(AttributeSemanticName(at.semantic)) + "[" + std::to_string(at.set) + "]";
       if (at.count() != bt.count()) {
@@ -332,7 +333,8 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
       return;
     }
   }
-  if (o.exact_connectivity && a.corner_indices.size() != b.corner_indices.size()) {
+  if ((o.exact_connectivity || o.renumbered_connectivity) &&
+      a.corner_indices.size() != b.corner_indices.size()) {
     add("corner count " + std::to_string(a.corner_indices.size()) + " vs " +
         std::to_string(b.corner_indices.size()));
     return;
@@ -387,11 +389,65 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
     }
     return "";
   };
+  // Renumbered connectivity: per index array (0 corner_indices, 1 + p the value indices of pair
+  // p), the one-to-one map between a's and b's value numbers found so far, both ways.
+  const bool renumbered = o.renumbered_connectivity && !o.exact_connectivity;
+  std::vector<std::unordered_map<int64_t, int64_t>> a_to_b(1 + pairs.size()),
+      b_to_a(1 + pairs.size());
+  // Whether rotation r of face f's indices agrees with the maps (extended by the face itself);
+  // with `commit` the extension is kept. Returns the first conflict, or "".
+  auto renumber_conflict = [&](size_t f, uint32_t s, uint32_t r, bool commit) -> std::string {
+    if (base + s > a.corner_indices.size() || base + s > b.corner_indices.size()) {
+      return "corner indices end before the face";
+    }
+    std::vector<std::unordered_map<int64_t, int64_t>> ab(a_to_b.size()), ba(a_to_b.size());
+    for (uint32_t k = 0; k < s; ++k) {
+      const size_t ka = base + k, kb = base + (k + r) % s;
+      for (size_t j = 0; j < a_to_b.size(); ++j) {
+        const int64_t ia = j == 0 ? a.corner_indices[ka] : ValueIndex(a, *pairs[j - 1].x, f, ka);
+        const int64_t ib = j == 0 ? b.corner_indices[kb] : ValueIndex(b, *pairs[j - 1].y, f, kb);
+        auto seen = [&](const std::unordered_map<int64_t, int64_t>& m, int64_t from, int64_t to) {
+          auto it = m.find(from);
+          return it == m.end() || it->second == to;
+        };
+        if (!seen(a_to_b[j], ia, ib) || !seen(b_to_a[j], ib, ia) || !seen(ab[j], ia, ib) ||
+            !seen(ba[j], ib, ia)) {
+          return "corner " + std::to_string(k) + " " +
+                 (j == 0 ? std::string("position")
+                         : std::string(AttributeSemanticName(pairs[j - 1].x->semantic))) +
+                 " index " + std::to_string(ia) + " vs " + std::to_string(ib) +
+                 " is not a consistent renumbering";
+        }
+        ab[j][ia] = ib;
+        ba[j][ib] = ia;
+      }
+    }
+    if (commit) {
+      for (size_t j = 0; j < a_to_b.size(); ++j) {
+        a_to_b[j].insert(ab[j].begin(), ab[j].end());
+        b_to_a[j].insert(ba[j].begin(), ba[j].end());
+      }
+    }
+    return "";
+  };
   for (size_t f = 0; f < a.face_sizes.size(); ++f) {
     const uint32_t s = a.face_sizes[f];
     bool found = false;
-    for (uint32_t r = 0; r < s && !found; ++r)
-      found = mismatch(f, s, r, o.exact_connectivity).empty();
+    for (uint32_t r = 0; r < s && !found; ++r) {
+      found = mismatch(f, s, r, o.exact_connectivity).empty() &&
+              (!renumbered || renumber_conflict(f, s, r, false).empty());
+      if (found && renumbered) renumber_conflict(f, s, r, true);
+    }
+    if (!found && renumbered) {
+      for (uint32_t r = 0; r < s; ++r) {
+        if (mismatch(f, s, r, false).empty()) {
+          add("face " + std::to_string(f) + " its values agree under rotation " +
+              std::to_string(r) + " but not its connectivity (" +
+              renumber_conflict(f, s, r, false) + ")");
+          return;
+        }
+      }
+    }
     if (!found) {
       // Say why: the values may agree under some rotation while the indices do not.
       std::string why;

@@ -29,6 +29,12 @@ struct CompareOptions {
   // attribute's value count, binding and whether it is indexed must agree — the connectivity is
   // then the same up to where each face starts. For codec round trips that keep the vertex order.
   bool exact_connectivity = false;
+  // With allow_face_rotation: as exact_connectivity, except that each index array (corner
+  // indices, each attribute's value indices) may come back renumbered: a one-to-one map between
+  // the two sides' value numbers must carry every corner's index on one side to the other's
+  // (value counts, bindings and whether indexed still agree). For codec round trips that
+  // renumber vertices and values (P25M version 2 unweld maps). exact_connectivity wins if both.
+  bool renumbered_connectivity = false;
   bool compare_names = true;    // node/mesh/material ids and names
   bool compare_extras = true;   // Extra elements (only meaningful within one format)
   bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares
