@@ -114,6 +114,32 @@ bool FanToPolygon(const int32_t* t, uint32_t s, std::vector<int32_t>* out) {
   return false;
 }
 
+// Renumbers `values` (comps per value) so that value idx[i] becomes value i, the values idx does
+// not name following in their order, and makes idx the identity. Returns false, changing nothing,
+// when idx names a value twice or is out of range.
+template <typename T>
+bool RenumberToCornerOrder(std::vector<int32_t>* idx, int comps, std::vector<T>* values) {
+  const size_t n = static_cast<size_t>(comps);
+  const size_t count = values->size() / n;
+  std::vector<int64_t> to(count, -1);
+  for (size_t i = 0; i < idx->size(); ++i) {
+    const int32_t x = (*idx)[i];
+    if (x < 0 || static_cast<size_t>(x) >= count || to[static_cast<size_t>(x)] >= 0) return false;
+    to[static_cast<size_t>(x)] = static_cast<int64_t>(i);
+  }
+  int64_t next = static_cast<int64_t>(idx->size());
+  for (int64_t& t : to) {
+    if (t < 0) t = next++;
+  }
+  std::vector<T> out(values->size());
+  for (size_t v = 0; v < count; ++v) {
+    std::copy_n(&(*values)[v * n], n, &out[static_cast<size_t>(to[v]) * n]);
+  }
+  *values = std::move(out);
+  for (size_t i = 0; i < idx->size(); ++i) (*idx)[i] = static_cast<int32_t>(i);
+  return true;
+}
+
 }  // namespace
 
 StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& m) {
@@ -457,6 +483,11 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
       for (size_t f = 0; f < m.face_sizes.size(); ++f) {
         for (uint32_t k = 0; k < m.face_sizes[f]; ++k, ++c) {
           int32_t value = map.values[static_cast<size_t>(corner_vertex[c]) * dim + 1 + static_cast<size_t>(slot)];
+          if (value < 0) {
+            return CorruptDataError("face " + std::to_string(f) + " corner " + std::to_string(k) +
+                                    " has no " + scene::AttributeSemanticName(a.semantic) +
+                                    " value in the index map");
+          }
           if (per_face) {
             idx[f] = value;
           } else {
@@ -468,6 +499,16 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
       // data needs the identity order (value i at corner i); anything else keeps its indices.
       bool identity = true;
       for (size_t i = 0; i < idx.size() && identity; ++i) identity = idx[i] == static_cast<int32_t>(i);
+      if (direct && !identity) {
+        // A map numbered in first-use order (P25M version 2) renumbers values; the file had no
+        // index array, so number them in corner (face) order instead when every value belongs
+        // to one corner (face), as direct data does: values no corner uses follow, in order.
+        if (a.is_int) {
+          identity = RenumberToCornerOrder(&idx, a.components, &a.ints);
+        } else {
+          identity = RenumberToCornerOrder(&idx, a.components, &a.floats);
+        }
+      }
       if (!(direct && identity)) a.indices = std::move(idx);
     }
     return Status::Ok();

@@ -2,7 +2,7 @@
 //
 // SC3DMC codes triangles with per-vertex attributes. The scene model also has polygons and
 // per-corner / per-face attributes with their own index arrays (OBJ v/vt/vn, X3D texCoordIndex,
-// COLLADA input offsets). The rule (docs/bitstream.md, "p25 mesh adaptation"):
+// COLLADA input offsets). The rule (docs/bitstream.md §2.1, "Mesh adaptation"):
 //  * Polygons are fan-triangulated (corner 0 with each following edge); `face_sizes` records the
 //    split so that ArraysToMesh gives the same polygons back (the codec must then preserve the
 //    triangle order).
@@ -10,10 +10,12 @@
 //  * Otherwise every distinct corner tuple (position index, index of each non-per-vertex
 //    attribute) becomes one coded vertex ("unwelding"), in order of first use; an int attribute
 //    of type kIndex carries, per coded vertex, the original position index and each attribute's
-//    original value index, so that the decoder rebuilds the index arrays exactly. Positions that
-//    no face uses are appended as extra coded vertices, and so are attribute values that no
-//    corner uses (on vertices that repeat position 0), so every value array comes back whole;
-//    only a mesh without positions cannot carry them (counted in `dropped_values`).
+//    original value index, so that the decoder rebuilds the index arrays exactly (P25M version 2
+//    codes the map in the side info instead, renumbered in first-use order: part25/unweld_map.h;
+//    ArraysToMesh accepts either numbering and puts direct per-corner data back in corner order).
+//    Positions that no face uses are appended as extra coded vertices, and so are attribute
+//    values that no corner uses (on vertices that repeat position 0), so every value array comes
+//    back whole; only a mesh without positions cannot carry them (counted in `dropped_values`).
 #pragma once
 
 #include <cstdint>

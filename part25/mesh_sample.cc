@@ -1,18 +1,23 @@
 #include "part25/mesh_sample.h"
 
+#include <algorithm>
+#include <cstring>
+
 #include "codec/bitio/byte_reader.h"
 #include "codec/bitio/byte_writer.h"
 #include "codec/sc3dmc_decoder.h"
 #include "codec/sc3dmc_header.h"
 #include "part25/mesh_adapter.h"
+#include "part25/unweld_map.h"
 
 namespace p25::part25 {
 namespace {
 
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
-constexpr uint8_t kVersion = 1;
+constexpr uint8_t kVersion = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
+constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in the side info
 constexpr uint32_t kMaxNameLength = 1024;
 
 }  // namespace
@@ -22,13 +27,44 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
                                                 MeshSampleInfo* info) {
   P25_ASSIGN_OR_RETURN(AdaptedMesh adapted, MeshToArrays(mesh));
   if (!adapted.face_sizes.empty()) settings.keep_triangle_order = true;
-  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, codec::EncodeSc3dmc(adapted.arrays, settings));
+  // Unless the input vertex order is kept (which gives the file's own indices back through the
+  // map as an SC3DMC int attribute), the map leaves the SC3DMC stream and is coded in the side
+  // info in first-use order over the decoded vertices (part25/unweld_map.h).
+  const bool coded_map = adapted.unwelded && !settings.keep_vertex_order;
+  codec::IntAttribute map;
+  if (coded_map) {
+    map = std::move(adapted.arrays.int_attributes.back());
+    adapted.arrays.int_attributes.pop_back();
+  }
+  codec::EncodeInfo encode_info;
+  P25_ASSIGN_OR_RETURN(
+      std::vector<uint8_t> bytes,
+      codec::EncodeSc3dmc(adapted.arrays, settings, coded_map ? &encode_info : nullptr));
   const size_t sc3dmc_bytes = bytes.size();
+  std::vector<uint8_t> map_block;
+  if (coded_map) {
+    // The map is coded against what the decoder will see: the stream's decoded positions (equal
+    // inputs can quantize alike) and triangles, in its vertex order.
+    P25_ASSIGN_OR_RETURN(codec::MeshArrays decoded,
+                         codec::DecodeSc3dmc(bytes.data(), bytes.size(), DecodeLimits()));
+    const std::vector<uint32_t>& order = encode_info.decoded_to_input_vertex;
+    const size_t dim = map.dim;
+    if (order.size() != decoded.num_vertices() || map.values.size() != order.size() * dim) {
+      return InvalidArgumentError("p25 mesh sample: the encoder's vertex order does not match");
+    }
+    std::vector<int32_t> rows(map.values.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+      std::copy_n(&map.values[static_cast<size_t>(order[i]) * dim], dim, &rows[i * dim]);
+    }
+    NumberInFirstUseOrder(map.dim, &rows);
+    P25_ASSIGN_OR_RETURN(map_block, EncodeUnweldMap(decoded, map.dim, rows));
+  }
   codec::ByteWriter w;
   w.WriteBytes(kMagic, 4);
   w.WriteUChar(kVersion);
   w.WriteUChar(static_cast<uint8_t>((adapted.unwelded ? kFlagUnwelded : 0) |
-                                    (adapted.face_sizes.empty() ? 0 : kFlagFaceSizes)));
+                                    (adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) |
+                                    (coded_map ? kFlagCodedMap : 0)));
   w.WriteUInt32(static_cast<uint32_t>(mesh.attributes.size()));
   for (const scene::Attribute& a : mesh.attributes) {
     w.WriteUChar(static_cast<uint8_t>(a.semantic));
@@ -54,6 +90,11 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
       w.WriteUInt32(r.first);
       w.WriteUInt32(r.second);
     }
+  }
+  if (coded_map) {
+    w.WriteUChar(static_cast<uint8_t>(map.dim));
+    w.WriteUInt32(static_cast<uint32_t>(map_block.size()));
+    w.WriteBytes(map_block.data(), map_block.size());
   }
   const std::vector<uint8_t>& side = w.bytes();
   bytes.insert(bytes.end(), side.begin(), side.end());
@@ -84,11 +125,17 @@ StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const D
   if (std::memcmp(magic, kMagic, 4) != 0) return r.Corrupt("p25 mesh side info", "bad magic");
   uint8_t version = 0, flags = 0;
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info version", &version));
-  if (version != kVersion) {
-    return UnsupportedError("p25 mesh side info version " + std::to_string(version) + " (this p25 reads 1)");
+  if (version < 1 || version > kVersion) {
+    return UnsupportedError("p25 mesh side info version " + std::to_string(version) +
+                            " (this p25 reads 1 and 2)");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
-  if (flags & ~(kFlagUnwelded | kFlagFaceSizes)) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
+  const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0);
+  if (flags & ~known) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
+  if ((flags & kFlagCodedMap) && !(flags & kFlagUnwelded)) {
+    return r.Corrupt("p25 mesh side info flags",
+                     "a coded unweld map on a mesh that is not unwelded");
+  }
   uint32_t count = 0;
   P25_RETURN_IF_ERROR(r.ReadUInt32("attribute count", &count));
   P25_RETURN_IF_ERROR(CheckLimit(count, limits.max_attributes, "attribute count"));
@@ -138,6 +185,25 @@ StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const D
     if (faces > arrays.num_triangles()) return r.Corrupt("face sizes", "more faces than triangles");
     face_sizes.reserve(static_cast<size_t>(faces));
     for (auto& x : rl) face_sizes.insert(face_sizes.end(), x.second, x.first);
+  }
+  if (flags & kFlagCodedMap) {
+    uint8_t dim = 0;
+    uint32_t map_bytes = 0;
+    P25_RETURN_IF_ERROR(r.ReadUChar("unweld map dimension", &dim));
+    if (dim < 1 || dim > codec::kMaxAttributeDim) {
+      return r.Corrupt("unweld map dimension", std::to_string(dim) + " outside 1..31");
+    }
+    P25_RETURN_IF_ERROR(r.ReadUInt32("unweld map byte count", &map_bytes));
+    const size_t map_offset = r.offset();
+    const uint8_t* block = nullptr;
+    P25_RETURN_IF_ERROR(r.ReadSpan(map_bytes, "unweld map", &block));
+    P25_ASSIGN_OR_RETURN(std::vector<int32_t> values,
+                         DecodeUnweldMap(block, map_bytes, map_offset, arrays, dim, limits));
+    codec::IntAttribute map;
+    map.dim = dim;
+    map.type = codec::IntAttributeType::kIndex;
+    map.values = std::move(values);
+    arrays.int_attributes.push_back(std::move(map));
   }
   if (r.remaining() != 0) return r.Corrupt("p25 mesh sample", "trailing bytes after the side info");
   return ArraysToMesh(std::move(arrays), face_sizes, flags & kFlagUnwelded, descriptor);

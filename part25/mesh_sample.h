@@ -5,12 +5,17 @@
 //
 //   sc3dmc_stream        the whole SC3DMC stream; its header's stream-size field gives its length
 //   'P' '2' '5' 'M'      magic
-//   u8  version          1
-//   u8  flags            bit0 unwelded (last int attribute is the kIndex map), bit1 face sizes
+//   u8  version          2 (version 1 samples, which have no bit2, are still read)
+//   u8  flags            bit0 unwelded, bit1 face sizes, bit2 coded unweld map (version 2; needs
+//                        bit0): with bit0 and not bit2 the last int attribute of the stream is
+//                        the kIndex map, with bit2 the map follows in the side info
 //   u32 attribute_count  descriptors of the scene mesh's attributes, in scene order:
 //       u8 semantic, u8 set, u8 components, u8 binding, u8 bits (bit0 is_int, bit1 indexed),
 //       u32 name_length, name bytes
 //   if flags bit1: u32 run_count, run_count x (u32 face_size, u32 faces)   run-length face sizes
+//   if flags bit2: u8 map_dim, u32 map_bytes, map_bytes of arithmetic-coded map
+//                  (part25/unweld_map.h: values numbered in first-use order over the decoded
+//                  vertices, so indices come back renumbered)
 //
 // All integers little-endian. A tool that only knows SC3DMC (GPAC, Open3DGC) reads the stream
 // and ignores what follows its declared size.
@@ -34,7 +39,10 @@ struct MeshSampleInfo {
 
 // Encodes the arrays of `mesh` (a stream-split payload mesh: faces, corners, attribute arrays
 // and descriptors). Polygon meshes keep their triangle order in the stream so that polygons come
-// back; `settings.keep_vertex_order` is honoured as given.
+// back; `settings.keep_vertex_order` is honoured as given: with it an unwelded mesh's index arrays
+// come back with the file's own values (the map travels as an SC3DMC int attribute), without it
+// positions and indexed values come back renumbered in first-use order (the map is coded in the
+// side info, much smaller).
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
                                                 codec::EncodeSettings settings,
                                                 MeshSampleInfo* info = nullptr);

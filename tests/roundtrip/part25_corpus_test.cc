@@ -111,12 +111,17 @@ scene::SourceFormat DescriptionSchema(const mp4::Part25File& f) {
   return scene::SourceFormat::kUnknown;
 }
 
-Outcome RoundTrip(const scene::Scene& in) {
+// renumbered = false: the input vertex and triangle order are kept (--keep-order) and every index
+// array must come back exactly. renumbered = true: only the triangle order is kept, so vertices
+// and indexed values come back renumbered (P25M version 2 unweld map) and every index array must
+// be a one-to-one renumbering of the input's.
+Outcome RoundTrip(const scene::Scene& in, bool renumbered = false) {
   Outcome r;
   part25::SceneEncodeSettings settings;
-  // Keeping the input order makes the comparison face by face (TFAN's own order is covered by
+  // Keeping the triangle order makes the comparison face by face (TFAN's own order is covered by
   // part25_roundtrip_test's DefaultOrder test).
-  settings.mesh.keep_vertex_order = settings.mesh.keep_triangle_order = true;
+  settings.mesh.keep_vertex_order = !renumbered;
+  settings.mesh.keep_triangle_order = true;
   settings.mesh.position_bits = kPositionBits;
   settings.mesh.normal_bits = kNormalBits;
   settings.texcoord.quant_bits = kTexcoordBits;
@@ -158,7 +163,8 @@ Outcome RoundTrip(const scene::Scene& in) {
   }
   scene::CompareOptions o;
   o.allow_face_rotation = true;
-  o.exact_connectivity = true;
+  o.exact_connectivity = !renumbered;
+  o.renumbered_connectivity = renumbered;
   o.transform_tolerance = 1e-5;
   // The same schema in and out keeps names, extras and transform op lists; glTF input goes out
   // as X3D, which sanitizes DEF names, composes TRS into one Transform and cannot say glTF
@@ -208,8 +214,7 @@ const std::map<std::string, Limitation>& Limitations() {
   return m;
 }
 
-TEST(Part25Corpus, EveryAcceptedSceneComesBackUpToQuantization) {
-  P25_REQUIRE_SHARED();
+void RunCorpus(bool renumbered) {
   std::vector<std::string> files = SceneFiles();
   ASSERT_GE(files.size(), 250u) << "the corpus is incomplete";
   const bool filtered = std::getenv("P25_CORPUS_FILTER") && *std::getenv("P25_CORPUS_FILTER");
@@ -231,7 +236,7 @@ TEST(Part25Corpus, EveryAcceptedSceneComesBackUpToQuantization) {
       continue;
     }
     ++accepted;
-    Outcome r = RoundTrip(*in);
+    Outcome r = RoundTrip(*in, renumbered);
     if (r.encoded) {
       by_schema[std::string(scene::SourceFormatName(in->source_format)) + " -> " +
                 scene::SourceFormatName(r.description)]++;
@@ -289,6 +294,16 @@ TEST(Part25Corpus, EveryAcceptedSceneComesBackUpToQuantization) {
   // no SC3DMC stream; 70% of the accepted corpus has at least one.
   EXPECT_GE(with_streams * 100, accepted * 65) << summary;
   EXPECT_GT(textures, 10u) << summary;
+}
+
+TEST(Part25Corpus, EveryAcceptedSceneComesBackUpToQuantization) {
+  P25_REQUIRE_SHARED();
+  RunCorpus(false);
+}
+
+TEST(Part25Corpus, EveryAcceptedSceneComesBackRenumberedWithoutTheInputVertexOrder) {
+  P25_REQUIRE_SHARED();
+  RunCorpus(true);
 }
 
 // The corpus has no XMT-A scene the reader accepts (GPAC's bifs-all.xmt is not well-formed XML:

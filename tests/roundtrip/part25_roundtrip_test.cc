@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "base/file_io.h"
 #include "metrics/mesh_distance.h"
@@ -44,12 +45,18 @@ struct Result {
   size_t mp4_bytes = 0, sc3dmc_streams = 0, texture_streams = 0;
 };
 
-// keep_order: the stream keeps the input vertex and triangle order, so the decoded mesh must
-// equal the input face by face (up to a rotation of each face's corners).
-Result RoundTrip(const scene::Scene& in, int qp = 12, int qt = 10, bool keep_order = true) {
+// kInput: the stream keeps the input vertex and triangle order (--keep-order), so the decoded
+// mesh must equal the input face by face (up to a rotation of each face's corners) with every
+// index array exactly as the file had it. kTriangles: only the triangle order is kept (what
+// polygon meshes always get), so vertices and indexed values come back renumbered (P25M version
+// 2 unweld map) and each index array must be a renumbering of the input's.
+enum class Order { kInput, kTriangles };
+
+Result RoundTrip(const scene::Scene& in, int qp = 12, int qt = 10, Order order = Order::kInput) {
   Result r;
   part25::SceneEncodeSettings settings;
-  settings.mesh.keep_vertex_order = settings.mesh.keep_triangle_order = keep_order;
+  settings.mesh.keep_vertex_order = order == Order::kInput;
+  settings.mesh.keep_triangle_order = true;
   settings.mesh.position_bits = static_cast<uint32_t>(qp);
   settings.mesh.normal_bits = 10;
   settings.texcoord.quant_bits = static_cast<uint32_t>(qt);
@@ -83,6 +90,8 @@ Result RoundTrip(const scene::Scene& in, int qp = 12, int qt = 10, bool keep_ord
   }
   scene::CompareOptions o;
   o.allow_face_rotation = true;
+  o.exact_connectivity = order == Order::kInput;
+  o.renumbered_connectivity = order == Order::kTriangles;
   // glTF, PLY and OBJ inputs go out as X3D, which sanitises DEF names, cannot say another
   // schema's extras and composes op lists into one Transform (part25_corpus_test compares
   // same-schema round trips strictly).
@@ -274,10 +283,53 @@ TEST(Part25RoundTrip, DefaultOrderRenumbersButKeepsEveryVertexAndTriangle) {
   EXPECT_LE(dist->symmetric_hausdorff(), step * 0.5 * std::sqrt(3.0) * 1.001);
 }
 
+TEST(Part25RoundTrip, DefaultOrderUnweldedMeshKeepsEveryValueAndCorner) {
+  // Per-corner normals (COLLADA inputs at their own offsets) in TFAN's own triangle order: the
+  // map is coded in the side info and every index array comes back renumbered, with each value
+  // array whole and every vertex in place.
+  P25_REQUIRE_SHARED();
+  parsers::ReadOptions ro;
+  auto in =
+      parsers::ReadScene(testing::SharedPath("corpus/collada/assimp/COLLADA.dae"), ro, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  auto file = part25::EncodeScene(*in, part25::SceneEncodeSettings());
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  auto out = part25::DecodeScene(*file, DecodeLimits());
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_EQ(in->geometries.size(), out->geometries.size());
+  size_t per_corner = 0;
+  for (size_t g = 0; g < in->geometries.size(); ++g) {
+    ASSERT_EQ(in->geometries[g].primitives.size(), out->geometries[g].primitives.size());
+    for (size_t p = 0; p < in->geometries[g].primitives.size(); ++p) {
+      const scene::Mesh& a = in->geometries[g].primitives[p];
+      const scene::Mesh& b = out->geometries[g].primitives[p];
+      EXPECT_EQ(a.face_sizes.size(), b.face_sizes.size());
+      EXPECT_EQ(a.corner_indices.size(), b.corner_indices.size());
+      ASSERT_EQ(a.attributes.size(), b.attributes.size());
+      for (size_t k = 0; k < a.attributes.size(); ++k) {
+        EXPECT_EQ(a.attributes[k].count(), b.attributes[k].count()) << g << " " << p << " " << k;
+        EXPECT_EQ(a.attributes[k].indices.size(), b.attributes[k].indices.size());
+        per_corner += a.attributes[k].binding == scene::AttributeBinding::kPerCorner;
+      }
+    }
+  }
+  EXPECT_GT(per_corner, 0u);
+  metrics::DistanceOptions d;
+  d.samples = 0;
+  auto dist = metrics::MeshDistance(metrics::FlattenScene(*in, false),
+                                    metrics::FlattenScene(*out, false), d);
+  ASSERT_TRUE(dist.ok());
+  const double step = MaxExtent(*in, scene::AttributeSemantic::kPosition) / 4095;
+  EXPECT_LE(dist->symmetric_hausdorff(), step * 0.5 * std::sqrt(3.0) * 1.001);
+}
+
 // The fuzz seeds (a textured quad with per-corner normals and texcoords, stored with each
-// schema's description): each decodes, and every prefix of each fails cleanly.
+// schema's description): each decodes, and every prefix of each fails cleanly. The first three
+// hold P25M version 1 samples (kept as golden streams of that version), collada_description_v2
+// the same scene written by this p25 (version 2, coded unweld map).
 TEST(Part25RoundTrip, DescriptionSeedsDecodeAndEveryPrefixFailsCleanly) {
-  for (const char* name : {"collada_description", "x3d_description", "xmt_description"}) {
+  for (const char* name :
+       {"collada_description", "x3d_description", "xmt_description", "collada_description_v2"}) {
     SCOPED_TRACE(name);
     std::vector<uint8_t> bytes;
     ASSERT_TRUE(
@@ -301,26 +353,43 @@ TEST(Part25RoundTrip, DescriptionSeedsDecodeAndEveryPrefixFailsCleanly) {
   }
 }
 
-// Every corpus scene of each kind that the readers accept goes through the MP4 and back.
-class CorpusRoundTrip : public ::testing::TestWithParam<const char*> {};
+// Every corpus scene of each kind that the readers accept goes through the MP4 and back, with the
+// input order (exact indices) and with renumbered vertices (the coded unweld map).
+class CorpusRoundTrip : public ::testing::TestWithParam<std::tuple<const char*, Order>> {};
 
 TEST_P(CorpusRoundTrip, SceneComesBackUpToQuantization) {
   P25_REQUIRE_SHARED();
+  const char* file = std::get<0>(GetParam());
   parsers::ReadOptions ro;
-  auto in = parsers::ReadScene(testing::SharedPath(GetParam()), ro, nullptr);
+  auto in = parsers::ReadScene(testing::SharedPath(file), ro, nullptr);
   ASSERT_TRUE(in.ok()) << in.status().ToString();
-  Result r = RoundTrip(*in);
-  EXPECT_TRUE(r.differences.empty()) << GetParam() << ": " << r.differences[0];
-  EXPECT_GT(r.sc3dmc_streams, 0u) << GetParam();
+  Result r = RoundTrip(*in, 12, 10, std::get<1>(GetParam()));
+  EXPECT_TRUE(r.differences.empty()) << file << ": " << r.differences[0];
+  EXPECT_GT(r.sc3dmc_streams, 0u) << file;
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Scenes, CorpusRoundTrip,
-    ::testing::Values("corpus/collada/assimp/duck.dae", "corpus/collada/assimp/COLLADA.dae",
-                      "corpus/collada/assimp/cube_with_2UVs.DAE",
-                      "corpus/x3d/hanim/DiamondManLOA0.x3d",
-                      "corpus/gltf/trimesh/Duck.glb", "corpus/gltf/assimp/BoxTextured-glTF/BoxTextured.gltf",
-                      "corpus/meshes/bunny.ply", "corpus/meshes/human_neutral.obj"));
+    ::testing::Combine(
+        ::testing::Values("corpus/collada/assimp/duck.dae", "corpus/collada/assimp/COLLADA.dae",
+                          "corpus/collada/assimp/cube_with_2UVs.DAE",
+                          "corpus/x3d/hanim/DiamondManLOA0.x3d", "corpus/gltf/trimesh/Duck.glb",
+                          "corpus/gltf/assimp/BoxTextured-glTF/BoxTextured.gltf",
+                          "corpus/meshes/bunny.ply", "corpus/meshes/human_neutral.obj"),
+        ::testing::Values(Order::kInput, Order::kTriangles)));
+
+TEST(Part25RoundTrip, BundledDuckComesBackRenumberedAndSmaller) {
+  parsers::ReadOptions ro;
+  auto in = parsers::ReadScene(testing::RepoPath("examples/duck/duck.dae"), ro, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  Result renumbered = RoundTrip(*in, 12, 10, Order::kTriangles);
+  EXPECT_TRUE(renumbered.differences.empty()) << renumbered.differences[0];
+  Result exact = RoundTrip(*in, 12, 10, Order::kInput);
+  EXPECT_TRUE(exact.differences.empty()) << exact.differences[0];
+  // The coded map (first-use flags and candidates) costs far less than the raw indices coded
+  // as an SC3DMC int attribute (duck: 62,908 -> 56,540 bytes with the default TFAN order).
+  EXPECT_LT(renumbered.mp4_bytes + 4000, exact.mp4_bytes);
+}
 
 }  // namespace
 }  // namespace p25
