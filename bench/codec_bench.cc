@@ -14,6 +14,7 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 #include <meshoptimizer.h>
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -345,6 +346,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--normal-bits N] [--samples N]\n");
     return 1;
   }
+  // A fixed mmap threshold: glibc otherwise raises it after the first large free, later repeats
+  // then keep freed arrays in the heap and the peak RSS grows with the repeat count instead of
+  // showing one encode's working set (the same for every codec).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   std::string codec = argv[1], path = argv[2];
   int bits = std::atoi(argv[3]);
   bool normals = false;
