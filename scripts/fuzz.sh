@@ -25,7 +25,7 @@ seed_glob() {  # format-specific seed files from the shared corpus
     gltf_*) find "$shared/corpus/gltf" \( -name '*.gltf' -o -name '*.glb' \) 2>/dev/null ;;
     xmt_*) find "$shared/corpus/xmt" -name '*.xmt' 2>/dev/null ;;
     meshio_*) find "$shared/corpus/meshes" -name '*.obj' -size -2M 2>/dev/null ;;
-    sc3dmc_*) find "$shared/reference/o3dgc" -name '*.s3d' -size -100k 2>/dev/null ;;
+    sc3dmc_*) find "$shared/reference/o3dgc" -name '*.s3d' -size -24k 2>/dev/null ;;
     *) ;;
   esac
 }
@@ -41,10 +41,14 @@ for t in "${targets[@]}"; do
   while IFS= read -r f; do cp -n "$f" "$work/" 2>/dev/null || true; done < <(seed_glob "$t")
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
+  # Mesh-stream targets mutate faster on small inputs (session 2: 21 exec/s with 80 KB seeds and
+  # a 262 KB cap, 216 exec/s for the round-trip target): cap them at 32 KB.
+  max_len=262144
+  case "$t" in sc3dmc_*) max_len=32768 ;; esac
   echo "== $t: ${secs}s"
   if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
       build/fuzz/fuzz/"$t" "$work" "${dict[@]}" -max_total_time="$secs" -rss_limit_mb=2048 \
-      -max_len=262144 -timeout=20 -artifact_prefix="$crashes/" -print_final_stats=1 \
+      -max_len="$max_len" -timeout=20 -artifact_prefix="$crashes/" -print_final_stats=1 \
       2>build/fuzz/"$t".log; then
     echo "FAILED: $t (see build/fuzz/$t.log and $crashes)"
     tail -30 build/fuzz/"$t".log
