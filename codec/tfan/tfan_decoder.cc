@@ -223,12 +223,7 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
       for (int k = 0; k < 3; ++k) {
         if (t[k] > static_cast<int32_t>(focus)) candidates.push_back(t[k]);
       }
-      if (row_others != nullptr) {
-        const int k = c % 3;
-        row_others[2 * row] = t[k == 2 ? 0 : k + 1];
-        row_others[2 * row + 1] = t[k == 0 ? 2 : k - 1];
-        ++row;
-      }
+      if (row_others != nullptr) RotatedOthers(t, c % 3, &row_others[2 * row++]);
     }
     int32_t num_visited = BuildVisitedList(candidates, visited.data(), mult.data());
 
@@ -331,11 +326,7 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
                                        std::to_string(max_v2t));
           }
           if (v == static_cast<int32_t>(focus)) {
-            if (row_others != nullptr) {  // the triangle rotated to start at this corner
-              row_others[2 * row] = verts[j == 2 ? 0 : j + 1];
-              row_others[2 * row + 1] = verts[j == 0 ? 2 : j - 1];
-              ++row;
-            }
+            if (row_others != nullptr) RotatedOthers(verts, j, &row_others[2 * row++]);
           } else {
             next[corner + j] = head[v] - 1;
             head[v] = corner + j + 1;
@@ -367,8 +358,6 @@ Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress,
         DecodeOrder(s.vertex_order, num_vertices, "vertex order", &result.vertex_order));
   }
   result.triangles = std::move(tris);
-  result.valence = std::move(valence);
-  result.max_v2t = max_v2t;
   *out = std::move(result);
   if (progress != nullptr) progress->rows_ready.store(num_vertices, std::memory_order_release);
   guard.ok = true;
@@ -388,32 +377,17 @@ void InitVertexTriangles(uint32_t num_vertices, uint32_t num_triangles, VertexTr
 }
 
 void BuildVertexTriangles(const std::vector<int32_t>& triangles, uint32_t num_vertices,
-                          VertexTriangles* out, const std::vector<uint32_t>* valence) {
-  out->offsets.resize(size_t{num_vertices} + 1);
-  out->offsets[0] = 0;
-  if (valence != nullptr && valence->size() == num_vertices) {
-    for (uint32_t v = 0; v < num_vertices; ++v) out->offsets[v + 1] = (*valence)[v];
-  } else {
-    std::fill(out->offsets.begin(), out->offsets.end(), 0);
-    for (int32_t v : triangles) ++out->offsets[v + 1];
-  }
+                          VertexTriangles* out) {
+  out->offsets.assign(size_t{num_vertices} + 1, 0);
+  for (int32_t v : triangles) ++out->offsets[v + 1];
   for (uint32_t v = 0; v < num_vertices; ++v) out->offsets[v + 1] += out->offsets[v];
   out->others.Reset(triangles.size() * 2 + 1);
   BigBuffer<uint32_t> fill(size_t{num_vertices} + 1);
   std::copy(out->offsets.begin(), out->offsets.end() - 1, fill.data());
   int32_t* others = out->others.data();
-  const size_t n = triangles.size() / 3;
-  for (size_t t = 0; t < n; ++t) {
-    const int32_t a = triangles[3 * t], b = triangles[3 * t + 1], c = triangles[3 * t + 2];
-    uint32_t u = fill[a]++;
-    others[2 * u] = b;
-    others[2 * u + 1] = c;
-    u = fill[b]++;
-    others[2 * u] = c;
-    others[2 * u + 1] = a;
-    u = fill[c]++;
-    others[2 * u] = a;
-    others[2 * u + 1] = b;
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    for (int k = 0; k < 3; ++k)
+      RotatedOthers(&triangles[t], k, &others[2 * fill[triangles[t + k]]++]);
   }
 }
 

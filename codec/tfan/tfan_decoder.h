@@ -29,8 +29,6 @@ struct TfanDecoded {
   std::vector<uint32_t> triangle_slot;
   // If the stream carries the p25 vertex order (flag bit 0): input index of each decoded vertex.
   std::vector<uint32_t> vertex_order;
-  std::vector<uint32_t> valence;  // incident corners per vertex
-  uint32_t max_v2t = 0;
 };
 
 // Reads the connectivity flags, maxV2T and the sub-streams at `r`, then rebuilds the triangles of
@@ -92,8 +90,15 @@ struct VertexTriangles {
 // Sizes `out` for a mesh of `num_vertices` / `num_triangles`, rows to be filled by BuildTfan.
 void InitVertexTriangles(uint32_t num_vertices, uint32_t num_triangles, VertexTriangles* out);
 
-// `valence` (optional) gives the incident corner count per vertex when already known.
+// Builds the whole table from a triangle list at once (the encoder, which has the list).
 void BuildVertexTriangles(const std::vector<int32_t>& triangles, uint32_t num_vertices,
-                          VertexTriangles* out, const std::vector<uint32_t>* valence = nullptr);
+                          VertexTriangles* out);
+
+// Row entry of corner k of triangle t: the triangle rotated to start at t[k], i.e. its two
+// other corners in winding order. Every writer of v2t rows uses it.
+inline void RotatedOthers(const int32_t* t, int k, int32_t* out) {
+  out[0] = t[k == 2 ? 0 : k + 1];
+  out[1] = t[k == 0 ? 2 : k - 1];
+}
 
 }  // namespace p25::codec
