@@ -24,11 +24,12 @@ Status Motion::Validate() const {
   return Status::Ok();
 }
 
-Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame) {
-  const Joint& joint = s.joints[j];
+namespace {
+
+// The local roto-translation of `joint` from its channel values `v` (null: the rest pose).
+Mat4 JointLocalMatrix(const Joint& joint, const double* v) {
   Vec3 t = joint.offset;
-  Mat4 ops = scene::IdentityMat4();
-  const double* v = frame ? frame + s.ChannelOffsets()[j] : nullptr;
+  Mat4 m = scene::IdentityMat4();
   for (size_t c = 0; c < joint.channels.size(); ++c) {
     const ChannelType ch = joint.channels[c];
     const double x = v ? v[c] : 0.0;
@@ -36,46 +37,31 @@ Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame) {
     if (IsPosition(ch)) {
       if (v) t[axis] = x;  // a position channel replaces the offset on its axis
     } else if (IsRotation(ch)) {
-      if (x != 0) ops = MatMul(ops, MatAxisRotation(axis, DegToRad(x)));
+      if (x != 0) m = MatMul(m, MatAxisRotation(axis, DegToRad(x)));
     } else if (v) {  // scale: absent from the rest pose (all channels 0 would collapse it)
       Vec3 sc{1, 1, 1};
       sc[axis] = x;
-      ops = MatMul(ops, MatScale(sc));
+      m = MatMul(m, MatScale(sc));
     }
   }
-  Mat4 m = ops;
   m[12] = t[0];
   m[13] = t[1];
   m[14] = t[2];
   return m;
 }
 
+}  // namespace
+
+Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame) {
+  return JointLocalMatrix(s.joints[j], frame ? frame + s.ChannelOffsets()[j] : nullptr);
+}
+
 std::vector<Mat4> GlobalMatrices(const Skeleton& s, const double* frame) {
   std::vector<Mat4> g(s.joints.size());
-  const std::vector<size_t> offsets = s.ChannelOffsets();
+  const std::vector<size_t> offsets = s.ChannelOffsets();  // once per frame, not per joint
   for (size_t j = 0; j < s.joints.size(); ++j) {
-    // Inline LocalMatrix with the precomputed offsets (this runs for every frame).
     const Joint& joint = s.joints[j];
-    Vec3 t = joint.offset;
-    Mat4 ops = scene::IdentityMat4();
-    const double* v = frame ? frame + offsets[j] : nullptr;
-    for (size_t c = 0; c < joint.channels.size(); ++c) {
-      const ChannelType ch = joint.channels[c];
-      const double x = v ? v[c] : 0.0;
-      const int axis = ChannelAxis(ch);
-      if (IsPosition(ch)) {
-        if (v) t[axis] = x;
-      } else if (IsRotation(ch)) {
-        if (x != 0) ops = MatMul(ops, MatAxisRotation(axis, DegToRad(x)));
-      } else if (v) {
-        Vec3 sc{1, 1, 1};
-        sc[axis] = x;
-        ops = MatMul(ops, MatScale(sc));
-      }
-    }
-    ops[12] = t[0];
-    ops[13] = t[1];
-    ops[14] = t[2];
+    const Mat4 ops = JointLocalMatrix(joint, frame ? frame + offsets[j] : nullptr);
     const int p = joint.parent;
     g[j] = p >= 0 ? MatMul(g[p], ops) : ops;
   }
