@@ -201,6 +201,34 @@ StatusOr<BbaStreamInfo> ReadBbaInfo(const uint8_t* data, size_t size, const Deco
   return info;
 }
 
+StatusOr<std::vector<BbaSegment>> ListBbaSegments(const uint8_t* data, size_t size,
+                                                  const DecodeLimits& limits) {
+  if (data == nullptr && size != 0) return InvalidArgumentError("bba: null input");
+  Reader r(data, size);
+  Header h;
+  P25_RETURN_IF_ERROR(ReadHeader(r, limits, &h));
+  std::vector<BbaSegment> out;
+  const size_t frames = h.motion.frame_count, period = h.intra_period;
+  for (size_t seg = 0; seg < frames; seg += period) {
+    BbaSegment b;
+    b.offset = out.empty() ? 0 : r.pos();
+    b.first_frame = static_cast<uint32_t>(seg);
+    b.frames = static_cast<uint32_t>(std::min(period, frames - seg));
+    uint32_t payload_size;
+    P25_RETURN_IF_ERROR(r.U32("segment_size", &payload_size));
+    const uint8_t* payload;
+    P25_RETURN_IF_ERROR(r.Span(payload_size, "segment", &payload));
+    b.size = r.pos() - b.offset;
+    out.push_back(b);
+  }
+  if (out.empty()) out.push_back({0, r.pos(), 0, 0});  // no frames: the header alone
+  if (r.left() != 0) {
+    return CorruptDataError("bba: " + std::to_string(r.left()) + " trailing bytes at offset " +
+                            codec::HexOffset(r.pos()));
+  }
+  return out;
+}
+
 StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits& limits) {
   if (data == nullptr && size != 0) return InvalidArgumentError("bba: null input");
   P25_RETURN_IF_ERROR(CheckLimit(size, limits.max_input_bytes, "bba: input bytes"));

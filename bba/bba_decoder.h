@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "base/limits.h"
 #include "base/status.h"
@@ -28,5 +29,16 @@ struct BbaStreamInfo {
   double translation_step = 0, scale_step = 0;
 };
 StatusOr<BbaStreamInfo> ReadBbaInfo(const uint8_t* data, size_t size, const DecodeLimits& limits);
+
+// The byte ranges of a stream's random-access segments: segment 0 starts at offset 0 (it holds
+// the header), segment k > 0 at its payload_size field; together they cover the stream exactly.
+// An MP4 track carries one segment per sample (docs/binding.md). Checks the header and the
+// segment sizes, not the payloads; trailing bytes are kCorruptData.
+struct BbaSegment {
+  size_t offset = 0, size = 0;
+  uint32_t first_frame = 0, frames = 0;
+};
+StatusOr<std::vector<BbaSegment>> ListBbaSegments(const uint8_t* data, size_t size,
+                                                  const DecodeLimits& limits);
 
 }  // namespace p25::bba

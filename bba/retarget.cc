@@ -74,11 +74,22 @@ StatusOr<BoneMap> ParseBoneMap(const std::string& text, const std::string& path)
   return ParseBoneMap(reinterpret_cast<const uint8_t*>(text.data()), text.size(), path);
 }
 
-StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const BoneMap& map) {
+StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const BoneMap& map,
+                          const double* target_rest) {
   P25_RETURN_IF_ERROR(source.Validate());
   P25_RETURN_IF_ERROR(target.Validate());
   const Skeleton& ss = source.skeleton;
   const size_t nt = target.size();
+  // World rest rotation of each target joint (identity without `target_rest`) and its local one.
+  std::vector<Quat> bind(nt), bind_local(nt);
+  if (target_rest) {
+    const std::vector<Mat4> g = GlobalMatrices(target, target_rest);
+    for (size_t j = 0; j < nt; ++j) bind[j] = QuatFromMat(g[j]);
+    for (size_t j = 0; j < nt; ++j) {
+      const int p = target.joints[j].parent;
+      bind_local[j] = p >= 0 ? QuatNormalize(QuatMul(QuatConjugate(bind[p]), bind[j])) : bind[j];
+    }
+  }
   // Target joint -> (source joint, alignment A).
   std::vector<int> src_of(nt, -1);
   std::vector<Quat> align_inv(nt);
@@ -92,10 +103,14 @@ StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const Bo
       const int tj = target.Find(t);
       if (tj < 0) return InvalidArgumentError(where + "target bone '" + t + "' not found");
       src_of[tj] = sj;
-      const Vec3 ds = RestDirection(ss, sc, sj), dt = RestDirection(target, tc, tj);
+      // Both rest directions in world space: the source's rest pose has identity rotations,
+      // the target's is `target_rest` (its bind pose) when given.
+      const Vec3 ds = RestDirection(ss, sc, sj);
+      const Vec3 dt = QuatRotate(bind[tj], RestDirection(target, tc, tj));
       const double eps = 1e-9 * std::max(SkeletonSize(ss), SkeletonSize(target));
-      const Quat a = (Norm(ds) > eps && Norm(dt) > eps) ? QuatFromTo(ds, dt) : Quat{};
-      align_inv[tj] = QuatConjugate(a);
+      // Q: the smallest rotation taking the target's rest direction onto the source's.
+      const Quat q = (Norm(ds) > eps && Norm(dt) > eps) ? QuatFromTo(dt, ds) : Quat{};
+      align_inv[tj] = QuatMul(q, bind[tj]);
     }
   }
   Motion out;
@@ -142,7 +157,8 @@ StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const Bo
     for (size_t j = 0; j < nt; ++j) {
       const int p = target.joints[j].parent;
       const Quat parent = p >= 0 ? gt[p] : Quat{};
-      gt[j] = src_of[j] >= 0 ? QuatNormalize(QuatMul(gs[src_of[j]], align_inv[j])) : parent;
+      gt[j] = src_of[j] >= 0 ? QuatNormalize(QuatMul(gs[src_of[j]], align_inv[j]))
+                             : QuatNormalize(QuatMul(parent, bind_local[j]));
       const Quat local = QuatNormalize(QuatMul(QuatConjugate(parent), gt[j]));
       SetLocalRotation(out.skeleton, static_cast<int>(j), local, f > 0 ? out.Frame(f - 1) : nullptr,
                        frame);

@@ -48,6 +48,14 @@ StatusOr<BoneMap> ParseBoneMap(const uint8_t* data, size_t size, const std::stri
 StatusOr<BoneMap> ParseBoneMap(const std::string& text, const std::string& path);
 
 // Retargets `source` onto `target` (its rest pose; channels as described above).
-StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const BoneMap& map);
+// `target_rest` (may be null: all channels 0) is one frame of the target's channel values giving
+// its rest (bind) pose, e.g. the frame bba::MotionFromScene returns for animation -1: then the
+// alignment is Q = the smallest rotation taking the target bone's bind direction (world) onto
+// the source bone's rest direction, G_t = G_s * Q * B_t (B_t: the target's bind world rotation),
+// so a source in its rest pose puts the target in its bind pose turned bone by bone onto the
+// source's directions, keeping the bind pose's twist; unmapped bones keep their bind local
+// rotation.
+StatusOr<Motion> Retarget(const Motion& source, const Skeleton& target, const BoneMap& map,
+                          const double* target_rest = nullptr);
 
 }  // namespace p25::bba

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace p25::bba {
@@ -204,6 +205,143 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
 }
 
 StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOptions& opt) {
+  return MotionFromScene(sc, opt, nullptr);
+}
+
+std::string SceneJointName(const scene::Scene& sc, int i) {
+  const Node& n = sc.nodes[static_cast<size_t>(i)];
+  return !n.name.empty() ? n.name : !n.id.empty() ? n.id : "joint" + std::to_string(i);
+}
+
+StatusOr<std::vector<int>> FindJointNodes(const scene::Scene& sc, const Skeleton& s) {
+  std::unordered_map<std::string, int> by_name;
+  std::unordered_set<std::string> twice;
+  for (size_t i = 0; i < sc.nodes.size(); ++i) {
+    if (sc.nodes[i].kind != NodeKind::kJoint) continue;
+    std::string name = SceneJointName(sc, static_cast<int>(i));
+    if (!by_name.emplace(name, static_cast<int>(i)).second) twice.insert(name);
+  }
+  std::vector<int> out;
+  out.reserve(s.size());
+  for (const Joint& j : s.joints) {
+    auto it = by_name.find(j.name);
+    if (it == by_name.end()) {
+      return InvalidArgumentError("scene motion: the scene has no joint node named '" + j.name +
+                                  "'");
+    }
+    if (twice.count(j.name)) {
+      return InvalidArgumentError("scene motion: several joint nodes are named '" + j.name + "'");
+    }
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+StatusOr<scene::Animation> AnimationFromMotion(const Motion& m, const std::vector<int>& joint_nodes,
+                                               AnimationStyle style, scene::Scene* scene) {
+  P25_RETURN_IF_ERROR(m.Validate());
+  const Skeleton& s = m.skeleton;
+  if (joint_nodes.size() != s.size()) {
+    return InvalidArgumentError("scene motion: " + std::to_string(joint_nodes.size()) +
+                                " joint nodes for a skeleton of " + std::to_string(s.size()) +
+                                " joints");
+  }
+  std::unordered_set<int> seen;
+  for (int n : joint_nodes) {
+    if (n < 0 || static_cast<size_t>(n) >= scene->nodes.size() || !seen.insert(n).second) {
+      return InvalidArgumentError("scene motion: joint node " + std::to_string(n) +
+                                  " out of range or listed twice");
+    }
+  }
+  scene::Animation anim;
+  std::vector<float> times(m.frame_count);
+  for (size_t f = 0; f < m.frame_count; ++f) times[f] = static_cast<float>(f * m.frame_time);
+  std::vector<std::pair<int, std::vector<TransformOp>>> new_ops;
+  auto add = [&](int node, const std::string& path, int op, int comps, std::vector<float> output) {
+    AnimationSampler smp;
+    smp.input = times;
+    smp.output = std::move(output);
+    smp.output_components = comps;
+    anim.samplers.push_back(std::move(smp));
+    AnimationChannel ch;
+    ch.sampler = static_cast<int>(anim.samplers.size() - 1);
+    ch.target_node = node;
+    ch.target_path = path;
+    ch.target_transform = op;
+    anim.channels.push_back(std::move(ch));
+  };
+  for (size_t j = 0; j < s.size() && m.frame_count > 0; ++j) {
+    const Joint& joint = s.joints[j];
+    if (joint.channels.empty()) continue;
+    const int node = joint_nodes[j];
+    const Node& n = scene->nodes[static_cast<size_t>(node)];
+    const Mat4 rest = scene::ComposeTransform(n.transforms);
+    Vec3 rest_t, rest_s;
+    Quat rest_r;
+    DecomposeTrs(rest, &rest_t, &rest_r, &rest_s);
+    const bool keep_scale = !HasScale(joint);
+    const Mat4 scale = keep_scale ? MatScale(rest_s) : scene::IdentityMat4();
+    if (style == AnimationStyle::kMatrix) {
+      std::string sid = n.transforms.size() == 1 &&
+                                n.transforms[0].kind == TransformKind::kMatrix &&
+                                !n.transforms[0].sid.empty()
+                            ? n.transforms[0].sid
+                            : "transform";
+      new_ops.push_back(
+          {node, {{TransformKind::kMatrix, sid, std::vector<double>(rest.begin(), rest.end())}}});
+      std::vector<float> o;
+      o.reserve(16 * m.frame_count);
+      for (size_t f = 0; f < m.frame_count; ++f) {
+        const Mat4 l = MatMul(LocalMatrix(s, static_cast<int>(j), m.Frame(f)), scale);
+        for (double v : l) o.push_back(static_cast<float>(v));
+      }
+      add(node, sid, 0, 16, std::move(o));
+      continue;
+    }
+    std::vector<TransformOp> ops = {
+        {TransformKind::kTranslate, "translation", {rest_t[0], rest_t[1], rest_t[2]}},
+        {TransformKind::kQuaternion, "rotation", {rest_r.x, rest_r.y, rest_r.z, rest_r.w}},
+        {TransformKind::kScale, "scale", {rest_s[0], rest_s[1], rest_s[2]}}};
+    new_ops.push_back({node, std::move(ops)});
+    if (HasPosition(joint) || joint.parent < 0) {
+      std::vector<float> o;
+      o.reserve(3 * m.frame_count);
+      for (size_t f = 0; f < m.frame_count; ++f) {
+        const Vec3 t = MatGetTranslation(LocalMatrix(s, static_cast<int>(j), m.Frame(f)));
+        for (double v : t) o.push_back(static_cast<float>(v));
+      }
+      add(node, "translation", 0, 3, std::move(o));
+    }
+    if (HasRotation(joint)) {
+      std::vector<float> o;
+      o.reserve(4 * m.frame_count);
+      for (size_t f = 0; f < m.frame_count; ++f) {
+        const Quat q = LocalRotation(s, static_cast<int>(j), m.Frame(f));
+        o.insert(o.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
+      }
+      add(node, "rotation", 1, 4, std::move(o));
+    }
+    if (HasScale(joint)) {
+      const std::vector<size_t> offsets = s.ChannelOffsets();
+      std::vector<float> o;
+      for (size_t f = 0; f < m.frame_count; ++f) {
+        Vec3 sc{1, 1, 1};
+        for (size_t c = 0; c < joint.channels.size(); ++c) {
+          if (IsScale(joint.channels[c]))
+            sc[ChannelAxis(joint.channels[c])] = m.Frame(f)[offsets[j] + c];
+        }
+        for (double v : sc) o.push_back(static_cast<float>(v));
+      }
+      add(node, "scale", 2, 3, std::move(o));
+    }
+  }
+  for (auto& [node, ops] : new_ops)
+    scene->nodes[static_cast<size_t>(node)].transforms = std::move(ops);
+  return anim;
+}
+
+StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOptions& opt,
+                                 std::vector<int>* joint_nodes_out) {
   const DecodeLimits& limits = opt.limits;
   const int node_count = static_cast<int>(sc.nodes.size());
   if (opt.root >= node_count || opt.root < -1) {
@@ -255,9 +393,7 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
     if (n.kind == NodeKind::kJoint) {
       P25_RETURN_IF_ERROR(CheckLimit(m.skeleton.size() + 1, limits.max_joints, "joints"));
       Joint j;
-      j.name = !n.name.empty() ? n.name
-               : !n.id.empty() ? n.id
-                               : "joint" + std::to_string(item.node);
+      j.name = SceneJointName(sc, item.node);
       j.parent = item.parent_joint;
       j.offset = MatGetTranslation(scene::ComposeTransform(n.transforms));
       m.skeleton.joints.push_back(std::move(j));
@@ -416,6 +552,7 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
       for (int a = 0; a < 3; ++a) frame[c + a] = RadToDeg(e[a]);
     }
   }
+  if (joint_nodes_out) *joint_nodes_out = std::move(joint_node);
   return m;
 }
 

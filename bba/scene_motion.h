@@ -59,5 +59,36 @@ struct SceneMotionOptions {
 };
 
 StatusOr<Motion> MotionFromScene(const scene::Scene& scene, const SceneMotionOptions& options);
+// The same, also giving the node index of each joint of the result (`joint_nodes` may be null).
+StatusOr<Motion> MotionFromScene(const scene::Scene& scene, const SceneMotionOptions& options,
+                                 std::vector<int>* joint_nodes);
+
+// The joint name MotionFromScene gives node `n`: its name, else its id, else "joint<index>".
+std::string SceneJointName(const scene::Scene& scene, int n);
+
+// The kJoint node of `scene` named (SceneJointName) as each joint of `s`, in joint order.
+// kInvalidArgument naming the joint when one is missing or two joint nodes share its name.
+StatusOr<std::vector<int>> FindJointNodes(const scene::Scene& scene, const Skeleton& s);
+
+// How AnimationFromMotion writes a joint's local transform.
+enum class AnimationStyle {
+  // One kMatrix op per animated joint (its sid kept when it already was a lone matrix, else
+  // "transform"), animated by a 16-component "transform" channel: COLLADA's native form.
+  kMatrix,
+  // Ops [kTranslate "translation", kQuaternion "rotation", kScale "scale"] and glTF channels
+  // "translation" (roots and joints with position channels) and "rotation".
+  kTrs,
+};
+
+// Motion -> an animation of existing joint nodes, the inverse of MotionFromScene: joint j of `m`
+// drives node joint_nodes[j]. Every joint with channels gets LINEAR samplers keyed at
+// frame * frame_time; its local transform per frame is LocalMatrix (position channels replacing
+// the offset, the rotation channels carrying the whole local rotation), times the node's rest
+// scale when the joint has no scale channels (MotionFromScene leaves scale out). The animated
+// nodes' transform ops are rewritten to `style` with the same rest matrix (up to its shear),
+// so the scene's rest pose is unchanged. kInvalidArgument for an invalid motion or a node list
+// that does not match. `scene` is untouched on failure.
+StatusOr<scene::Animation> AnimationFromMotion(const Motion& m, const std::vector<int>& joint_nodes,
+                                               AnimationStyle style, scene::Scene* scene);
 
 }  // namespace p25::bba
