@@ -227,6 +227,9 @@ struct Animation {
   std::vector<AnimationSampler> samplers;
   std::vector<AnimationChannel> channels;
   int stream = -1;
+  // "od:N" when the animation travels in a BBA stream of an MPEG-4 Part 25 file (docs/binding.md):
+  // samplers and channels are then empty until the decoder fills them from the stream.
+  std::string stream_url;
   std::vector<Extra> extras;
 };
 

@@ -1912,6 +1912,23 @@ StatusOr<scene::Scene> Reader::Run(const uint8_t* data, size_t size) {
         Named(c, "library_animations")) {
       continue;
     }
+    if (Named(c, "extra") && Attr(c, "type") == "p25_animation_streams") {
+      // Animations carried by BBA streams (docs/binding.md).
+      for (xmlNode* t = c->children; t; t = t->next) {
+        if (!IsElement(t, "technique") || Attr(t, "profile") != collada::kP25Profile) continue;
+        for (xmlNode* a = t->children; a; a = a->next) {
+          if (!IsElement(a, "animation_stream")) continue;
+          scene::Animation an;
+          an.id = Attr(a, "id");
+          an.name = Attr(a, "name");
+          P25_ASSIGN_OR_RETURN(an.stream_url, StreamUrl(a));
+          P25_RETURN_IF_ERROR(
+              CheckLimit(scene_.animations.size() + 1, limits_.max_nodes, "animations"));
+          scene_.animations.push_back(std::move(an));
+        }
+      }
+      continue;
+    }
     if (Named(c, "library_visual_scenes")) {
       for (xmlNode* v = c->children; v; v = v->next) {
         if (Named(v, "visual_scene") && v != vs) {

@@ -1437,6 +1437,24 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
     }
     Close("scene");
   }
+  // Animations that travel in BBA streams (docs/binding.md): one <animation_stream> reference each
+  // in a p25 technique of the document's <extra> (an <animation> element needs samplers and
+  // channels to validate, so the reference cannot stay in library_animations).
+  bool streamed = false;
+  for (const scene::Animation& a : s_.animations) streamed |= !a.stream_url.empty();
+  if (streamed) {
+    Open("extra type=\"p25_animation_streams\"");
+    Open(std::string("technique profile=\"") + collada::kP25Profile + "\"");
+    for (size_t ai = 0; ai < s_.animations.size(); ++ai) {
+      const scene::Animation& a = s_.animations[ai];
+      if (a.stream_url.empty()) continue;
+      std::string line = "<animation_stream id=\"" + Escape(anim_ids_[ai]) + "\"";
+      if (!a.name.empty()) line += " name=\"" + Escape(a.name) + "\"";
+      Line(line + " url=\"" + Escape(a.stream_url) + "\"/>");
+    }
+    Close("technique");
+    Close("extra");
+  }
   for (const Extra& e : s_.extras) {
     if (e.format != SourceFormat::kCollada) {
       WriteExtraText(e);
