@@ -1,14 +1,18 @@
 #include "part25/scene_codec.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
 
 #include "base/file_io.h"
+#include "bba/bba_decoder.h"
+#include "bba/scene_motion.h"
 #include "parsers/scene_io.h"
 #include "part25/gzip.h"
 #include "part25/mesh_sample.h"
+#include "part25/motion_streams.h"
 #include "scene/stream_split.h"
 
 namespace p25::part25 {
@@ -218,6 +222,20 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     }
     t.stream_url.clear();
   }
+  scene::SourceFormat df = settings.description;
+  if (df == scene::SourceFormat::kUnknown) df = DescriptionSchemaFor(input.source_format);
+  if (df != scene::SourceFormat::kX3d && df != scene::SourceFormat::kCollada &&
+      df != scene::SourceFormat::kXmt) {
+    return InvalidArgumentError(std::string("a scene description is COLLADA, X3D or XMT-A, not ") +
+                                scene::SourceFormatName(df));
+  }
+  for (scene::Animation& a : s.animations) {
+    if (!a.stream_url.empty()) {
+      // A reference to a BBA stream of another file, without its motion: nothing can carry it.
+      return UnsupportedError("animation '" + a.id + "' names stream " + a.stream_url +
+                              " of its source, which this file cannot carry");
+    }
+  }
   scene::StreamPayloads payloads = scene::SplitStreams(&s);
 
   mp4::Part25File file;
@@ -314,12 +332,56 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     a.stream = -1;
   }
 
-  scene::SourceFormat df = settings.description;
-  if (df == scene::SourceFormat::kUnknown) df = DescriptionSchemaFor(input.source_format);
-  if (df != scene::SourceFormat::kX3d && df != scene::SourceFormat::kCollada &&
-      df != scene::SourceFormat::kXmt) {
-    return InvalidArgumentError(std::string("a scene description is COLLADA, X3D or XMT-A, not ") +
-                                scene::SourceFormatName(df));
+  if (settings.animations == SceneEncodeSettings::Animations::kBba) {
+    std::vector<int> joint_anims = JointAnimations(s);
+    if (!joint_anims.empty() && df != scene::SourceFormat::kCollada) {
+      rep.warnings.push_back(std::to_string(joint_anims.size()) + " joint animations stay in the " +
+                             scene::SourceFormatName(df) +
+                             " scene description: BBA streams are bound to COLLADA descriptions "
+                             "only in this version");
+    } else if (!joint_anims.empty()) {
+      P25_ASSIGN_OR_RETURN(SceneClip clip, ClipFromAnimations(s, joint_anims, DecodeLimits{}));
+      P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bba, bba::EncodeBba(clip.motion, settings.bba));
+      uint16_t od = next_od++;
+      StreamReport sr;
+      sr.kind = "bba";
+      sr.owner = std::to_string(joint_anims.size()) + " joint animation" +
+                 (joint_anims.size() == 1 ? "" : "s");
+      sr.track_id = next_track;
+      sr.od_id = od;
+      uint64_t keys = 0;
+      for (int a : joint_anims) {
+        for (const scene::AnimationSampler& smp : s.animations[static_cast<size_t>(a)].samplers) {
+          keys += (smp.input.size() + smp.output.size() + smp.in_tangents.size() +
+                   smp.out_tangents.size()) *
+                  4;
+        }
+      }
+      sr.raw_bytes = keys;
+      sr.coded_bytes = bba.size();
+      sr.detail = std::to_string(clip.motion.skeleton.size()) + " joints, " +
+                  std::to_string(clip.motion.frame_count) + " frames at " +
+                  std::to_string(1.0 / clip.motion.frame_time) + " fps";
+      rep.streams.push_back(sr);
+      P25_ASSIGN_OR_RETURN(mp4::ElementaryStream es, MakeBbaStream(next_track++, od, bba));
+      file.streams.push_back(std::move(es));
+      // One animation references the stream, in place of the first joint animation.
+      scene::Animation ref;
+      const scene::Animation& first = s.animations[static_cast<size_t>(joint_anims[0])];
+      ref.id = joint_anims.size() == 1 ? first.id : (first.id.empty() ? "p25_motion" : first.id);
+      ref.name = joint_anims.size() == 1 ? first.name : "";
+      ref.stream_url = OdUrl(od);
+      std::vector<scene::Animation> kept;
+      for (size_t a = 0; a < s.animations.size(); ++a) {
+        if (static_cast<int>(a) == joint_anims[0]) {
+          kept.push_back(ref);
+        } else if (std::find(joint_anims.begin(), joint_anims.end(), static_cast<int>(a)) ==
+                   joint_anims.end()) {
+          kept.push_back(std::move(s.animations[a]));
+        }
+      }
+      s.animations = std::move(kept);
+    }
   }
   // Elements kept opaque by another schema's reader (COLLADA cameras and lights, glTF
   // extensions...) cannot go into this schema's description: say so rather than lose them silently.
@@ -453,6 +515,34 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     }
     t.embedded = true;
     t.stream_url.clear();
+  }
+  for (size_t a = 0; a < s.animations.size(); ++a) {
+    scene::Animation& an = s.animations[a];
+    if (an.stream_url.empty()) continue;
+    std::string who = "animation '" + an.id + "'";
+    P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(an.stream_url, who));
+    if (es->object_type_indication != mp4::kOtiAfx || es->decoder_specific_info.empty() ||
+        es->decoder_specific_info[0] != mp4::kAfxBba) {
+      return CorruptDataError(who + ": stream " + an.stream_url + " is not a BBA stream");
+    }
+    std::string ctx = who + " (stream " + an.stream_url + ")";
+    auto bytes = BbaStreamBytes(*es, limits);
+    if (!bytes.ok()) return bytes.status().WithContext(ctx);
+    auto motion = bba::DecodeBba(bytes->data(), bytes->size(), limits);
+    if (!motion.ok()) return motion.status().WithContext(ctx);
+    auto nodes = bba::FindJointNodes(s, motion->skeleton);
+    if (!nodes.ok()) return nodes.status().WithContext(ctx);
+    auto built = bba::AnimationFromMotion(*motion, *nodes, bba::AnimationStyle::kMatrix, &s);
+    if (!built.ok()) return built.status().WithContext(ctx);
+    built->id = an.id;
+    built->name = an.name;
+    DecodedMotion dm;
+    dm.animation = static_cast<int>(a);
+    dm.stream_url = an.stream_url;
+    dm.motion = std::move(motion).value();
+    dm.joint_nodes = std::move(nodes).value();
+    an = std::move(built).value();
+    rep.motions.push_back(std::move(dm));
   }
   auto t2 = std::chrono::steady_clock::now();
   rep.description_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -8,7 +8,9 @@
 // description is the source XML schema (XMT-A, COLLADA or X3D; glTF and OBJ/PLY/OFF input go
 // out as X3D) written with each coded mesh and texture replaced by a reference to its stream
 // ("od:N", the stream's ObjectDescriptorID), gzip'd, in the scene-description track.
-// Line and point meshes, skins and animations stay in the scene description for now. What the
+// With SceneEncodeSettings::animations = kBba the joint animations become one BBA stream (AFX
+// 0x07, part25/motion_streams.h); line and point meshes, skins and other animations stay in the
+// scene description. What the
 // chosen schema cannot carry (another schema's opaque elements, non-H-Anim skins in X3D...) is
 // listed in SceneEncodeReport::warnings. Stream references the input already had are replaced
 // by this file's streams; a mesh whose old reference cannot be replaced is refused
@@ -24,6 +26,8 @@
 
 #include "base/limits.h"
 #include "base/status.h"
+#include "bba/bba_encoder.h"
+#include "bba/motion.h"
 #include "codec/sc3dmc_encoder.h"
 #include "mp4/part25_file.h"
 #include "scene/scene.h"
@@ -41,6 +45,13 @@ struct SceneEncodeSettings {
   // X3D for glTF/OBJ/PLY/OFF input.
   scene::SourceFormat description = scene::SourceFormat::kUnknown;
   bool gzip = true;
+  // kBba: the scene's joint animations (every channel aimed at a joint) become one clip in one
+  // BBA stream (AFX 0x07), referenced by one animation of the description (COLLADA
+  // descriptions only in this version; others keep them inline, with a warning). kInline: they
+  // stay in the scene description.
+  enum class Animations { kInline, kBba };
+  Animations animations = Animations::kInline;
+  bba::BbaEncodeOptions bba;
 };
 
 // The schema EncodeScene stores for a scene read from `input`: the input's own for COLLADA, X3D
@@ -71,8 +82,17 @@ codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& mesh, const SceneEnc
 StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& scene, const SceneEncodeSettings& settings,
                                       SceneEncodeReport* report = nullptr);
 
+// A motion decoded from a BBA stream and the scene animation built from it.
+struct DecodedMotion {
+  int animation = -1;            // index in the decoded scene's animations
+  std::string stream_url;        // "od:N"
+  bba::Motion motion;            // as the stream carries it (exportable as BVH)
+  std::vector<int> joint_nodes;  // node of each joint of `motion`
+};
+
 struct SceneDecodeReport {
   uint64_t description_xml_bytes = 0;
+  std::vector<DecodedMotion> motions;
   double description_ms = 0, streams_ms = 0;  // time to read the description / decode streams
   std::vector<std::string> warnings;          // reader report lines of the scene description
 };
