@@ -1,6 +1,8 @@
 #include "tools/p25dec_lib.h"
 
 #include "base/file_io.h"
+#include "bba/bvh_writer.h"
+#include "bba/scene_motion.h"
 #include "codec/sc3dmc_decoder.h"
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
@@ -17,9 +19,11 @@ const char* kHelp =
     "\n"
     "usage: p25dec [options] -i IN -o OUT...\n"
     "  -i IN            .mp4 (MPEG-4 Part 25 file: the scene is rebuilt from its streams), a raw\n"
-    "                   SC3DMC stream (.s3d), or a scene (.dae .x3d .xmt .gltf .glb .obj .ply .off)\n"
+    "                   SC3DMC stream (.s3d), or a scene (.dae .x3d .xmt .gltf .glb .obj .ply "
+    ".off)\n"
     "  -o OUT           output; the extension picks the writer: .x3d .dae .xmt .gltf .glb .obj\n"
-    "                   .ply .off (repeat -o for several outputs)\n"
+    "                   .ply .off, or .bvh for the scene's motion (a BBA stream's motion as the\n"
+    "                   stream carries it; else the joint animations sampled) (repeat -o)\n"
     "  --embed-textures put texture bytes inside the output where the format allows it\n"
     "  --md5            print the MD5 of the decoded scene's canonical dump (docs/conformance.md)\n"
     "  --verify MD5     compare that MD5 with MD5; exit 3 on a mismatch\n"
@@ -92,6 +96,22 @@ StatusOr<scene::Scene> ReadS3d(const std::string& path, const DecodeLimits& limi
   s.nodes.push_back(std::move(n));
   s.roots = {0};
   return s;
+}
+
+// -o X.bvh: the motion of a BBA stream exactly as decoded, else the scene's joint animations
+// sampled (bba::MotionFromScene); a scene without joints is an error.
+Status WriteMotion(const scene::Scene& s, const part25::SceneDecodeReport& rep,
+                   const DecodeLimits& limits, const std::string& path) {
+  if (rep.motions.size() > 1) {
+    return UnsupportedError(std::to_string(rep.motions.size()) +
+                            " motions in the file; a BVH file holds one");
+  }
+  if (!rep.motions.empty()) return bba::WriteBvh(rep.motions[0].motion, path);
+  bba::SceneMotionOptions o;
+  o.limits = limits;
+  o.animation = s.animations.empty() ? -1 : 0;
+  P25_ASSIGN_OR_RETURN(bba::Motion m, bba::MotionFromScene(s, o));
+  return bba::WriteBvh(m, path);
 }
 
 }  // namespace
@@ -170,6 +190,7 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     return kExitUsage;
   }
   for (const std::string& o : outputs) {
+    if (FileExtension(o) == "bvh") continue;
     if (parsers::DetectFormat(o, nullptr, 0) == scene::SourceFormat::kUnknown ||
         parsers::DetectFormat(o, nullptr, 0) == scene::SourceFormat::kMp4) {
       err << "p25dec: -o " << o << ": unknown output extension (use .x3d .dae .xmt .gltf .glb "
@@ -180,9 +201,11 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
 
   scene::ReadReport report;
   const std::string in_ext = FileExtension(input);
-  StatusOr<scene::Scene> loaded = in_ext == "mp4"   ? part25::DecodeSceneFile(input, read_options.limits)
-                                  : in_ext == "s3d" ? ReadS3d(input, read_options.limits)
-                                                    : parsers::ReadScene(input, read_options, &report);
+  part25::SceneDecodeReport decode_report;
+  StatusOr<scene::Scene> loaded =
+      in_ext == "mp4"   ? part25::DecodeSceneFile(input, read_options.limits, &decode_report)
+      : in_ext == "s3d" ? ReadS3d(input, read_options.limits)
+                        : parsers::ReadScene(input, read_options, &report);
   if (!loaded.ok()) {
     err << "p25dec: " << loaded.status().ToString() << "\n";
     return kExitError;
@@ -201,7 +224,28 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
   }
   for (const std::string& o : outputs) {
-    Status st = parsers::WriteScene(*loaded, o, write_options);
+    const std::string ext = FileExtension(o);
+    Status st;
+    if (ext == "bvh") {
+      st = WriteMotion(*loaded, decode_report, read_options.limits, o);
+    } else if ((ext == "gltf" || ext == "glb") && !decode_report.motions.empty()) {
+      // glTF animates TRS, not matrices: the motions drive the joints as translation/rotation.
+      scene::Scene trs = *loaded;
+      for (const part25::DecodedMotion& dm : decode_report.motions) {
+        auto a =
+            bba::AnimationFromMotion(dm.motion, dm.joint_nodes, bba::AnimationStyle::kTrs, &trs);
+        if (!a.ok()) {
+          st = a.status();
+          break;
+        }
+        a->id = trs.animations[static_cast<size_t>(dm.animation)].id;
+        a->name = trs.animations[static_cast<size_t>(dm.animation)].name;
+        trs.animations[static_cast<size_t>(dm.animation)] = std::move(a).value();
+      }
+      if (st.ok()) st = parsers::WriteScene(trs, o, write_options);
+    } else {
+      st = parsers::WriteScene(*loaded, o, write_options);
+    }
     if (!st.ok()) {
       err << "p25dec: " << o << ": " << st.ToString() << "\n";
       return kExitError;

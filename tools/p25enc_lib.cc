@@ -3,11 +3,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include "base/file_io.h"
 #include "base/json_writer.h"
+#include "bba/bvh_reader.h"
+#include "bba/retarget.h"
+#include "bba/scene_motion.h"
 #include "codec/sc3dmc_encoder.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
@@ -20,6 +25,7 @@ namespace {
 
 const char* kUsage =
     "usage: p25enc [-h] [--version] -i SCENE -o OUT.mp4|OUT.s3d [-qp N -qn N -qt N -qc N -qw N]\n"
+    "              [--motion CLIP.bvh [--avatar SCENE --bone-map MAP]] [--animations bba|inline]\n"
     "              [-m tfan] [-pp MODE] [-pn MODE] [-b acegc|ascii] [--keep-order]\n"
     "              [--report FILE.json] [-q|-v] [--no-progress]\n";
 
@@ -28,7 +34,8 @@ const char* kHelp =
     "streams, the XML scene description gzip'd), or one mesh into a raw SC3DMC stream (.s3d).\n"
     "\n"
     "input / output:\n"
-    "  -i SCENE         .dae .x3d .xmt .gltf .glb .obj .ply .off\n"
+    "  -i SCENE         .dae .x3d .xmt .gltf .glb .obj .ply .off, or .bvh (a motion: its\n"
+    "                   skeleton and one BBA stream)\n"
     "  -o OUT           .mp4 (Part 25 file) or .s3d (the first mesh as a raw SC3DMC stream,\n"
     "                   triangles only, comparable with Open3DGC's)\n"
     "  --description F  schema of the stored scene description: auto (default: the input's\n"
@@ -52,6 +59,17 @@ const char* kHelp =
     "                   ASCII flavour, .s3d only)\n"
     "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
     "\n"
+    "animation (MPEG-4 Bone-Based Animation, docs/bba.md):\n"
+    "  --animations M   bba (default): the joint animations become one BBA stream (COLLADA\n"
+    "                   descriptions); inline: they stay in the scene description\n"
+    "  --motion CLIP    a BVH clip: alone (as -i), its skeleton and motion; with --avatar, the\n"
+    "                   clip retargeted onto the avatar's skeleton replaces its joint animations\n"
+    "  --avatar SCENE   the skinned scene the motion drives (-i may be omitted)\n"
+    "  --bone-map MAP   source joint -> target bone(s) per line (docs/bba.md); default: joints\n"
+    "                   mapped onto the bones of the same name\n"
+    "  --tolerance T    BBA: bound on every joint's world-position error, in scene units\n"
+    "                   (default: skeleton size / 2200)\n"
+    "\n"
     "reporting:\n"
     "  --report F.json  machine-readable statistics (sizes per stream, times)\n"
     "  -q               print nothing but errors\n"
@@ -66,6 +84,7 @@ struct Flags {
   std::string range = "extent";
   int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
   std::string pp = "parallelogram", pn = "normal", pt = "parallelogram";
+  std::string motion, avatar, bone_map, animations = "bba", tolerance;
   bool keep_order = false, quiet = false, verbose = false, progress = true;
 };
 
@@ -109,6 +128,78 @@ class Progress {
  private:
   bool on_;
 };
+
+// A BVH clip as a scene: its joints as kJoint nodes and its motion as one animation
+// (bba::AddMotionToScene), named after the file.
+StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimits& limits) {
+  P25_ASSIGN_OR_RETURN(bba::Motion m, bba::ReadBvhFile(path, limits));
+  scene::Scene s;
+  s.source_format = scene::SourceFormat::kCollada;
+  s.source_path = path;
+  std::string name = path.substr(path.find_last_of('/') + 1);
+  name = name.substr(0, name.find_last_of('.'));
+  P25_RETURN_IF_ERROR(bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s).status());
+  return s;
+}
+
+// --motion with --avatar: the clip retargeted onto the avatar's skeleton (its rest pose) through
+// the bone map (default: same names), replacing the avatar's joint animations.
+Status ApplyMotion(const std::string& clip, const std::string& map_path, const DecodeLimits& limits,
+                   scene::Scene* avatar, std::vector<std::string>* notes) {
+  P25_ASSIGN_OR_RETURN(bba::Motion source, bba::ReadBvhFile(clip, limits));
+  bba::SceneMotionOptions rest;
+  rest.animation = -1;
+  rest.limits = limits;
+  std::vector<int> joint_nodes;
+  auto target = bba::MotionFromScene(*avatar, rest, &joint_nodes);
+  if (!target.ok()) return target.status().WithContext("--avatar " + avatar->source_path);
+  bba::BoneMap map;
+  if (!map_path.empty()) {
+    std::vector<uint8_t> bytes;
+    P25_RETURN_IF_ERROR(ReadFileBytes(map_path, limits.max_input_bytes, &bytes));
+    P25_ASSIGN_OR_RETURN(map, bba::ParseBoneMap(bytes.data(), bytes.size(), map_path));
+  } else {
+    for (const bba::Joint& j : source.skeleton.joints) {
+      if (target->skeleton.Find(j.name) >= 0) map.entries.push_back({j.name, {j.name}, 0});
+    }
+    if (map.entries.empty()) {
+      return InvalidArgumentError("--motion " + clip +
+                                  ": no joint has the name of an avatar bone; "
+                                  "give --bone-map");
+    }
+    notes->push_back("no --bone-map: " + std::to_string(map.entries.size()) +
+                     " joints mapped onto the avatar bones of the same name");
+  }
+  P25_ASSIGN_OR_RETURN(bba::Motion moved,
+                       bba::Retarget(source, target->skeleton, map, target->Frame(0)));
+  // Joint animations of the avatar (every channel on a joint) give way to the motion.
+  std::vector<scene::Animation> kept;
+  size_t replaced = 0;
+  for (scene::Animation& a : avatar->animations) {
+    bool joints = !a.channels.empty();
+    for (const scene::AnimationChannel& ch : a.channels) {
+      joints &= ch.target_node >= 0 && static_cast<size_t>(ch.target_node) < avatar->nodes.size() &&
+                avatar->nodes[static_cast<size_t>(ch.target_node)].kind == scene::NodeKind::kJoint;
+    }
+    if (joints) {
+      ++replaced;
+    } else {
+      kept.push_back(std::move(a));
+    }
+  }
+  if (replaced) {
+    notes->push_back(std::to_string(replaced) + " joint animations of the avatar replaced by " +
+                     clip);
+  }
+  avatar->animations = std::move(kept);
+  P25_ASSIGN_OR_RETURN(
+      scene::Animation anim,
+      bba::AnimationFromMotion(moved, joint_nodes, bba::AnimationStyle::kMatrix, avatar));
+  std::string name = clip.substr(clip.find_last_of('/') + 1);
+  anim.id = anim.name = name.substr(0, name.find_last_of('.'));
+  avatar->animations.push_back(std::move(anim));
+  return Status::Ok();
+}
 
 }  // namespace
 
@@ -171,6 +262,16 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       ok = value(&f.pn);
     } else if (a == "-pt") {
       ok = value(&f.pt);
+    } else if (a == "--motion") {
+      ok = value(&f.motion);
+    } else if (a == "--avatar") {
+      ok = value(&f.avatar);
+    } else if (a == "--bone-map") {
+      ok = value(&f.bone_map);
+    } else if (a == "--animations") {
+      ok = value(&f.animations);
+    } else if (a == "--tolerance") {
+      ok = value(&f.tolerance);
     } else if (a == "--keep-order") {
       f.keep_order = true;
     } else if (a == "-q") {
@@ -185,8 +286,48 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     }
     if (!ok) return kExitUsage;
   }
+  if (!f.avatar.empty()) {
+    if (!f.input.empty() && f.input != f.avatar) {
+      err << "p25enc: -i " << f.input << " and --avatar " << f.avatar << " conflict (give one)\n";
+      return kExitUsage;
+    }
+    if (f.motion.empty()) {
+      err << "p25enc: --avatar needs --motion CLIP.bvh\n";
+      return kExitUsage;
+    }
+    f.input = f.avatar;
+  } else if (!f.motion.empty()) {
+    if (!f.input.empty() && f.input != f.motion) {
+      err << "p25enc: -i " << f.input << " and --motion " << f.motion
+          << " conflict (use --avatar for the scene the motion drives)\n";
+      return kExitUsage;
+    }
+    f.input = f.motion;
+  }
+  if (!f.bone_map.empty() && f.avatar.empty()) {
+    err << "p25enc: --bone-map needs --avatar\n";
+    return kExitUsage;
+  }
+  if (f.animations != "bba" && f.animations != "inline") {
+    err << "p25enc: --animations " << f.animations << ": use bba or inline\n";
+    return kExitUsage;
+  }
+  double tolerance = 0;
+  if (!f.tolerance.empty()) {
+    char* end = nullptr;
+    tolerance = std::strtod(f.tolerance.c_str(), &end);
+    if (end == f.tolerance.c_str() || *end != '\0' || !(tolerance > 0) ||
+        !std::isfinite(tolerance)) {
+      err << "p25enc: --tolerance " << f.tolerance << ": a positive number\n";
+      return kExitUsage;
+    }
+  }
   if (f.input.empty() || f.output.empty()) {
     err << kUsage;
+    return kExitUsage;
+  }
+  if (FileExtension(f.input) == "bvh" && f.animations == "inline") {
+    err << "p25enc: a BVH input is coded as BBA; --animations inline does not apply\n";
     return kExitUsage;
   }
   if (f.quiet && f.verbose) {
@@ -264,18 +405,30 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   progress.Step("reading the scene");
   parsers::ReadOptions ro;
   scene::ReadReport rr;
-  auto loaded = parsers::ReadScene(f.input, ro, &rr);
+  std::vector<std::string> motion_notes;
+  auto loaded = FileExtension(f.input) == "bvh" ? SceneFromMotion(f.input, ro.limits)
+                                                : parsers::ReadScene(f.input, ro, &rr);
+  if (loaded.ok() && !f.avatar.empty()) {
+    Status st = ApplyMotion(f.motion, f.bone_map, ro.limits, &*loaded, &motion_notes);
+    if (!st.ok()) loaded = st;
+  }
   if (!loaded.ok()) {
     progress.Done();
     err << "p25enc: " << loaded.status().ToString() << "\n";
     return kExitError;
   }
+  // BBA streams are bound to COLLADA descriptions: a motion asks for one unless told otherwise.
+  if (!f.motion.empty() && desc == scene::SourceFormat::kUnknown)
+    desc = scene::SourceFormat::kCollada;
   part25::SceneEncodeSettings ss;
   ss.mesh = cs;
   ss.description = desc;
   ss.texcoord = {static_cast<uint32_t>(f.qt), tex_pred};
   ss.color.quant_bits = static_cast<uint32_t>(f.qc);
   ss.other.quant_bits = static_cast<uint32_t>(f.qw);
+  ss.animations = f.animations == "bba" ? part25::SceneEncodeSettings::Animations::kBba
+                                        : part25::SceneEncodeSettings::Animations::kInline;
+  ss.bba.tolerance = tolerance;
 
   uint64_t input_bytes = 0;
   {
@@ -350,6 +503,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     report.Field("coded_bytes", s.coded_bytes).Field("detail", s.detail).EndObject();
   }
   report.EndArray().Key("warnings").BeginArray();
+  for (const std::string& w : motion_notes) report.String(w);
   for (const std::string& w : er.warnings) report.String(w);
   report.EndArray().Key("reader_skipped").BeginArray();
   for (const std::string& w : rr.skipped) report.String(w);
@@ -374,6 +528,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
                   static_cast<unsigned long long>(output_bytes), ratio, ms);
     out << line;
     if (f.verbose) {
+      for (const std::string& w : motion_notes) out << "  note: " << w << "\n";
       for (const std::string& w : er.warnings) out << "  note: " << w << "\n";
       for (const std::string& w : rr.skipped) out << "  reader skipped: " << w << "\n";
     }

@@ -4,6 +4,7 @@
 
 #include "base/file_io.h"
 #include "base/json_writer.h"
+#include "bba/bba_decoder.h"
 #include "codec/bitio/byte_reader.h"
 #include "codec/sc3dmc_header.h"
 #include "mp4/part25_file.h"
@@ -85,6 +86,31 @@ std::string Sc3dmcParameters(const std::vector<uint8_t>& sample, const DecodeLim
   return s;
 }
 
+// Per-stream BBA parameters from the stream header in the first sample.
+std::string BbaParameters(const std::vector<uint8_t>& sample, const DecodeLimits& limits) {
+  auto info = bba::ReadBbaInfo(sample.data(), sample.size(), limits);
+  if (!info.ok()) return "header: " + info.status().message();
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%u joints, %u channels, %u frames at %.6g fps, intra every %u frames, finest "
+                "rotation step %.3g deg, translation step %.3g",
+                info->joints, info->channels, info->frames, 1.0 / info->frame_time,
+                info->intra_period, info->rotation_step, info->translation_step);
+  return buf;
+}
+
+// The parameters of an AFX stream p25 can read (SC3DMC, BBA), else "".
+std::string StreamParameters(const mp4::ElementaryStream& es, const DecodeLimits& limits) {
+  if (es.object_type_indication != mp4::kOtiAfx || es.decoder_specific_info.empty() ||
+      es.samples.empty()) {
+    return "";
+  }
+  if (es.decoder_specific_info[0] == mp4::kAfxSc3dmc)
+    return Sc3dmcParameters(es.samples[0].data, limits);
+  if (es.decoder_specific_info[0] == mp4::kAfxBba) return BbaParameters(es.samples[0].data, limits);
+  return "";
+}
+
 int Mp4Info(const std::string& input, const parsers::ReadOptions& options, bool json, bool dump,
             bool quiet, std::ostream& out, std::ostream& err) {
   std::vector<uint8_t> bytes;
@@ -130,11 +156,8 @@ int Mp4Info(const std::string& input, const parsers::ReadOptions& options, bool 
       w.Field("stream_type", static_cast<uint64_t>(es->stream_type));
       w.Field("decoder_specific_info", Hex(es->decoder_specific_info, 64)).Field("kind", Kind(*es));
       w.Field("samples", static_cast<uint64_t>(es->samples.size())).Field("bytes", size);
-      if (Kind(*es) == "AFX SC3DMC" || (es->object_type_indication == mp4::kOtiAfx &&
-                                        !es->decoder_specific_info.empty() &&
-                                        es->decoder_specific_info[0] == mp4::kAfxSc3dmc)) {
-        if (!es->samples.empty()) w.Field("parameters", Sc3dmcParameters(es->samples[0].data, options.limits));
-      }
+      const std::string params = StreamParameters(*es, options.limits);
+      if (!params.empty()) w.Field("parameters", params);
       w.EndObject();
     }
     w.EndArray();
@@ -156,10 +179,8 @@ int Mp4Info(const std::string& input, const parsers::ReadOptions& options, bool 
                   Hex(es->decoder_specific_info, 8).c_str(), es->samples.size(),
                   static_cast<unsigned long long>(size), Kind(*es).c_str());
     out << line;
-    if (es->object_type_indication == mp4::kOtiAfx && !es->decoder_specific_info.empty() &&
-        es->decoder_specific_info[0] == mp4::kAfxSc3dmc && !es->samples.empty()) {
-      out << ": " << Sc3dmcParameters(es->samples[0].data, options.limits);
-    }
+    const std::string params = StreamParameters(*es, options.limits);
+    if (!params.empty()) out << ": " << params;
     out << "\n";
   }
   std::snprintf(line, sizeof line, "scene description: %llu bytes of XML; rebuilt in %.1f ms "
