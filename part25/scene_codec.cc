@@ -340,7 +340,13 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
                              " scene description: BBA streams are bound to COLLADA descriptions "
                              "only in this version");
     } else if (!joint_anims.empty()) {
-      P25_ASSIGN_OR_RETURN(SceneClip clip, ClipFromAnimations(s, joint_anims, DecodeLimits{}));
+      SceneClip clip;
+      if (settings.clip) {
+        P25_RETURN_IF_ERROR(bba::FindJointNodes(s, settings.clip->skeleton).status());
+        clip.motion = *settings.clip;
+      } else {
+        P25_ASSIGN_OR_RETURN(clip, ClipFromAnimations(s, joint_anims, DecodeLimits{}));
+      }
       P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bba, bba::EncodeBba(clip.motion, settings.bba));
       uint16_t od = next_od++;
       StreamReport sr;

@@ -21,6 +21,7 @@
 // any XML for the compressed arrays.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ struct SceneEncodeSettings {
   enum class Animations { kInline, kBba };
   Animations animations = Animations::kInline;
   bba::BbaEncodeOptions bba;
+  // With kBba: the motion to code for the joint animations as it is (its channels and frame
+  // time), instead of one sampled from them; its joints must be joint nodes of the scene (by
+  // name, bba::FindJointNodes). p25enc sets it for BVH input and --motion, whose clip the scene
+  // animation was made from: no resampling, and the BVH's own channel layout.
+  std::shared_ptr<const bba::Motion> clip;
 };
 
 // The schema EncodeScene stores for a scene read from `input`: the input's own for COLLADA, X3D

@@ -14,7 +14,7 @@ PACKAGES=(
   # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
   libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb
   # benchmark anchors
-  draco libdraco-dev libmeshoptimizer-dev libassimp-dev
+  draco libdraco-dev libmeshoptimizer-dev libassimp-dev gltfpack
 )
 
 SUDO=""

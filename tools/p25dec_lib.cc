@@ -1,6 +1,9 @@
 #include "tools/p25dec_lib.h"
 
+#include <cstdlib>
+
 #include "base/file_io.h"
+#include "bba/bvh_reader.h"
 #include "bba/bvh_writer.h"
 #include "bba/scene_motion.h"
 #include "codec/sc3dmc_decoder.h"
@@ -19,11 +22,13 @@ const char* kHelp =
     "\n"
     "usage: p25dec [options] -i IN -o OUT...\n"
     "  -i IN            .mp4 (MPEG-4 Part 25 file: the scene is rebuilt from its streams), a raw\n"
-    "                   SC3DMC stream (.s3d), or a scene (.dae .x3d .xmt .gltf .glb .obj .ply "
-    ".off)\n"
+    "                   SC3DMC stream (.s3d), a scene (.dae .x3d .xmt .gltf .glb .obj .ply .off)\n"
+    "                   or a BVH clip (.bvh: its skeleton and motion)\n"
     "  -o OUT           output; the extension picks the writer: .x3d .dae .xmt .gltf .glb .obj\n"
     "                   .ply .off, or .bvh for the scene's motion (a BBA stream's motion as the\n"
     "                   stream carries it; else the joint animations sampled) (repeat -o)\n"
+    "  --fps F          -o X.bvh from scene animations: sample at F frames per second (default:\n"
+    "                   the densest sampler's mean key spacing)\n"
     "  --embed-textures put texture bytes inside the output where the format allows it\n"
     "  --md5            print the MD5 of the decoded scene's canonical dump (docs/conformance.md)\n"
     "  --verify MD5     compare that MD5 with MD5; exit 3 on a mismatch\n"
@@ -98,10 +103,29 @@ StatusOr<scene::Scene> ReadS3d(const std::string& path, const DecodeLimits& limi
   return s;
 }
 
+// A BVH clip as a scene (its joints as nodes, its motion as an animation), the motion itself in
+// `rep` as a decoded stream's would be.
+StatusOr<scene::Scene> ReadMotionScene(const std::string& path, const DecodeLimits& limits,
+                                       part25::SceneDecodeReport* rep) {
+  P25_ASSIGN_OR_RETURN(bba::Motion m, bba::ReadBvhFile(path, limits));
+  scene::Scene s;
+  s.source_path = path;
+  std::string name = path.substr(path.find_last_of('/') + 1);
+  name = name.substr(0, name.find_last_of('.'));
+  P25_ASSIGN_OR_RETURN(bba::MotionInScene placed,
+                       bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s));
+  part25::DecodedMotion dm;
+  dm.animation = placed.animation;
+  dm.motion = std::move(m);
+  dm.joint_nodes = std::move(placed.joint_nodes);
+  rep->motions.push_back(std::move(dm));
+  return s;
+}
+
 // -o X.bvh: the motion of a BBA stream exactly as decoded, else the scene's joint animations
 // sampled (bba::MotionFromScene); a scene without joints is an error.
 Status WriteMotion(const scene::Scene& s, const part25::SceneDecodeReport& rep,
-                   const DecodeLimits& limits, const std::string& path) {
+                   const DecodeLimits& limits, double fps, const std::string& path) {
   if (rep.motions.size() > 1) {
     return UnsupportedError(std::to_string(rep.motions.size()) +
                             " motions in the file; a BVH file holds one");
@@ -110,6 +134,17 @@ Status WriteMotion(const scene::Scene& s, const part25::SceneDecodeReport& rep,
   bba::SceneMotionOptions o;
   o.limits = limits;
   o.animation = s.animations.empty() ? -1 : 0;
+  o.frame_time = fps > 0 ? 1.0 / fps : 0;
+  bool joints = false;
+  for (const scene::Node& n : s.nodes) joints |= n.kind == scene::NodeKind::kJoint;
+  if (!joints && !s.animations.empty()) {
+    // An animated node tree without a skin (glTF names joints only through skins): its nodes
+    // are the skeleton.
+    scene::Scene t = s;
+    for (scene::Node& n : t.nodes) n.kind = scene::NodeKind::kJoint;
+    P25_ASSIGN_OR_RETURN(bba::Motion m, bba::MotionFromScene(t, o));
+    return bba::WriteBvh(m, path);
+  }
   P25_ASSIGN_OR_RETURN(bba::Motion m, bba::MotionFromScene(s, o));
   return bba::WriteBvh(m, path);
 }
@@ -120,6 +155,7 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   std::string input;
   std::vector<std::string> outputs;
   bool quiet = false, verbose = false, md5 = false;
+  double fps = 0;
   std::string verify;
   parsers::ReadOptions read_options;
   parsers::WriteOptions write_options;
@@ -166,6 +202,14 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
         return kExitUsage;
       }
       read_options.limits.max_bytes = std::stoull(v);
+    } else if (a == "--fps") {
+      std::string v;
+      char* end = nullptr;
+      if (value(&v)) fps = std::strtod(v.c_str(), &end);
+      if (v.empty() || !end || *end != '\0' || !(fps > 0) || !(fps <= 1e6)) {
+        err << "p25dec: --fps needs a positive number of frames per second\n";
+        return kExitUsage;
+      }
     } else if (a == "--embed-textures") {
       write_options.embed_textures = true;
     } else if (a == "-q") {
@@ -204,6 +248,7 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   part25::SceneDecodeReport decode_report;
   StatusOr<scene::Scene> loaded =
       in_ext == "mp4"   ? part25::DecodeSceneFile(input, read_options.limits, &decode_report)
+      : in_ext == "bvh" ? ReadMotionScene(input, read_options.limits, &decode_report)
       : in_ext == "s3d" ? ReadS3d(input, read_options.limits)
                         : parsers::ReadScene(input, read_options, &report);
   if (!loaded.ok()) {
@@ -227,7 +272,7 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     const std::string ext = FileExtension(o);
     Status st;
     if (ext == "bvh") {
-      st = WriteMotion(*loaded, decode_report, read_options.limits, o);
+      st = WriteMotion(*loaded, decode_report, read_options.limits, fps, o);
     } else if ((ext == "gltf" || ext == "glb") && !decode_report.motions.empty()) {
       // glTF animates TRS, not matrices: the motions drive the joints as translation/rotation.
       scene::Scene trs = *loaded;

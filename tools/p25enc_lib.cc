@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <memory>
 
 #include "base/file_io.h"
 #include "base/json_writer.h"
@@ -131,7 +132,8 @@ class Progress {
 
 // A BVH clip as a scene: its joints as kJoint nodes and its motion as one animation
 // (bba::AddMotionToScene), named after the file.
-StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimits& limits) {
+StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimits& limits,
+                                       std::shared_ptr<const bba::Motion>* clip) {
   P25_ASSIGN_OR_RETURN(bba::Motion m, bba::ReadBvhFile(path, limits));
   scene::Scene s;
   s.source_format = scene::SourceFormat::kCollada;
@@ -139,13 +141,15 @@ StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimi
   std::string name = path.substr(path.find_last_of('/') + 1);
   name = name.substr(0, name.find_last_of('.'));
   P25_RETURN_IF_ERROR(bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s).status());
+  *clip = std::make_shared<const bba::Motion>(std::move(m));
   return s;
 }
 
 // --motion with --avatar: the clip retargeted onto the avatar's skeleton (its rest pose) through
 // the bone map (default: same names), replacing the avatar's joint animations.
 Status ApplyMotion(const std::string& clip, const std::string& map_path, const DecodeLimits& limits,
-                   scene::Scene* avatar, std::vector<std::string>* notes) {
+                   scene::Scene* avatar, std::vector<std::string>* notes,
+                   std::shared_ptr<const bba::Motion>* coded) {
   P25_ASSIGN_OR_RETURN(bba::Motion source, bba::ReadBvhFile(clip, limits));
   bba::SceneMotionOptions rest;
   rest.animation = -1;
@@ -198,6 +202,7 @@ Status ApplyMotion(const std::string& clip, const std::string& map_path, const D
   std::string name = clip.substr(clip.find_last_of('/') + 1);
   anim.id = anim.name = name.substr(0, name.find_last_of('.'));
   avatar->animations.push_back(std::move(anim));
+  *coded = std::make_shared<const bba::Motion>(std::move(moved));
   return Status::Ok();
 }
 
@@ -406,10 +411,11 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   parsers::ReadOptions ro;
   scene::ReadReport rr;
   std::vector<std::string> motion_notes;
-  auto loaded = FileExtension(f.input) == "bvh" ? SceneFromMotion(f.input, ro.limits)
+  std::shared_ptr<const bba::Motion> clip;
+  auto loaded = FileExtension(f.input) == "bvh" ? SceneFromMotion(f.input, ro.limits, &clip)
                                                 : parsers::ReadScene(f.input, ro, &rr);
   if (loaded.ok() && !f.avatar.empty()) {
-    Status st = ApplyMotion(f.motion, f.bone_map, ro.limits, &*loaded, &motion_notes);
+    Status st = ApplyMotion(f.motion, f.bone_map, ro.limits, &*loaded, &motion_notes, &clip);
     if (!st.ok()) loaded = st;
   }
   if (!loaded.ok()) {
@@ -429,6 +435,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   ss.animations = f.animations == "bba" ? part25::SceneEncodeSettings::Animations::kBba
                                         : part25::SceneEncodeSettings::Animations::kInline;
   ss.bba.tolerance = tolerance;
+  ss.clip = clip;
 
   uint64_t input_bytes = 0;
   {

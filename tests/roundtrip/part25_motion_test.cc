@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "base/file_io.h"
+#include "bba/bba_encoder.h"
 #include "bba/bvh_reader.h"
 #include "bba/bvh_writer.h"
 #include "bba/motion.h"
@@ -21,6 +22,7 @@
 #include "part25/scene_codec.h"
 #include "tests/testing/shared_data.h"
 #include "tools/p25dec_lib.h"
+#include "tools/p25diff_lib.h"
 #include "tools/p25enc_lib.h"
 
 namespace p25 {
@@ -326,11 +328,35 @@ TEST(Part25Motion, ToolsEncodeAvatarAndMotionAndExportBvh) {
   ASSERT_EQ(cmu->frame_count, src->frame_count);
   const double tol = bba::SkeletonSize(src->skeleton) / 2200 * 1.02;
   double worst = 0;
-  for (size_t f = 0; f < src->frame_count; f += 3) {
+  for (size_t f = 0; f < src->frame_count; ++f) {
     const auto a = bba::WorldPositions(*src, f), b = bba::WorldPositions(*cmu, f);
     for (size_t j = 0; j < a.size(); ++j) worst = std::max(worst, Distance(a[j], b[j]));
   }
   EXPECT_LE(worst, tol);
+  // The BVH's own motion is coded (its channel layout, no resampling through the scene): the
+  // track's bytes are exactly the BBA encoder's output for the clip.
+  {
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(ReadFileBytes(dir + "/cmu.mp4", 1 << 26, &bytes).ok());
+    auto file = mp4::ReadPart25File(bytes.data(), bytes.size(), {});
+    ASSERT_TRUE(file.ok());
+    const mp4::ElementaryStream* es = BbaTrack(*file);
+    ASSERT_NE(es, nullptr);
+    auto stream = part25::BbaStreamBytes(*es, {});
+    auto direct = bba::EncodeBba(*src, {});
+    ASSERT_TRUE(stream.ok() && direct.ok());
+    EXPECT_EQ(*stream, *direct);
+  }
+  // p25diff compares the clips joint by joint and agrees with the measurement above.
+  {
+    std::ostringstream dout, derr;
+    ASSERT_EQ(tools::P25DiffMain({"--json", clip, dir + "/cmu.bvh"}, dout, derr), 0) << derr.str();
+    const std::string j = dout.str();
+    const size_t at = j.find("\"max\":");
+    ASSERT_NE(at, std::string::npos) << j;
+    EXPECT_NEAR(std::stod(j.substr(at + 6)), worst, 1e-9 + worst * 1e-6) << j;
+    EXPECT_NE(j.find("\"frames\":2752"), std::string::npos) << j;
+  }
 
   // Usage errors name the conflict.
   EXPECT_EQ(tools::P25EncMain({"--avatar", clip, "-o", dir + "/x.mp4"}, out, err), 1);
