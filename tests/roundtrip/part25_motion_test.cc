@@ -427,6 +427,27 @@ TEST(Part25Motion, EveryCorpusJointAnimationThroughBba) {
                                    }();
 }
 
+// Without ../shared: a tiny hand-written clip (tests/data/bba/tiny.bvh) through the tools.
+TEST(Part25Motion, TinyClipThroughTheTools) {
+  const std::string dir = testing::TempDir("part25_motion_tiny");
+  const std::string clip = testing::RepoPath("tests/data/bba/tiny.bvh");
+  std::ostringstream out, err;
+  ASSERT_EQ(tools::P25EncMain({"-i", clip, "-o", dir + "/t.mp4", "-q"}, out, err), 0) << err.str();
+  ASSERT_EQ(tools::P25DecMain({"-i", dir + "/t.mp4", "-o", dir + "/t.bvh", "-q"}, out, err), 0)
+      << err.str();
+  auto a = bba::ReadBvhFile(clip, {}), b = bba::ReadBvhFile(dir + "/t.bvh", {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(b->frame_count, 12u);
+  ASSERT_EQ(b->skeleton.size(), 2u);
+  EXPECT_EQ(b->skeleton.joints[0].channels, a->skeleton.joints[0].channels);
+  EXPECT_EQ(b->skeleton.joints[1].end_sites, a->skeleton.joints[1].end_sites);
+  const double tol = bba::SkeletonSize(a->skeleton) / 2200;
+  for (size_t f = 0; f < 12; ++f) {
+    const auto pa = bba::WorldPositions(*a, f), pb = bba::WorldPositions(*b, f);
+    for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(pa[j], pb[j]), tol) << f << " " << j;
+  }
+}
+
 TEST(Part25Motion, DamagedBbaTracksAreErrorsNotCrashes) {
   // A small synthetic clip (no corpus needed): 3 joints, 40 frames, 2 segments.
   Motion m;
