@@ -67,6 +67,28 @@ double WorstError(const Motion& m, const std::vector<std::vector<Vec3>>& referen
 
 }  // namespace
 
+double DefaultTolerance(const Motion& m) {
+  double size = SkeletonSize(m.skeleton);
+  // A rest pose that is (nearly) a point (every offset zero, as in a scene whose joints only
+  // move by animation) says nothing about scale: the extent of the motion's joints does.
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    for (const Vec3& p : WorldPositions(m, f)) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], p[a]);
+        hi[a] = std::max(hi[a], p[a]);
+      }
+    }
+  }
+  if (m.frame_count > 0) {
+    const double extent =
+        std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (std::isfinite(extent) && size < 1e-3 * extent) size = extent;
+  }
+  return size / 2200;
+}
+
 StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions& o) {
   P25_RETURN_IF_ERROR(m.Validate());
   if (!(o.tolerance >= 0) || !std::isfinite(o.tolerance) || o.scale_frac_bits < 0 ||
@@ -78,7 +100,7 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
     return InvalidArgumentError("bba encoder: the skeleton needs 1 to 2^24 joints");
   }
   if (m.frame_count > 0xFFFFFFFFu) return InvalidArgumentError("bba encoder: too many frames");
-  const double tol = o.tolerance > 0 ? o.tolerance : SkeletonSize(s) / 2200;
+  const double tol = o.tolerance > 0 ? o.tolerance : DefaultTolerance(m);
   size_t depth = 1;
   {
     std::vector<size_t> d(s.size(), 1);

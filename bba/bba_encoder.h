@@ -20,14 +20,19 @@ namespace p25::bba {
 // at most the tolerance. (If even the finest B misses, it is used anyway: values beyond
 // 2^24 steps per turn are not representable.)
 struct BbaEncodeOptions {
-  // Bound on every joint's world-position error, in file units; 0 = SkeletonSize / 2200
-  // (CMU 01_01: 0.0168 units = 0.95 mm, its unit being 1/0.45 inch).
+  // Bound on every joint's world-position error, in file units; 0 = DefaultTolerance (in
+  // practice SkeletonSize / 2200; CMU 01_01: 0.0168 units = 0.95 mm, its unit being 1/0.45
+  // inch).
   double tolerance = 0;
   // Scale step = 2^-scale_frac_bits (0..30). Default 14.
   int scale_frac_bits = 14;
   // An intra frame every `intra_period` frames (1..65535): the random-access segment length.
   int intra_period = 120;
 };
+
+// The default tolerance: SkeletonSize / 2200, where a rest pose smaller than 1/1000 of the
+// motion's extent (joints' world bounding box over every frame) counts as that extent.
+double DefaultTolerance(const Motion& m);
 
 // Encodes `m`. kInvalidArgument for an invalid motion, options out of range, or a value whose
 // quantized magnitude reaches 2^40 steps. Deterministic: same input, same bytes.

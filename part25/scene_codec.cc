@@ -153,6 +153,80 @@ uint64_t RawBytes(const scene::Mesh& m) {
   return n;
 }
 
+// SceneEncodeSettings::animations = kBba: the joint animations of `s` become one BBA stream in
+// `file` and one referencing animation in `s`. What cannot be coded stays inline, reported.
+Status CodeJointAnimations(const SceneEncodeSettings& settings, scene::SourceFormat df,
+                           scene::Scene* s, uint32_t* next_track, uint16_t* next_od,
+                           mp4::Part25File* file, SceneEncodeReport* rep) {
+  std::vector<int> joint_anims = JointAnimations(*s);
+  if (joint_anims.empty()) return Status::Ok();
+  const std::string what = std::to_string(joint_anims.size()) + " joint animation" +
+                           (joint_anims.size() == 1 ? "" : "s");
+  if (df != scene::SourceFormat::kCollada) {
+    rep->warnings.push_back(what + " stay in the " + scene::SourceFormatName(df) +
+                            " scene description: BBA streams are bound to COLLADA descriptions "
+                            "only in this version");
+    return Status::Ok();
+  }
+  SceneClip clip;
+  if (settings.clip) {
+    P25_RETURN_IF_ERROR(bba::FindJointNodes(*s, settings.clip->skeleton).status());
+    clip.motion = *settings.clip;
+  } else {
+    auto sampled = ClipFromAnimations(*s, joint_anims, DecodeLimits{});
+    if (!sampled.ok()) {
+      rep->warnings.push_back(what +
+                              " stay in the scene description: " + sampled.status().message());
+      return Status::Ok();
+    }
+    clip = std::move(sampled).value();
+  }
+  auto coded = bba::EncodeBba(clip.motion, settings.bba);
+  if (!coded.ok()) {
+    if (settings.clip) return coded.status();  // the user's own motion: nothing to fall back to
+    rep->warnings.push_back(what + " stay in the scene description: " + coded.status().message());
+    return Status::Ok();
+  }
+  const std::vector<uint8_t>& bba = *coded;
+  const uint16_t od = (*next_od)++;
+  StreamReport sr;
+  sr.kind = "bba";
+  sr.owner = what;
+  sr.track_id = *next_track;
+  sr.od_id = od;
+  for (int a : joint_anims) {
+    for (const scene::AnimationSampler& smp : s->animations[static_cast<size_t>(a)].samplers) {
+      sr.raw_bytes += (smp.input.size() + smp.output.size() + smp.in_tangents.size() +
+                       smp.out_tangents.size()) *
+                      4;
+    }
+  }
+  sr.coded_bytes = bba.size();
+  sr.detail = std::to_string(clip.motion.skeleton.size()) + " joints, " +
+              std::to_string(clip.motion.frame_count) + " frames at " +
+              std::to_string(1.0 / clip.motion.frame_time) + " fps";
+  rep->streams.push_back(sr);
+  P25_ASSIGN_OR_RETURN(mp4::ElementaryStream es, MakeBbaStream((*next_track)++, od, bba));
+  file->streams.push_back(std::move(es));
+  // One animation references the stream, in place of the first joint animation.
+  scene::Animation ref;
+  const scene::Animation& first = s->animations[static_cast<size_t>(joint_anims[0])];
+  ref.id = joint_anims.size() == 1 ? first.id : (first.id.empty() ? "p25_motion" : first.id);
+  ref.name = joint_anims.size() == 1 ? first.name : "";
+  ref.stream_url = OdUrl(od);
+  std::vector<scene::Animation> kept;
+  for (size_t a = 0; a < s->animations.size(); ++a) {
+    if (static_cast<int>(a) == joint_anims[0]) {
+      kept.push_back(ref);
+    } else if (std::find(joint_anims.begin(), joint_anims.end(), static_cast<int>(a)) ==
+               joint_anims.end()) {
+      kept.push_back(std::move(s->animations[a]));
+    }
+  }
+  s->animations = std::move(kept);
+  return Status::Ok();
+}
+
 }  // namespace
 
 scene::SourceFormat DescriptionSchemaFor(scene::SourceFormat input) {
@@ -333,61 +407,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   }
 
   if (settings.animations == SceneEncodeSettings::Animations::kBba) {
-    std::vector<int> joint_anims = JointAnimations(s);
-    if (!joint_anims.empty() && df != scene::SourceFormat::kCollada) {
-      rep.warnings.push_back(std::to_string(joint_anims.size()) + " joint animations stay in the " +
-                             scene::SourceFormatName(df) +
-                             " scene description: BBA streams are bound to COLLADA descriptions "
-                             "only in this version");
-    } else if (!joint_anims.empty()) {
-      SceneClip clip;
-      if (settings.clip) {
-        P25_RETURN_IF_ERROR(bba::FindJointNodes(s, settings.clip->skeleton).status());
-        clip.motion = *settings.clip;
-      } else {
-        P25_ASSIGN_OR_RETURN(clip, ClipFromAnimations(s, joint_anims, DecodeLimits{}));
-      }
-      P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bba, bba::EncodeBba(clip.motion, settings.bba));
-      uint16_t od = next_od++;
-      StreamReport sr;
-      sr.kind = "bba";
-      sr.owner = std::to_string(joint_anims.size()) + " joint animation" +
-                 (joint_anims.size() == 1 ? "" : "s");
-      sr.track_id = next_track;
-      sr.od_id = od;
-      uint64_t keys = 0;
-      for (int a : joint_anims) {
-        for (const scene::AnimationSampler& smp : s.animations[static_cast<size_t>(a)].samplers) {
-          keys += (smp.input.size() + smp.output.size() + smp.in_tangents.size() +
-                   smp.out_tangents.size()) *
-                  4;
-        }
-      }
-      sr.raw_bytes = keys;
-      sr.coded_bytes = bba.size();
-      sr.detail = std::to_string(clip.motion.skeleton.size()) + " joints, " +
-                  std::to_string(clip.motion.frame_count) + " frames at " +
-                  std::to_string(1.0 / clip.motion.frame_time) + " fps";
-      rep.streams.push_back(sr);
-      P25_ASSIGN_OR_RETURN(mp4::ElementaryStream es, MakeBbaStream(next_track++, od, bba));
-      file.streams.push_back(std::move(es));
-      // One animation references the stream, in place of the first joint animation.
-      scene::Animation ref;
-      const scene::Animation& first = s.animations[static_cast<size_t>(joint_anims[0])];
-      ref.id = joint_anims.size() == 1 ? first.id : (first.id.empty() ? "p25_motion" : first.id);
-      ref.name = joint_anims.size() == 1 ? first.name : "";
-      ref.stream_url = OdUrl(od);
-      std::vector<scene::Animation> kept;
-      for (size_t a = 0; a < s.animations.size(); ++a) {
-        if (static_cast<int>(a) == joint_anims[0]) {
-          kept.push_back(ref);
-        } else if (std::find(joint_anims.begin(), joint_anims.end(), static_cast<int>(a)) ==
-                   joint_anims.end()) {
-          kept.push_back(std::move(s.animations[a]));
-        }
-      }
-      s.animations = std::move(kept);
-    }
+    P25_RETURN_IF_ERROR(CodeJointAnimations(settings, df, &s, &next_track, &next_od, &file, &rep));
   }
   // Elements kept opaque by another schema's reader (COLLADA cameras and lights, glTF
   // extensions...) cannot go into this schema's description: say so rather than lose them silently.

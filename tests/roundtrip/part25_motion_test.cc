@@ -403,7 +403,7 @@ TEST(Part25Motion, EveryCorpusJointAnimationThroughBba) {
         continue;
       }
       const Motion& m = rep.motions[0].motion;
-      const double tol = bba::SkeletonSize(src->motion.skeleton) / 2200 * 1.03;
+      const double tol = bba::DefaultTolerance(src->motion) * 1.03;
       double worst = 0;
       for (size_t f = 0; f < m.frame_count && f < src->motion.frame_count; ++f) {
         const auto a = bba::WorldPositions(src->motion, f), b = bba::WorldPositions(m, f);
