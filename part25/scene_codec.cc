@@ -95,10 +95,12 @@ void ReportSchemaLimits(const scene::Scene& s, scene::SourceFormat df,
                      " skins are not carried by the XMT-A scene description (BIFS needs BBA "
                      "streams); their meshes stay unskinned");
     }
-    if (!s.animations.empty()) {
-      out->push_back(std::to_string(s.animations.size()) +
-                     " animations are not carried by the XMT-A scene description (BIFS needs BBA "
-                     "streams)");
+    size_t inline_animations = 0;
+    for (const scene::Animation& a : s.animations) inline_animations += a.stream_url.empty();
+    if (inline_animations) {
+      out->push_back(std::to_string(inline_animations) +
+                     " animations are not carried by the XMT-A scene description (BIFS carries "
+                     "joint animations as BBA streams only)");
     }
     return;
   }
@@ -162,10 +164,10 @@ Status CodeJointAnimations(const SceneEncodeSettings& settings, scene::SourceFor
   if (joint_anims.empty()) return Status::Ok();
   const std::string what = std::to_string(joint_anims.size()) + " joint animation" +
                            (joint_anims.size() == 1 ? "" : "s");
-  if (df != scene::SourceFormat::kCollada) {
+  if (df != scene::SourceFormat::kCollada && df != scene::SourceFormat::kXmt) {
     rep->warnings.push_back(what + " stay in the " + scene::SourceFormatName(df) +
-                            " scene description: BBA streams are bound to COLLADA descriptions "
-                            "only in this version");
+                            " scene description: BBA streams are bound to COLLADA and XMT-A "
+                            "descriptions only in this version");
     return Status::Ok();
   }
   SceneClip clip;
@@ -264,6 +266,36 @@ codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncode
   }
   return cs;
 }
+
+namespace {
+
+// The joint node of each joint of a decoded BBA stream: by boneID when the description numbers
+// its joints (XMT-A SBBone: stream joint j = the joint with boneID j), else by name.
+StatusOr<std::vector<int>> JointNodesOf(const scene::Scene& s, const bba::Skeleton& sk) {
+  std::map<int, int> by_bone;
+  bool numbered = false;
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const scene::Node& n = s.nodes[i];
+    if (n.kind != scene::NodeKind::kJoint || n.bone_id < 0) continue;
+    numbered = true;
+    if (!by_bone.emplace(n.bone_id, static_cast<int>(i)).second) {
+      return CorruptDataError("boneID " + std::to_string(n.bone_id) + " names two joints");
+    }
+  }
+  if (!numbered) return bba::FindJointNodes(s, sk);
+  std::vector<int> out;
+  for (size_t j = 0; j < sk.size(); ++j) {
+    auto it = by_bone.find(static_cast<int>(j));
+    if (it == by_bone.end()) {
+      return CorruptDataError("the stream's joint " + std::to_string(j) + " ('" +
+                              sk.joints[j].name + "') has no SBBone with that boneID");
+    }
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+}  // namespace
 
 StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEncodeSettings& settings,
                                       SceneEncodeReport* report) {
@@ -420,7 +452,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     for (const scene::Node& n : s.nodes) count(n.extras);
     for (const scene::Geometry& g : s.geometries) count(g.extras);
     for (const scene::Material& m : s.materials) count(m.extras);
-    ReportSchemaLimits(input, df, &rep.warnings);
+    ReportSchemaLimits(s, df, &rep.warnings);
     if (foreign) {
       rep.warnings.push_back(std::to_string(foreign) + " " + scene::SourceFormatName(input.source_format) +
                              " elements kept opaque by the reader (cameras, lights, extensions...) "
@@ -556,7 +588,7 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     if (!bytes.ok()) return bytes.status().WithContext(ctx);
     auto motion = bba::DecodeBba(bytes->data(), bytes->size(), limits);
     if (!motion.ok()) return motion.status().WithContext(ctx);
-    auto nodes = bba::FindJointNodes(s, motion->skeleton);
+    auto nodes = JointNodesOf(s, motion->skeleton);
     if (!nodes.ok()) return nodes.status().WithContext(ctx);
     auto built = bba::AnimationFromMotion(*motion, *nodes, bba::AnimationStyle::kMatrix, &s);
     if (!built.ok()) return built.status().WithContext(ctx);

@@ -64,9 +64,9 @@ void DumpNode(const Scene& s, int index, int depth, std::set<int>* path, Out* o)
 }  // namespace
 
 std::vector<uint8_t> CanonicalDump(const Scene& s) {
+  static constexpr char kHeader[] = "p25 canonical dump 1\n";
   Out o;
-  const char* kHeader = "p25 canonical dump 1\n";
-  o.b_.insert(o.b_.end(), kHeader, kHeader + std::strlen(kHeader));
+  o.b_.assign(kHeader, kHeader + sizeof kHeader - 1);
   o.U32(static_cast<uint32_t>(s.roots.size()));
   std::set<int> path;
   for (int r : s.roots) DumpNode(s, r, 0, &path, &o);

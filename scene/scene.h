@@ -273,6 +273,10 @@ struct Node {
   std::vector<ChildRef> children;
   std::vector<GeometryInstance> geometries;
   std::vector<std::string> urls;  // X3D Inline url list
+  // MPEG-4 BBA boneID of a joint (XMT-A SBBone), -1 when the file gave none. The p25 XMT-A
+  // writer numbers joints in the order of their BBA stream (docs/binding.md); the decoder maps
+  // a stream's joint j onto the joint node with bone_id j.
+  int bone_id = -1;
   std::vector<Extra> extras;  // cameras, lights, viewpoints, metadata, unknown children
   bool in_library = false;    // COLLADA library_nodes: defined outside the visual scene tree
 };

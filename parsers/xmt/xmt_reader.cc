@@ -2,6 +2,7 @@
 
 #include <libxml/tree.h>
 
+#include <charconv>
 #include <cstring>
 #include <unordered_map>
 #include <unordered_set>
@@ -105,6 +106,9 @@ class Reader {
   }
   void Warn(const xmlNode* n, const std::string& what) {
     if (report_) report_->warnings.push_back(Where(path_, n) + ": " + what);
+  }
+  void Skipped(const xmlNode* n, const std::string& what) {
+    if (report_) report_->skipped.push_back(Where(path_, n) + ": " + what);
   }
 
   // One pass over the whole tree, without recursion: bounds the nesting depth (every later
@@ -236,6 +240,24 @@ class Reader {
         scene_.roots.push_back(ref.node);
         continue;
       }
+      if (IsElement(c, "SBVCAnimation") && !HasAttr(c, "USE")) {
+        // The BBA stream binding (docs/binding.md): an animation whose keys are in stream url.
+        std::vector<std::string> urls = ParseXmtMfString(Attr(c, "url"));
+        if (urls.empty() || urls[0].rfind("od:", 0) != 0) {
+          return CorruptDataError(Where(path_, c) + ": SBVCAnimation url must name an od: stream");
+        }
+        scene::Animation a;
+        a.id = a.name = Attr(c, "DEF");
+        a.stream_url = urls[0];
+        if (urls.size() > 1) Warn(c, "SBVCAnimation: only the first url is used");
+        if (!ChildElements(c).empty()) {
+          Skipped(c,
+                  "SBVCAnimation virtualCharacters: the animation drives the SBBone joints by "
+                  "boneID; the list is not kept");
+        }
+        scene_.animations.push_back(std::move(a));
+        continue;
+      }
       if (IsElement(c, "Shape")) {
         bool modeled = false;
         scene::GeometryInstance gi;
@@ -256,7 +278,7 @@ class Reader {
 
   static bool IsGroupNode(const xmlNode* c) {
     return IsElement(c, "Transform") || IsElement(c, "Group") || IsElement(c, "OrderedGroup") ||
-           IsElement(c, "Inline");
+           IsElement(c, "Inline") || IsElement(c, "SBBone");
   }
 
   int NewNode() {
@@ -361,7 +383,26 @@ class Reader {
       node.id = Attr(el, "DEF");
     }
     std::vector<const char*> consumed = {"DEF"};
-    if (IsElement(el, "Transform")) {
+    const bool bone = IsElement(el, "SBBone");
+    if (bone) {
+      // ISO/IEC 14496-16 SBBone: a joint with Transform's fields and a boneID (0..1023).
+      scene::Node& node = scene_.nodes[static_cast<size_t>(ni)];
+      node.kind = scene::NodeKind::kJoint;
+      if (HasAttr(el, "boneID")) {
+        std::string v = Attr(el, "boneID");
+        while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.pop_back();
+        while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.erase(v.begin());
+        int id = -1;
+        auto r = std::from_chars(v.data(), v.data() + v.size(), id);
+        if (r.ec != std::errc() || r.ptr != v.data() + v.size() || id < 0 || id > 1023) {
+          return CorruptDataError(Where(path_, el) + ": SBBone boneID '" + v +
+                                  "' is not an integer 0..1023");
+        }
+        node.bone_id = id;
+      }
+      consumed.push_back("boneID");
+    }
+    if (IsElement(el, "Transform") || bone) {
       static const double kZero[3] = {0, 0, 0}, kOne[3] = {1, 1, 1}, kRot[4] = {0, 0, 1, 0};
       scene::TransformOp op;
       op.kind = scene::TransformKind::kX3dTransform;
@@ -380,8 +421,9 @@ class Reader {
       node.urls = ParseXmtMfString(Attr(el, "url"));
       consumed.push_back("url");
     }
-    std::string shell = Shell(el, consumed, !IsElement(el, "Transform") && !IsElement(el, "Group") &&
-                                                !IsElement(el, "Inline"));
+    std::string shell = Shell(el, consumed,
+                              !IsElement(el, "Transform") && !IsElement(el, "Group") &&
+                                  !IsElement(el, "Inline") && !IsElement(el, "SBBone"));
     if (!shell.empty()) {
       scene_.nodes[static_cast<size_t>(ni)].extras.push_back(MakeExtra("@node", shell, -1));
     }

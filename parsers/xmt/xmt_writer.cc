@@ -230,6 +230,7 @@ class Writer {
       }
     }
     for (int r : s_.roots) ++refs_[r];
+    NumberBones();
     for (const scene::Geometry& g : s_.geometries) {
       for (const scene::Mesh& m : g.primitives) {
         if (m.material >= static_cast<int>(s_.materials.size())) {
@@ -243,6 +244,37 @@ class Writer {
       }
     }
     return Status::Ok();
+  }
+
+  // boneID of every joint: its index in the pre-order walk of the joint forest (roots = joints
+  // without a joint parent, in node order; only joint children are followed, each joint once),
+  // which is the joint order of bba::MotionFromScene and so of the BBA stream p25 writes.
+  void NumberBones() {
+    const int nn = static_cast<int>(s_.nodes.size());
+    std::vector<bool> joint_parent(s_.nodes.size(), false), seen(s_.nodes.size(), false);
+    for (const scene::Node& n : s_.nodes) {
+      if (n.kind != scene::NodeKind::kJoint) continue;
+      for (const scene::ChildRef& c : n.children) joint_parent[static_cast<size_t>(c.node)] = true;
+    }
+    int next = 0;
+    std::vector<int> stack;
+    for (int i = 0; i < nn; ++i) {
+      if (s_.nodes[static_cast<size_t>(i)].kind != scene::NodeKind::kJoint ||
+          joint_parent[static_cast<size_t>(i)])
+        continue;
+      stack.push_back(i);
+      while (!stack.empty()) {
+        const int j = stack.back();
+        stack.pop_back();
+        if (seen[static_cast<size_t>(j)] ||
+            s_.nodes[static_cast<size_t>(j)].kind != scene::NodeKind::kJoint)
+          continue;
+        seen[static_cast<size_t>(j)] = true;
+        bone_ids_[j] = next++;
+        const auto& kids = s_.nodes[static_cast<size_t>(j)].children;
+        for (auto c = kids.rbegin(); c != kids.rend(); ++c) stack.push_back(c->node);
+      }
+    }
   }
 
   xmlNode* Fragment(const std::string& text) { return ParseFragment(doc_, text); }
@@ -372,6 +404,16 @@ class Writer {
         return st;
       }
     }
+    // Animations carried by BBA streams (docs/binding.md): one SBVCAnimation each, its url
+    // naming the stream; the stream drives the SBBone joints by boneID.
+    for (const scene::Animation& a : s_.animations) {
+      if (a.stream_url.empty()) continue;
+      xmlNode* el = NewElem("SBVCAnimation");
+      std::string def = UniqueDef(a.id.empty() ? a.name : a.id, "Animation", 0, false);
+      if (!def.empty()) SetAttr(el, "DEF", def);
+      SetAttr(el, "url", FormatXmtMfString({a.stream_url}));
+      items.push_back(el);
+    }
     Merge(scene_el, items, scene_extras);
     for (const Extra* e : root_extras) {
       if (xmlNode* n = Fragment(e->text)) xmlAddChild(root, n);
@@ -448,6 +490,8 @@ class Writer {
                                                  : "Transform";
     }
     if (!n.transforms.empty() && name != "Transform") name = "Transform";
+    const auto bone = bone_ids_.find(ni);
+    if (bone != bone_ids_.end()) name = "SBBone";  // ISO/IEC 14496-16: a joint is an SBBone
     xmlNode* el = NewElem(name.c_str());
     *out = el;
     if ((as_use || written_nodes_.count(ni))) {
@@ -470,6 +514,7 @@ class Writer {
     std::string def = NodeDef(ni);
     if (!def.empty()) SetAttr(el, "DEF", def);
     ApplyShell(shell, el);
+    if (bone != bone_ids_.end()) SetAttr(el, "boneID", std::to_string(bone->second));
     if (!n.transforms.empty()) {
       std::vector<double> v = x3d_op ? n.transforms[0].values
                                      : DecomposeToX3d(scene::ComposeTransform(n.transforms));
@@ -818,6 +863,7 @@ class Writer {
   }
 
   const scene::Scene& s_;
+  std::unordered_map<int, int> bone_ids_;  // joint node -> boneID
   const std::vector<std::string>& uris_;
   xmlDoc* doc_ = nullptr;
   std::set<std::string> used_defs_;

@@ -15,14 +15,17 @@
 //    since XML needs the DEF before any USE, the first reference in document order is written as
 //    the definition (a COLLADA library node first reached through an instance_node becomes the
 //    DEF there).
-//    Inline nodes keep their url. Joints/humanoids are written as Transforms.
+//    Inline nodes keep their url. Joints are SBBone nodes (ISO/IEC 14496-16; Transform's fields
+//    and boneID = the joint's index in the pre-order walk of the joint forest, the joint order
+//    of p25's BBA streams); humanoids are written as Transforms.
 //  * Geometry: each primitive of an instanced geometry is one Shape: polygons -> IndexedFaceSet
 //    (coordIndex with -1 separators; per-corner attributes -> normalIndex/texCoordIndex/
 //    colorIndex, per-face -> normalPerVertex/colorPerVertex false), lines -> IndexedLineSet,
 //    points -> PointSet (both read back as kept Extras). Position, normal, texcoord set 0 (2
 //    components) and color set 0 (RGB; alpha dropped) are written; further sets, tangents,
 //    joints/weights and generic attributes, and COLLADA holes cannot be said in BIFS and are
-//    dropped. Skins and animations are dropped (BIFS needs BBA streams for them).
+//    dropped. Skins and animations are dropped, except animations carried by a BBA stream
+//    (Animation::stream_url): one SBVCAnimation each, with that url.
 //  * A geometry with a "BitWrapper" Extra is written inside that BitWrapper's <node> field; a mesh
 //    with a Mesh::stream_url (and no such Extra) gets a BitWrapper whose url is that stream.
 //  * Materials: Appearance/Material (diffuse, specular, emissive, ambientIntensity =

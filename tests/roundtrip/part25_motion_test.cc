@@ -448,6 +448,87 @@ TEST(Part25Motion, TinyClipThroughTheTools) {
   }
 }
 
+// XMT-A descriptions: joints as SBBone nodes numbered like the stream, the stream bound by an
+// SBVCAnimation; the decoder maps stream joints onto bones by boneID.
+TEST(Part25Motion, XmtDescriptionCarriesSbBonesAndSbvcAnimation) {
+  auto src = bba::ReadBvhFile(testing::RepoPath("tests/data/bba/tiny.bvh"), {});
+  ASSERT_TRUE(src.ok());
+  scene::Scene s;
+  s.source_format = scene::SourceFormat::kXmt;
+  ASSERT_TRUE(bba::AddMotionToScene(*src, "tiny", &s).ok());
+  part25::SceneEncodeSettings ss;
+  ss.animations = part25::SceneEncodeSettings::Animations::kBba;
+  ss.description = scene::SourceFormat::kXmt;
+  part25::SceneEncodeReport er;
+  auto file = part25::EncodeScene(s, ss, &er);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_NE(BbaTrack(*file), nullptr);
+  part25::SceneDecodeReport rep;
+  auto back = part25::DecodeScene(*file, {}, &rep);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(rep.motions.size(), 1u);
+  const Motion& m = rep.motions[0].motion;
+  ASSERT_EQ(m.frame_count, src->frame_count);
+  // Joints came back as SBBone joints with boneIDs 0, 1 in stream order.
+  for (size_t j = 0; j < 2; ++j) {
+    const scene::Node& n = back->nodes[static_cast<size_t>(rep.motions[0].joint_nodes[j])];
+    EXPECT_EQ(n.kind, scene::NodeKind::kJoint);
+    EXPECT_EQ(n.bone_id, static_cast<int>(j));
+  }
+  const double tol = bba::DefaultTolerance(*src) * 1.02;
+  bba::SceneMotionOptions o;
+  o.frame_time = m.frame_time;
+  auto sampled = bba::MotionFromScene(*back, o);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const auto a = bba::WorldPositions(*src, f), b = bba::WorldPositions(*sampled, f);
+    for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(a[j], b[j]), tol) << f << " " << j;
+  }
+  // The description as written: SBBone with boneID, SBVCAnimation naming the stream.
+  scene::Scene described = s;
+  described.animations[0].samplers.clear();
+  described.animations[0].channels.clear();
+  described.animations[0].stream_url = "od:10";
+  auto xml = parsers::WriteSceneToString(described, scene::SourceFormat::kXmt, "", {});
+  ASSERT_TRUE(xml.ok());
+  EXPECT_NE(xml->find("<SBBone DEF=\"hips\" boneID=\"0\""), std::string::npos) << *xml;
+  EXPECT_NE(xml->find("boneID=\"1\""), std::string::npos);
+  EXPECT_NE(xml->find("<SBVCAnimation DEF=\"tiny\" url=\"&quot;od:10&quot;\"/>"), std::string::npos)
+      << *xml;
+  // Hostile descriptions: a boneID outside 0..1023, two bones with one boneID, a bone missing.
+  auto read = [](const std::string& text) {
+    return parsers::ReadSceneFromMemory(reinterpret_cast<const uint8_t*>(text.data()), text.size(),
+                                        "t.xmt", scene::SourceFormat::kXmt, {}, nullptr);
+  };
+  auto edit = [&](const std::string& from, const std::string& to) {
+    std::string t = *xml;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  EXPECT_FALSE(read(edit("boneID=\"1\"", "boneID=\"5000\"")).ok());
+  EXPECT_FALSE(read(edit("boneID=\"1\"", "boneID=\"x\"")).ok());
+  EXPECT_FALSE(read(edit("url=\"&quot;od:10&quot;\"", "url=\"&quot;http://x&quot;\"")).ok());
+  for (const char* to : {"boneID=\"0\"", "boneID=\"7\""}) {
+    auto damaged = read(edit("boneID=\"1\"", to));
+    ASSERT_TRUE(damaged.ok()) << damaged.status().ToString();
+    mp4::Part25File f2 = *file;
+    // Re-encode only the description, keeping the BBA track: the decoder must refuse the map.
+    std::string text = edit("boneID=\"1\"", to);
+    text.replace(text.find("od:10"), 5, "od:" + std::to_string(BbaTrack(*file)->od_id));
+    ASSERT_EQ(f2.scene.samples.size(), 1u);
+    mp4::SceneConfig sc;
+    sc.schema = mp4::SceneSchema::kXmtA;
+    sc.binarization = mp4::Binarization::kNone;
+    f2.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
+    f2.scene.samples[0].data.assign(text.begin(), text.end());
+    auto r = part25::DecodeScene(f2, {});
+    ASSERT_FALSE(r.ok()) << to;
+    EXPECT_NE(r.status().message().find("boneID"), std::string::npos) << r.status().ToString();
+  }
+}
+
 TEST(Part25Motion, DamagedBbaTracksAreErrorsNotCrashes) {
   // A small synthetic clip (no corpus needed): 3 joints, 40 frames, 2 segments.
   Motion m;
