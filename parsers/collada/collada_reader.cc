@@ -163,6 +163,7 @@ Status ParseFixed(const char* text, size_t need, const std::string& where, std::
 struct Source {
   std::string id;
   bool is_names = false;
+  bool is_idrefs = false;  // IDREF_array: the names are element ids, not sids
   uint64_t count = 0;
   int components = 0;
   std::vector<float> values;
@@ -257,6 +258,8 @@ class Reader {
   scene::Scene scene_;
 
   std::unordered_map<std::string_view, xmlNode*> ids_;
+  std::set<size_t> idref_skins_;   // skins whose joints source is an IDREF_array
+  bool last_skin_idrefs_ = false;  // set by ReadSkin for the skin it read
   std::set<std::pair<const scene::Animation*, int>>
       transposed_samplers_;  // float4x4 keys made column-major
   std::unordered_map<const xmlNode*, Source> sources_;
@@ -368,6 +371,7 @@ StatusOr<Source> Reader::ReadSource(xmlNode* n) {
     have = floats.size();
   } else if (an == "Name_array" || an == "IDREF_array") {
     s.is_names = true;
+    s.is_idrefs = an == "IDREF_array";
     const char* p = text;
     while (*p) {
       while (*p && IsSpace(*p)) ++p;
@@ -1245,6 +1249,7 @@ StatusOr<int> Reader::ControllerGeometry(xmlNode* controller, int depth) {
 }
 
 Status Reader::ReadSkin(xmlNode* controller, xmlNode* skin, scene::Skin* out) {
+  last_skin_idrefs_ = false;
   out->id = Attr(controller, "id");
   out->name = Attr(controller, "name");
   P25_ASSIGN_OR_RETURN(out->geometry, ControllerGeometry(controller, 0));
@@ -1276,6 +1281,7 @@ Status Reader::ReadSkin(xmlNode* controller, xmlNode* skin, scene::Skin* out) {
   P25_RETURN_IF_ERROR(CheckLimit(names->names.size(), limits_.max_joints, At(joints) + ": joints"));
   out->joint_names = names->names;
   out->joints.assign(out->joint_names.size(), -1);
+  last_skin_idrefs_ = names->is_idrefs;
   if (ibm) {
     if (ibm->count != names->names.size()) {
       return Corrupt(joints, "INV_BIND_MATRIX has " + std::to_string(ibm->count) +
@@ -1392,6 +1398,7 @@ Status Reader::ReadControllers(xmlNode* lib) {
       P25_RETURN_IF_ERROR(ReadSkin(c, skin, &s));
       skins_.emplace(c, static_cast<int>(scene_.skins.size()));
       scene_.skins.push_back(std::move(s));
+      if (last_skin_idrefs_) idref_skins_.insert(scene_.skins.size() - 1);
     } else if (FirstChild(c, "morph")) {
       P25_RETURN_IF_ERROR(ControllerGeometry(c, 0).status());
       scene_.extras.push_back(MakeExtra(c, "controller"));
@@ -1652,9 +1659,18 @@ void Reader::ResolveSkins() {
       }
     }
     int missing = 0;
+    // COLLADA 1.4.1: an IDREF_array names joints by id; a Name_array by sid under the
+    // skeleton roots (an id or a name when no sid matches, as exporters do).
+    const bool idrefs = idref_skins_.count(s) != 0;
     for (size_t j = 0; j < skin.joint_names.size(); ++j) {
+      int ni = -1;
+      if (idrefs) {
+        auto id = ids_.find(skin.joint_names[j]);
+        auto n = id != ids_.end() ? nodes_.find(id->second) : nodes_.end();
+        if (n != nodes_.end()) ni = n->second;
+      }
       auto it = by_sid.find(skin.joint_names[j]);
-      int ni = it != by_sid.end() ? it->second : FindNodeByIdOrName(skin.joint_names[j]);
+      if (ni < 0) ni = it != by_sid.end() ? it->second : FindNodeByIdOrName(skin.joint_names[j]);
       skin.joints[j] = ni;
       if (ni < 0) ++missing;
     }

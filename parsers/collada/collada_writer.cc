@@ -163,7 +163,7 @@ class Writer {
   }
   void FloatSource(const std::string& id, const float* v, size_t count, int comps,
                    const std::vector<std::string>& params, const std::string& type = "float");
-  void NameSource(const std::string& id, const std::vector<std::string>& names,
+  void NameSource(const std::string& id, const std::vector<std::string>& names, bool idrefs,
                   const std::string& param);
   void AssignIds();
   void WriteAsset();
@@ -180,6 +180,7 @@ class Writer {
   std::string SourceId(const std::string& want, const std::string& fallback);
   void WriteControllers();
   void WriteAnimations();
+  bool SkinRootHoldsJoints(const scene::Skin& sk) const;
   void WriteNode(int n, std::vector<int>* stack);
   void WriteTransform(const scene::TransformOp& op);
   void WriteInstance(const scene::GeometryInstance& gi);
@@ -191,6 +192,7 @@ class Writer {
   int indent_ = 0;
   std::unordered_set<std::string> used_;
   std::vector<std::string> node_ids_, geom_ids_, mat_ids_, tex_ids_, skin_ids_, anim_ids_;
+  std::string scene_id_;  // the visual_scene's id
   std::vector<std::string> tex_uris_;
   std::vector<bool> written_;
   std::vector<int> parents_;  // number of non-instance links to each node (roots count one)
@@ -257,6 +259,7 @@ void Writer::AssignIds() {
   for (size_t i = 0; i < s_.animations.size(); ++i) {
     anim_ids_.push_back(Unique(s_.animations[i].id, "animation-" + std::to_string(i)));
   }
+  scene_id_ = Unique("Scene", "Scene");
 }
 
 void Writer::FloatSource(const std::string& id, const float* v, size_t count, int comps,
@@ -285,21 +288,22 @@ void Writer::FloatSource(const std::string& id, const float* v, size_t count, in
   Close("source");
 }
 
-void Writer::NameSource(const std::string& id, const std::vector<std::string>& names,
+void Writer::NameSource(const std::string& id, const std::vector<std::string>& names, bool idrefs,
                         const std::string& param) {
+  // IDREF_array names nodes by id, Name_array by sid (COLLADA 1.4.1 skin joints).
+  const char* array = idrefs ? "IDREF_array" : "Name_array";
   Open("source id=\"" + id + "\"");
   std::string text;
   for (size_t i = 0; i < names.size(); ++i) {
     if (i) text += ' ';
     text += Escape(Token(names[i]));
   }
-  Line("<Name_array id=\"" + id + "-array\" count=\"" + std::to_string(names.size()) + "\">" +
-      text +
-       "</Name_array>");
+  Line(std::string("<") + array + " id=\"" + id + "-array\" count=\"" +
+       std::to_string(names.size()) + "\">" + text + "</" + array + ">");
   Open("technique_common");
   Open("accessor source=\"#" + id + "-array\" count=\"" + std::to_string(names.size()) +
        "\" stride=\"1\"");
-  Line("<param name=\"" + param + "\" type=\"name\"/>");
+  Line("<param name=\"" + param + "\" type=\"" + (idrefs ? "IDREF" : "name") + "\"/>");
   Close("accessor");
   Close("technique_common");
   Close("source");
@@ -968,7 +972,16 @@ void Writer::WriteControllers() {
     size_t nj = std::max(sk.joints.size(), sk.joint_names.size());
     std::vector<std::string> names;
     for (size_t j = 0; j < nj; ++j) names.push_back(JointName(s_, sk, j));
-    NameSource(id + "-joints", names, "JOINT");
+    // Names that are the joints' ids (and not their sids) came from an IDREF_array: as sids
+    // they could resolve to other nodes (Khronos skin_search_id_first).
+    bool idrefs = nj > 0 && sk.joints.size() == nj;
+    for (size_t j = 0; j < nj && idrefs; ++j) {
+      const int node = sk.joints[j];
+      idrefs = node >= 0 && static_cast<size_t>(node) < s_.nodes.size() &&
+               s_.nodes[static_cast<size_t>(node)].id == names[j] &&
+               s_.nodes[static_cast<size_t>(node)].sid != names[j];
+    }
+    NameSource(id + "-joints", names, idrefs, "JOINT");
     // Inverse bind matrices are doubles in the model; written through float they round-trip only
     // to float precision, so write them as doubles text instead.
     {
@@ -1061,7 +1074,7 @@ void Writer::WriteAnimations() {
             k < s.per_key_interpolation.size() ? s.per_key_interpolation[k] : s.interpolation;
         interp.push_back(collada::InterpolationToCollada(i));
       }
-      NameSource(sid + "-interpolation", interp, "INTERPOLATION");
+      NameSource(sid + "-interpolation", interp, false, "INTERPOLATION");
       auto tangents = [&](const std::vector<float>& t, const char* suffix) {
         if (t.empty() || keys == 0 || t.size() % keys != 0) return false;
         int tc = static_cast<int>(t.size() / keys);
@@ -1104,6 +1117,27 @@ void Writer::WriteAnimations() {
     Close("animation");
   }
   Close("library_animations");
+}
+
+bool Writer::SkinRootHoldsJoints(const scene::Skin& sk) const {
+  const size_t nn = s_.nodes.size();
+  const int root = sk.skeleton_root;
+  if (root < 0 || static_cast<size_t>(root) >= nn) return false;
+  std::vector<bool> below(nn, false);
+  std::vector<int> stack{root};
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    if (below[static_cast<size_t>(n)]) continue;
+    below[static_cast<size_t>(n)] = true;
+    for (const scene::ChildRef& c : s_.nodes[static_cast<size_t>(n)].children) {
+      if (c.node >= 0 && static_cast<size_t>(c.node) < nn) stack.push_back(c.node);
+    }
+  }
+  for (int j : sk.joints) {
+    if (j >= 0 && static_cast<size_t>(j) < nn && !below[static_cast<size_t>(j)]) return false;
+  }
+  return true;
 }
 
 void Writer::WriteTransform(const scene::TransformOp& op) {
@@ -1205,8 +1239,13 @@ void Writer::WriteInstance(const scene::GeometryInstance& gi) {
   Open(head);
   if (tag == "instance_controller" && skinned) {
     const scene::Skin& sk = s_.skins[static_cast<size_t>(gi.skin)];
-    if (sk.skeleton_root >= 0 && static_cast<size_t>(sk.skeleton_root) < node_ids_.size()) {
+    // The skeleton the reader searches joint sids under: the skin's own root when every joint
+    // is below it, else the visual scene (as when the file named the visual_scene itself,
+    // which the reader reads as all of the scene's roots).
+    if (SkinRootHoldsJoints(sk)) {
       Line("<skeleton>#" + node_ids_[static_cast<size_t>(sk.skeleton_root)] + "</skeleton>");
+    } else if (sk.skeleton_root >= 0) {
+      Line("<skeleton>#" + scene_id_ + "</skeleton>");
     }
   }
   if (!binds.empty()) {
@@ -1326,7 +1365,7 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
   }
   AssignIds();
   written_.assign(s_.nodes.size(), false);
-  const std::string scene_id = Unique("Scene", "Scene");
+  const std::string& scene_id = scene_id_;
 
   out_.reserve(1 << 16);
   out_ += "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n";
