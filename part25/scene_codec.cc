@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 
 #include "base/file_io.h"
 #include "bba/bba_decoder.h"
@@ -153,6 +154,99 @@ uint64_t RawBytes(const scene::Mesh& m) {
     n += (a.floats.size() + a.ints.size() + a.indices.size()) * 4;
   }
   return n;
+}
+
+// Where each input position of a mesh went in its decoded stream: decoded[p] = the decoded
+// position id of input position p (-1 when no face uses it), and the decoded position count.
+struct PositionRenumbering {
+  std::vector<int32_t> decoded;
+  size_t decoded_count = 0;
+};
+
+// Decodes our own mesh sample and matches its faces to the input's (the stream keeps the face
+// order; a face's corners may come back rotated, found by the nearest decoded positions).
+StatusOr<PositionRenumbering> DecodedPositionIds(const scene::Mesh& in,
+                                                 const std::vector<uint8_t>& sample) {
+  P25_ASSIGN_OR_RETURN(scene::Mesh out,
+                       DecodeMeshSample(sample.data(), sample.size(), DecodeLimits{}));
+  const int pa = in.position_attribute(), pb = out.position_attribute();
+  if (pa < 0 || pb < 0 || in.face_sizes != out.face_sizes ||
+      in.corner_indices.size() != out.corner_indices.size()) {
+    return CorruptDataError("skinned mesh: decoded faces do not match the input's");
+  }
+  const std::vector<float>& va = in.attributes[static_cast<size_t>(pa)].floats;
+  const std::vector<float>& vb = out.attributes[static_cast<size_t>(pb)].floats;
+  PositionRenumbering r;
+  r.decoded.assign(va.size() / 3, -1);
+  r.decoded_count = vb.size() / 3;
+  auto dist = [&](int32_t a, int32_t b) {
+    double d = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double x =
+          double{va[static_cast<size_t>(a) * 3 + c]} - vb[static_cast<size_t>(b) * 3 + c];
+      d += x * x;
+    }
+    return d;
+  };
+  size_t at = 0;
+  for (uint32_t n : in.face_sizes) {
+    const int32_t* fa = &in.corner_indices[at];
+    const int32_t* fb = &out.corner_indices[at];
+    for (uint32_t i = 0; i < n; ++i) {
+      if (fa[i] < 0 || static_cast<size_t>(fa[i]) >= r.decoded.size() || fb[i] < 0 ||
+          static_cast<size_t>(fb[i]) >= r.decoded_count) {
+        return CorruptDataError("skinned mesh: corner index out of range");
+      }
+    }
+    uint32_t best = 0;
+    double best_d = 1e300;
+    for (uint32_t rot = 0; rot < n; ++rot) {
+      double d = 0;
+      for (uint32_t i = 0; i < n; ++i) d += dist(fa[i], fb[(i + rot) % n]);
+      if (d < best_d) {
+        best_d = d;
+        best = rot;
+      }
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+      int32_t& slot = r.decoded[static_cast<size_t>(fa[i])];
+      const int32_t want = fb[(i + best) % n];
+      if (slot >= 0 && slot != want) {
+        return CorruptDataError("skinned mesh: input position " + std::to_string(fa[i]) +
+                                " decodes to two positions");
+      }
+      slot = want;
+    }
+    at += n;
+  }
+  return r;
+}
+
+// Rewrites a skin's per-position influences in the decoded position order (positions no face
+// uses get none).
+void RenumberInfluences(const PositionRenumbering& r, scene::Skin* k) {
+  std::vector<size_t> start(k->influence_counts.size() + 1, 0);
+  for (size_t v = 0; v < k->influence_counts.size(); ++v)
+    start[v + 1] = start[v] + k->influence_counts[v];
+  std::vector<int32_t> source(r.decoded_count, -1);
+  for (size_t p = 0; p < r.decoded.size(); ++p) {
+    if (r.decoded[p] >= 0) source[static_cast<size_t>(r.decoded[p])] = static_cast<int32_t>(p);
+  }
+  std::vector<uint32_t> counts(r.decoded_count, 0);
+  std::vector<int32_t> joints;
+  std::vector<float> weights;
+  for (size_t q = 0; q < r.decoded_count; ++q) {
+    const int32_t p = source[q];
+    if (p < 0 || static_cast<size_t>(p) >= k->influence_counts.size()) continue;
+    counts[q] = k->influence_counts[static_cast<size_t>(p)];
+    for (size_t i = start[static_cast<size_t>(p)]; i < start[static_cast<size_t>(p) + 1]; ++i) {
+      joints.push_back(k->influence_joints[i]);
+      weights.push_back(k->influence_weights[i]);
+    }
+  }
+  k->influence_counts = std::move(counts);
+  k->influence_joints = std::move(joints);
+  k->influence_weights = std::move(weights);
 }
 
 // SceneEncodeSettings::animations = kBba: the joint animations of `s` become one BBA stream in
@@ -350,6 +444,9 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   file.scene.track_id = 1;
   file.od_track_id = 2;
 
+  std::set<int> skinned_geometries;
+  for (const scene::Skin& k : s.skins) skinned_geometries.insert(k.geometry);
+  std::map<int, PositionRenumbering> position_renumbering;  // geometry -> its mesh's
   for (scene::MeshPayload& mp : payloads.meshes) {
     scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)].primitives[static_cast<size_t>(mp.primitive)];
     std::string owner = MeshOwner(s, mp.geometry, mp.primitive);
@@ -363,11 +460,33 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     mp.mesh.convex = m.convex;
     mp.mesh.crease_angle = m.crease_angle;
     MeshSampleInfo info;
-    const codec::EncodeSettings mesh_settings = MeshEncodeSettings(mp.mesh, settings);
+    codec::EncodeSettings mesh_settings = MeshEncodeSettings(mp.mesh, settings);
+    // A skin's influences index its mesh's positions, which the stream renumbers: a one-mesh
+    // skinned geometry gets its skins renumbered below (from the stream's own decode); a
+    // skinned geometry of several meshes shares one numbering the meshes' streams cannot all
+    // keep, so each of its meshes keeps the input order.
+    const bool skinned = skinned_geometries.count(mp.geometry) != 0;
+    const bool shared_numbering =
+        skinned && s.geometries[static_cast<size_t>(mp.geometry)].primitives.size() > 1;
+    if (shared_numbering) mesh_settings.keep_vertex_order = true;
+    // The renumbering is found by matching faces, so they must stay in order.
+    if (skinned) mesh_settings.keep_triangle_order = true;
     StatusOr<std::vector<uint8_t>> sample =
         m.kind == scene::PrimitiveKind::kPolygons && !mp.mesh.face_sizes.empty()
             ? EncodeMeshSample(mp.mesh, mesh_settings, &info)
             : StatusOr<std::vector<uint8_t>>(UnsupportedError("not a non-empty polygon mesh"));
+    if (sample.ok() && skinned && !shared_numbering && !mesh_settings.keep_vertex_order) {
+      auto renumbering = DecodedPositionIds(mp.mesh, *sample);
+      if (!renumbering.ok()) {
+        // Should not happen (our own stream): keep the input order instead.
+        rep.warnings.push_back(owner + ": " + renumbering.status().message() +
+                               "; coded in input order");
+        mesh_settings.keep_vertex_order = mesh_settings.keep_triangle_order = true;
+        sample = EncodeMeshSample(mp.mesh, mesh_settings, &info);
+      } else {
+        position_renumbering[mp.geometry] = std::move(renumbering).value();
+      }
+    }
     if (!sample.ok()) {
       rep.warnings.push_back(owner + " stays in the scene description: " + sample.status().message());
       PutBack(&m, std::move(mp.mesh));
@@ -431,6 +550,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     k.influence_joints = std::move(sp.influence_joints);
     k.influence_weights = std::move(sp.influence_weights);
     k.stream = -1;
+    auto it = position_renumbering.find(k.geometry);
+    if (it != position_renumbering.end()) RenumberInfluences(it->second, &k);
   }
   for (scene::AnimationPayload& ap : payloads.animations) {
     scene::Animation& a = s.animations[static_cast<size_t>(ap.animation)];

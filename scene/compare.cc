@@ -1,5 +1,6 @@
 #include "scene/compare.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -147,7 +148,8 @@ class Differ {
     Eq(a.primitives.size(), b.primitives.size(), gw + " number of primitives");
     for (size_t p = 0; p < a.primitives.size() && p < b.primitives.size() && !Full(); ++p) {
       std::string pw = gw + " primitive[" + std::to_string(p) + "]";
-      CompareMeshes(a.primitives[p], b.primitives[p], o_, pw, out_);
+      CompareMeshes(a.primitives[p], b.primitives[p], o_, pw, out_,
+                    p == 0 ? &position_maps_[ga.geometry] : nullptr);
       // The material each primitive ends up with: a binding for its symbol, else its own.
       Material(Effective(ga, a.primitives[p]), Effective(gb, b.primitives[p]), pw + " material");
     }
@@ -203,14 +205,56 @@ class Differ {
   void Skin(const scene::Skin& a, const scene::Skin& b, const std::string& where) {
     Eq(a.joints.size(), b.joints.size(), where + " joint count");
     Eq(a.joint_names, b.joint_names, where + " joint names");
-    Eq(a.influence_counts, b.influence_counts, where + " influence counts");
-    Eq(a.influence_joints, b.influence_joints, where + " influence joints");
-    Eq(a.influence_weights.size(), b.influence_weights.size(), where + " weight count");
-    for (size_t i = 0; i < a.influence_weights.size() && i < b.influence_weights.size() && !Full();
-         ++i) {
-      Near(a.influence_weights[i], b.influence_weights[i],
-           o_.weight_tolerance >= 0 ? o_.weight_tolerance : std::max(1e-6, o_.attribute_tolerance),
-           where + " weight " + std::to_string(i));
+    const double wtol =
+        o_.weight_tolerance >= 0 ? o_.weight_tolerance : std::max(1e-6, o_.attribute_tolerance);
+    auto renumbered = position_maps_.find(a.geometry);
+    if (o_.renumbered_connectivity && !o_.exact_connectivity &&
+        renumbered != position_maps_.end() && !renumbered->second.empty()) {
+      // The skinned mesh's positions came back renumbered: each position's influences must
+      // follow it (joint and weight pairs in joint order).
+      auto rows = [](const scene::Skin& k) {
+        std::vector<size_t> start(k.influence_counts.size() + 1, 0);
+        for (size_t v = 0; v < k.influence_counts.size(); ++v)
+          start[v + 1] = start[v] + k.influence_counts[v];
+        return start;
+      };
+      const std::vector<size_t> sa = rows(a), sb = rows(b);
+      auto pairs = [](const scene::Skin& k, const std::vector<size_t>& st, size_t v) {
+        std::vector<std::pair<int32_t, float>> out;
+        for (size_t i = st[v];
+             i < st[v + 1] && i < k.influence_joints.size() && i < k.influence_weights.size();
+             ++i) {
+          out.push_back({k.influence_joints[i], k.influence_weights[i]});
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+      };
+      for (const auto& [pa, pb] : renumbered->second) {
+        if (Full()) break;
+        if (pa < 0 || pb < 0 || static_cast<size_t>(pa) >= a.influence_counts.size() ||
+            static_cast<size_t>(pb) >= b.influence_counts.size()) {
+          Add(where + " position " + std::to_string(pa) + " has no influences on one side");
+          continue;
+        }
+        const auto ia = pairs(a, sa, static_cast<size_t>(pa)),
+                   ib = pairs(b, sb, static_cast<size_t>(pb));
+        const std::string at =
+            where + " position " + std::to_string(pa) + " (" + std::to_string(pb) + ")";
+        Eq(ia.size(), ib.size(), at + " influence count");
+        for (size_t i = 0; i < ia.size() && i < ib.size(); ++i) {
+          Eq(ia[i].first, ib[i].first, at + " influence joint");
+          Near(ia[i].second, ib[i].second, wtol, at + " weight");
+        }
+      }
+    } else {
+      Eq(a.influence_counts, b.influence_counts, where + " influence counts");
+      Eq(a.influence_joints, b.influence_joints, where + " influence joints");
+      Eq(a.influence_weights.size(), b.influence_weights.size(), where + " weight count");
+      for (size_t i = 0;
+           i < a.influence_weights.size() && i < b.influence_weights.size() && !Full(); ++i) {
+        Near(a.influence_weights[i], b.influence_weights[i], wtol,
+             where + " weight " + std::to_string(i));
+      }
     }
     Eq(a.inverse_bind_matrices.size(), b.inverse_bind_matrices.size(), where + " inverse binds");
     for (size_t j = 0; j < a.inverse_bind_matrices.size() && j < b.inverse_bind_matrices.size(); ++j) {
@@ -257,6 +301,8 @@ class Differ {
   const CompareOptions& o_;
   std::vector<std::string>* out_;
   std::set<std::pair<int, int>> visited_, geometries_done_, materials_done_;
+  // Geometry of a -> a's primitive-0 position numbers -> b's (renumbered_connectivity only).
+  std::map<int, std::unordered_map<int64_t, int64_t>> position_maps_;
 };
 
 double ToleranceFor(AttributeSemantic s, const CompareOptions& o) {
@@ -290,7 +336,8 @@ int64_t ValueIndex(const Mesh& m, const Attribute& at, size_t face, size_t corne
 // Per face, looks for a cyclic rotation under which every attribute (matched by semantic and
 // set) agrees at every corner.
 template <typename AddFn>
-void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, AddFn add) {
+void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, AddFn add,
+                         std::unordered_map<int64_t, int64_t>* position_map) {
   struct Pair {
     const Attribute* x;
     const Attribute* y;
@@ -465,12 +512,14 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
     }
     base += s;
   }
+  if (renumbered && position_map) *position_map = std::move(a_to_b[0]);
 }
 
 }  // namespace
 
 void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
-                   const std::string& where, std::vector<std::string>* out) {
+                   const std::string& where, std::vector<std::string>* out,
+                   std::unordered_map<int64_t, int64_t>* position_map) {
   Mesh ta, tb;
   const Mesh* pa = &a0;
   const Mesh* pb = &b0;
@@ -497,7 +546,7 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
     return;
   }
   if (o.allow_face_rotation) {
-    CompareRotatedFaces(a, b, o, add);
+    CompareRotatedFaces(a, b, o, add, position_map);
     return;
   }
   if (!o.expand_corners && o.compare_vertex_order && a.corner_indices != b.corner_indices) {

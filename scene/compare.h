@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "scene/scene.h"
@@ -50,8 +51,11 @@ std::vector<std::string> CompareScenes(const Scene& a, const Scene& b,
                                        const CompareOptions& options = {});
 
 // Compares two meshes (see CompareOptions); appends differences prefixed by `where`.
+// With renumbered_connectivity, `position_map` (may be null) receives the map from a's position
+// numbers to b's that the faces define.
 void CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options,
-                   const std::string& where, std::vector<std::string>* out);
+                   const std::string& where, std::vector<std::string>* out,
+                   std::unordered_map<int64_t, int64_t>* position_map = nullptr);
 
 // Fan-triangulates polygon faces in place (faces of 1-2 corners are kept; per-corner and
 // per-face attributes are re-indexed to follow).

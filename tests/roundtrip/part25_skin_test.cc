@@ -1,0 +1,134 @@
+// Skinned meshes through MPEG-4 Part 25 files: the skin's influences index the mesh's positions,
+// which the SC3DMC stream may renumber; every corner must keep the influences of its position.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mp4/part25_file.h"
+#include "parsers/scene_io.h"
+#include "part25/scene_codec.h"
+#include "tests/testing/shared_data.h"
+
+namespace p25 {
+namespace {
+
+// Influences of position p of skin k: (joint node name, weight) pairs sorted by name.
+std::vector<std::pair<std::string, float>> Influences(const scene::Scene& s, const scene::Skin& k,
+                                                      int32_t p) {
+  std::vector<std::pair<std::string, float>> out;
+  size_t at = 0;
+  for (int32_t v = 0; v < p && static_cast<size_t>(v) < k.influence_counts.size(); ++v) {
+    at += k.influence_counts[static_cast<size_t>(v)];
+  }
+  if (p < 0 || static_cast<size_t>(p) >= k.influence_counts.size()) return out;
+  for (uint32_t i = 0; i < k.influence_counts[static_cast<size_t>(p)]; ++i) {
+    const int32_t j = k.influence_joints[at + i];
+    const int node =
+        j >= 0 && static_cast<size_t>(j) < k.joints.size() ? k.joints[static_cast<size_t>(j)] : -1;
+    out.push_back({node >= 0 ? s.nodes[static_cast<size_t>(node)].name + "/" +
+                                   s.nodes[static_cast<size_t>(node)].sid
+                             : "?",
+                   k.influence_weights[at + i]});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
+  P25_REQUIRE_SHARED();
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const char* dir : {"collada", "x3d"}) {
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(testing::SharedPath("corpus/") + dir, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      const std::string ext = it->path().extension().string();
+      if (it->is_regular_file() && (ext == ".dae" || ext == ".x3d")) {
+        files.push_back(fs::relative(it->path(), testing::SharedPath("")).string());
+      }
+    }
+  }
+  std::sort(files.begin(), files.end());
+  size_t skinned = 0, corners = 0;
+  for (const std::string& rel : files) {
+    SCOPED_TRACE(rel);
+    auto in = parsers::ReadScene(testing::SharedPath(rel), {}, nullptr);
+    if (!in.ok() || in->skins.empty()) continue;
+    ++skinned;
+    part25::SceneEncodeSettings ss;
+    auto file = part25::EncodeScene(*in, ss);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    auto bytes = mp4::WritePart25File(*file);
+    ASSERT_TRUE(bytes.ok());
+    auto back_file = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
+    ASSERT_TRUE(back_file.ok());
+    auto out = part25::DecodeScene(*back_file, {});
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    ASSERT_EQ(out->skins.size(), in->skins.size());
+    for (size_t k = 0; k < in->skins.size(); ++k) {
+      if (in->skins[k].geometry < 0 ||
+          in->geometries[static_cast<size_t>(in->skins[k].geometry)].primitives.empty()) {
+        continue;
+      }
+      const scene::Skin& a = in->skins[k];
+      const scene::Skin& b = out->skins[k];
+      const scene::Mesh& ma = in->geometries[static_cast<size_t>(a.geometry)].primitives[0];
+      const scene::Mesh& mb = out->geometries[static_cast<size_t>(b.geometry)].primitives[0];
+      ASSERT_EQ(ma.corner_indices.size(), mb.corner_indices.size());
+      // Faces come back in order, each maybe with its corners rotated: align them by position.
+      const std::vector<float>& pa =
+          ma.attributes[static_cast<size_t>(ma.position_attribute())].floats;
+      const std::vector<float>& pb =
+          mb.attributes[static_cast<size_t>(mb.position_attribute())].floats;
+      auto d2 = [&](int32_t x, int32_t y) {
+        double d = 0;
+        for (int c = 0; c < 3; ++c) {
+          const double t =
+              double{pa[static_cast<size_t>(x) * 3 + c]} - pb[static_cast<size_t>(y) * 3 + c];
+          d += t * t;
+        }
+        return d;
+      };
+      ASSERT_EQ(ma.face_sizes, mb.face_sizes);
+      size_t wrong = 0, at = 0;
+      for (uint32_t n : ma.face_sizes) {
+        uint32_t best = 0;
+        double best_d = 1e300;
+        for (uint32_t r = 0; r < n; ++r) {
+          double d = 0;
+          for (uint32_t i = 0; i < n; ++i)
+            d += d2(ma.corner_indices[at + i], mb.corner_indices[at + (i + r) % n]);
+          if (d < best_d) best_d = d, best = r;
+        }
+        for (uint32_t i = 0; i < n; ++i) {
+          const int32_t p = ma.corner_indices[at + i], q = mb.corner_indices[at + (i + best) % n];
+          const auto ia = Influences(*in, a, p), ib = Influences(*out, b, q);
+          if (ia != ib && wrong < 2) {
+            std::string t;
+            for (auto& x : ia) t += x.first + ":" + std::to_string(x.second) + " ";
+            t += " vs ";
+            for (auto& x : ib) t += x.first + ":" + std::to_string(x.second) + " ";
+            ADD_FAILURE() << "corner " << at + i << " position " << p << " -> " << q << ": " << t;
+          }
+          wrong += ia != ib;
+        }
+        at += n;
+      }
+      EXPECT_EQ(wrong, 0u) << "of " << ma.corner_indices.size() << " corners";
+      corners += ma.corner_indices.size();
+    }
+  }
+  std::printf("%zu skinned corpus scenes, %zu corners\n", skinned, corners);
+  EXPECT_GE(skinned, 10u);
+}
+
+}  // namespace
+}  // namespace p25
