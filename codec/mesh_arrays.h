@@ -1,9 +1,10 @@
 // MeshArrays: the array-only mesh payload the SC3DMC codec reads and writes. codec/ never sees
 // the scene model, parsers or containers; callers convert (scene -> MeshArrays -> bytes).
 //
-// All per-vertex arrays are indexed by the same vertex index. After DecodeSc3dmc the vertex order
-// is the stream's TFAN traversal order (not the encoder's input order) unless
-// RestoreInputVertexOrder is applied to a stream that carries the p25 vertex order.
+// All per-vertex arrays are indexed by the same vertex index. After DecodeSc3dmc of a TFAN stream
+// the vertex order is the stream's traversal order (not the encoder's input order) unless
+// RestoreInputVertexOrder is applied to a stream that carries the p25 vertex order. SVA and QBCR
+// streams keep the encoder's input order of vertices, triangles and corners.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +54,10 @@ struct MeshArrays {
 
   // Decoder output only.
   StreamFlavour flavour = StreamFlavour::kBinary;
+  EncodingMode encoding_mode = EncodingMode::kTfan;
+  // SVA: binarization of the connectivity runs (QBCR indices are always fixed length; TFAN
+  // sub-streams always AC/EGC or ASCII).
+  Binarization connectivity_binarization = Binarization::kAcEgc;
   ArrayCoding position_coding;
   ArrayCoding normal_coding;
   // p25 vertex order (stream flag bit 0): vertex_order[i] = input index of decoded vertex i.

@@ -6,8 +6,11 @@
 #include <utility>
 
 #include "codec/attributes/attribute_decoder.h"
+#include "codec/attributes/ordered_attribute_decoder.h"
 #include "codec/bitio/byte_reader.h"
+#include "codec/qbcr/qbcr_decoder.h"
 #include "codec/sc3dmc_header.h"
+#include "codec/sva/sva_decoder.h"
 #include "codec/tfan/tfan_decoder.h"
 
 namespace p25::codec {
@@ -37,6 +40,120 @@ Status CheckArrayBytes(uint64_t count, uint64_t dim, const DecodeLimits& limits)
   return CheckLimit(bytes, limits.max_bytes, "sc3dmc: attribute array bytes");
 }
 
+MeshArrays EmptyMesh(const Sc3dmcHeader& h) {
+  MeshArrays mesh;
+  mesh.flavour = h.flavour;
+  mesh.encoding_mode = static_cast<EncodingMode>(h.encoding_mode);
+  mesh.crease_angle = h.crease_angle;
+  mesh.ccw = (h.flags & kFlagCcw) != 0;
+  mesh.solid = (h.flags & kFlagSolid) != 0;
+  mesh.convex = (h.flags & kFlagConvex) != 0;
+  mesh.triangular = (h.flags & kFlagTriangularMesh) != 0;
+  return mesh;
+}
+
+// SVA (mode 1) and QBCR (mode 0) streams: connectivity in input order, then the attribute arrays
+// predicted in input order (docs/bitstream.md §1.10-1.12). `r` is at the payload.
+StatusOr<MeshArrays> DecodeOrderedStream(ByteReader& r, const Sc3dmcHeader& h,
+                                         const DecodeLimits& limits) {
+  const auto mode = static_cast<EncodingMode>(h.encoding_mode);
+  const uint32_t nv = h.num_coord;
+  MeshArrays mesh = EmptyMesh(h);
+  {
+    uint64_t bytes = 0;
+    if (!CheckedMul(h.num_triangles, 12, &bytes)) bytes = UINT64_MAX;
+    P25_RETURN_IF_ERROR(CheckLimit(bytes, limits.max_bytes, "sc3dmc: triangle bytes"));
+  }
+  // As in TFAN streams the connectivity block is present even without vertices.
+  if (mode == EncodingMode::kQbcr) {
+    mesh.connectivity_binarization = Binarization::kFixedLength;
+    P25_RETURN_IF_ERROR(DecodeQbcrConnectivity(r, nv, h.num_triangles, &mesh.triangles));
+  } else {
+    SvaDecoded sva;
+    P25_RETURN_IF_ERROR(DecodeSvaConnectivity(r, nv, h.num_triangles, &sva));
+    mesh.triangles = std::move(sva.triangles);
+    mesh.connectivity_binarization = sva.binarization;
+  }
+  std::vector<uint32_t> first_corners;
+  auto input = [&](ArrayKind kind, uint32_t count, uint32_t dim, const float* min, const float* max,
+                   uint32_t bits) {
+    OrderedArrayInput in;
+    in.mode = mode;
+    in.kind = kind;
+    in.count = count;
+    in.dim = dim;
+    in.min = min;
+    in.max = max;
+    in.quant_bits = bits;
+    in.triangles = mesh.triangles.data();
+    in.num_triangles = mesh.num_triangles();
+    in.num_vertices = nv;
+    in.first_corners = &first_corners;
+    return in;
+  };
+  if (nv > 0) {
+    P25_RETURN_IF_ERROR(CheckArrayBytes(nv, 3, limits));
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(
+        DecodeOrderedArray(
+            r, input(ArrayKind::kFloat, nv, 3, h.coord_min, h.coord_max, h.coord_quant_bits), &out)
+            .WithContext("positions"));
+    mesh.positions = std::move(out.floats);
+    mesh.position_coding = MakeCoding(h.coord_quant_bits, out, h.coord_min, h.coord_max, 3);
+  }
+  if (h.num_normal > 0) {
+    P25_RETURN_IF_ERROR(CheckArrayBytes(h.num_normal, 3, limits));
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(DecodeOrderedArray(r,
+                                           input(ArrayKind::kNormal, h.num_normal, 3, h.normal_min,
+                                                 h.normal_max, h.normal_quant_bits),
+                                           &out)
+                            .WithContext("normals"));
+    mesh.normals = std::move(out.floats);
+    mesh.normal_coding = MakeCoding(h.normal_quant_bits, out, h.normal_min, h.normal_max, 3);
+  }
+  for (size_t a = 0; a < h.float_attributes.size(); ++a) {
+    const FloatArrayHeader& fh = h.float_attributes[a];
+    P25_RETURN_IF_ERROR(CheckArrayBytes(fh.count, fh.dim, limits));
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(
+        DecodeOrderedArray(r,
+                           input(ArrayKind::kFloat, fh.count, fh.count > 0 ? fh.dim : 1,
+                                 fh.min.data(), fh.max.data(), fh.quant_bits),
+                           &out)
+            .WithContext("float attribute " + std::to_string(a)));
+    FloatAttribute attr;
+    attr.dim = fh.dim;
+    attr.type = static_cast<FloatAttributeType>(fh.type);
+    attr.values = std::move(out.floats);
+    attr.coding = MakeCoding(fh.quant_bits, out, fh.count > 0 ? fh.min.data() : nullptr,
+                             fh.count > 0 ? fh.max.data() : nullptr, fh.dim);
+    mesh.float_attributes.push_back(std::move(attr));
+  }
+  for (size_t a = 0; a < h.int_attributes.size(); ++a) {
+    const IntArrayHeader& ih = h.int_attributes[a];
+    P25_RETURN_IF_ERROR(CheckArrayBytes(ih.count, ih.dim, limits));
+    ArrayDecodeOutput out;
+    P25_RETURN_IF_ERROR(
+        DecodeOrderedArray(
+            r, input(ArrayKind::kInt, ih.count, ih.count > 0 ? ih.dim : 1, nullptr, nullptr, 0),
+            &out)
+            .WithContext("int attribute " + std::to_string(a)));
+    IntAttribute attr;
+    attr.dim = ih.dim;
+    attr.type = static_cast<IntAttributeType>(ih.type);
+    attr.values = std::move(out.ints);
+    attr.coding = MakeCoding(0, out, nullptr, nullptr, 0);
+    mesh.int_attributes.push_back(std::move(attr));
+  }
+  if (r.remaining() != 0) {
+    return CorruptDataError("sc3dmc: " + std::to_string(r.remaining()) +
+                            " unused bytes at offset " + HexOffset(r.offset()) +
+                            " before the declared stream end");
+  }
+  return mesh;
+}
+
 }  // namespace
 
 StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits,
@@ -53,6 +170,9 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
   }
   ByteReader r(data, h.stream_size);
   P25_RETURN_IF_ERROR(r.Seek(h.header_size, "payload"));
+  if (h.encoding_mode != static_cast<uint8_t>(EncodingMode::kTfan)) {
+    return DecodeOrderedStream(r, h, limits);
+  }
   const StreamFlavour f = h.flavour;
   const uint32_t nv = h.num_coord;
 
@@ -121,13 +241,7 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
   }
   if (!positions_done) P25_RETURN_IF_ERROR(decode_connectivity(r, nullptr));
 
-  MeshArrays mesh;
-  mesh.flavour = f;
-  mesh.crease_angle = h.crease_angle;
-  mesh.ccw = (h.flags & kFlagCcw) != 0;
-  mesh.solid = (h.flags & kFlagSolid) != 0;
-  mesh.convex = (h.flags & kFlagConvex) != 0;
-  mesh.triangular = (h.flags & kFlagTriangularMesh) != 0;
+  MeshArrays mesh = EmptyMesh(h);
 
   BigBuffer<int64_t> quantized_positions;
   if (nv > 0) {

@@ -4,8 +4,13 @@
 #include <string>
 
 #include "codec/attributes/attribute_encoder.h"
+#include "codec/attributes/ordered_attribute_encoder.h"
+#include "codec/attributes/ordered_attribute_shared.h"
+#include "codec/binarization/binarization_shared.h"
 #include "codec/bitio/byte_writer.h"
+#include "codec/qbcr/qbcr_encoder.h"
 #include "codec/sc3dmc_header_encoder.h"
+#include "codec/sva/sva_encoder.h"
 #include "codec/tfan/tfan_decoder.h"
 #include "codec/tfan/tfan_encoder.h"
 
@@ -62,7 +67,13 @@ bool ModeIn(PredictionMode m, std::initializer_list<PredictionMode> allowed) {
   return false;
 }
 
-AttributeSettings DefaultFor(FloatAttributeType type) {
+AttributeSettings DefaultFor(FloatAttributeType type, EncodingMode mode) {
+  if (mode == EncodingMode::kQbcr) {
+    return {type == FloatAttributeType::kColor
+                ? 8u
+                : (type == FloatAttributeType::kTexCoord ? 10u : 12u),
+            PredictionMode::kNone};
+  }
   switch (type) {
     case FloatAttributeType::kTexCoord:
       return {10, PredictionMode::kParallelogram};
@@ -93,22 +104,59 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   if (s.flavour != StreamFlavour::kBinary && s.flavour != StreamFlavour::kAscii) {
     return Invalid("unknown stream flavour");
   }
+  if (s.mode != EncodingMode::kTfan && s.mode != EncodingMode::kSva &&
+      s.mode != EncodingMode::kQbcr) {
+    return Invalid("unknown encoding mode");
+  }
+  const bool tfan = s.mode == EncodingMode::kTfan;
+  if (!tfan && s.flavour != StreamFlavour::kBinary) {
+    return Invalid("SVA and QBCR streams are binary only");
+  }
+  const char* mode_name = tfan ? "TFAN" : (s.mode == EncodingMode::kSva ? "SVA" : "QBCR");
+  // Prediction allowed for an array of this mode; `tfan_allowed` lists TFAN's.
+  auto check_prediction = [&](PredictionMode m, bool is_int,
+                              std::initializer_list<PredictionMode> tfan_allowed,
+                              const std::string& name) -> Status {
+    const bool ok = tfan ? ModeIn(m, tfan_allowed) : OrderedPredictionAllowed(s.mode, is_int, m);
+    if (!ok) {
+      return Invalid(name + " prediction " + std::to_string(static_cast<int>(m)) +
+                     " is not defined for " + mode_name + " arrays");
+    }
+    return Status::Ok();
+  };
+  auto check_binarization = [&](Binarization b, const std::string& name) -> Status {
+    if (tfan ? b != Binarization::kAcEgc : !IsRunBinarization(b)) {
+      return Invalid(name + " binarization " + BinarizationName(b) + " is not defined for " +
+                     mode_name + (tfan ? " (AC/EGC only)" : ""));
+    }
+    return Status::Ok();
+  };
+  const Binarization conn_bin = s.connectivity_binarization.value_or(s.binarization);
+  const Binarization pos_bin = s.position_binarization.value_or(s.binarization);
+  const Binarization nor_bin = s.normal_binarization.value_or(s.binarization);
+  if (s.mode != EncodingMode::kQbcr) {
+    P25_RETURN_IF_ERROR(check_binarization(conn_bin, "connectivity"));
+  } else if (conn_bin != Binarization::kFixedLength && s.connectivity_binarization) {
+    return Invalid("QBCR connectivity is always fixed length");
+  }
+  P25_RETURN_IF_ERROR(check_binarization(pos_bin, "position"));
   if (s.position_bits > kMaxQuantBits || s.normal_bits > kMaxQuantBits) {
     return Invalid("quantization bits above 31");
   }
-  if (!ModeIn(s.position_prediction, {PredictionMode::kNone, PredictionMode::kDifferential,
-                                      PredictionMode::kParallelogram})) {
-    return Invalid("position prediction must be none, differential or parallelogram");
-  }
+  P25_RETURN_IF_ERROR(check_prediction(
+      s.position_prediction, false,
+      {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
+      "position"));
   P25_RETURN_IF_ERROR(CheckFloats(mesh.positions, s.position_bits, "positions"));
   const bool has_normals = !mesh.normals.empty();
   if (has_normals) {
     if (mesh.normals.size() != mesh.positions.size()) return Invalid("normals are not per vertex");
-    if (!ModeIn(s.normal_prediction,
-                {PredictionMode::kNone, PredictionMode::kDifferential,
-                 PredictionMode::kParallelogram, PredictionMode::kSurfaceNormal})) {
-      return Invalid("unsupported normal prediction");
-    }
+    P25_RETURN_IF_ERROR(check_binarization(nor_bin, "normal"));
+    P25_RETURN_IF_ERROR(
+        check_prediction(s.normal_prediction, false,
+                         {PredictionMode::kNone, PredictionMode::kDifferential,
+                          PredictionMode::kParallelogram, PredictionMode::kSurfaceNormal},
+                         "normal"));
     const bool surface = s.normal_prediction == PredictionMode::kSurfaceNormal;
     if (surface && s.normal_bits + 1 > kMaxQuantBits) {
       return Invalid("surface-normal prediction needs normal bits <= 30");
@@ -116,43 +164,55 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     P25_RETURN_IF_ERROR(CheckFloats(mesh.normals, surface ? 1 : s.normal_bits, "normals"));
   }
   std::vector<AttributeSettings> fset;
+  std::vector<Binarization> fbin;
   for (size_t a = 0; a < mesh.float_attributes.size(); ++a) {
     const FloatAttribute& fa = mesh.float_attributes[a];
     const std::string name = "float attribute " + std::to_string(a);
     if (fa.dim == 0 || fa.dim > kMaxAttributeDim) return Invalid(name + " dim must be 1..31");
     if (fa.values.size() != size_t{nv} * fa.dim) return Invalid(name + " is not per vertex");
     const AttributeSettings as =
-        a < s.float_attributes.size() ? s.float_attributes[a] : DefaultFor(fa.type);
+        a < s.float_attributes.size() ? s.float_attributes[a] : DefaultFor(fa.type, s.mode);
     if (as.quant_bits > kMaxQuantBits) return Invalid(name + " quantization bits above 31");
-    if (!ModeIn(as.prediction, {PredictionMode::kNone, PredictionMode::kDifferential,
-                                PredictionMode::kParallelogram})) {
-      return Invalid(name + " prediction must be none, differential or parallelogram");
-    }
+    P25_RETURN_IF_ERROR(check_prediction(
+        as.prediction, false,
+        {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
+        name));
+    const Binarization b =
+        a < s.float_binarizations.size() ? s.float_binarizations[a] : s.binarization;
+    P25_RETURN_IF_ERROR(check_binarization(b, name));
     P25_RETURN_IF_ERROR(CheckFloats(fa.values, as.quant_bits, name));
     fset.push_back(as);
+    fbin.push_back(b);
   }
   std::vector<PredictionMode> iset;
+  std::vector<Binarization> ibin;
   for (size_t a = 0; a < mesh.int_attributes.size(); ++a) {
     const IntAttribute& ia = mesh.int_attributes[a];
     const std::string name = "int attribute " + std::to_string(a);
     if (ia.dim == 0 || ia.dim > kMaxAttributeDim) return Invalid(name + " dim must be 1..31");
     if (ia.values.size() != size_t{nv} * ia.dim) return Invalid(name + " is not per vertex");
-    const PredictionMode m =
-        a < s.int_attributes.size() ? s.int_attributes[a] : PredictionMode::kDifferential;
-    if (!ModeIn(m, {PredictionMode::kNone, PredictionMode::kDifferential,
-                    PredictionMode::kParallelogram})) {
-      return Invalid(name + " prediction must be none, differential or parallelogram");
-    }
-    if (m == PredictionMode::kNone) {
+    const PredictionMode m = a < s.int_attributes.size()
+                                 ? s.int_attributes[a]
+                                 : (s.mode == EncodingMode::kQbcr ? PredictionMode::kNone
+                                                                  : PredictionMode::kDifferential);
+    P25_RETURN_IF_ERROR(check_prediction(
+        m, true,
+        {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
+        name));
+    const Binarization b = a < s.int_binarizations.size() ? s.int_binarizations[a] : s.binarization;
+    P25_RETURN_IF_ERROR(check_binarization(b, name));
+    if (tfan && m == PredictionMode::kNone) {
       for (int32_t x : ia.values) {
         if (x < 0) return Invalid(name + " has negative values: use differential prediction");
       }
     }
     iset.push_back(m);
+    ibin.push_back(b);
   }
 
   Sc3dmcHeader h;
   h.flavour = s.flavour;
+  h.encoding_mode = static_cast<uint8_t>(s.mode);
   h.crease_angle = mesh.crease_angle;
   h.flags = (mesh.ccw ? kFlagCcw : 0) | (mesh.solid ? kFlagSolid : 0) |
             (mesh.convex ? kFlagConvex : 0) | (mesh.triangular ? kFlagTriangularMesh : 0);
@@ -194,6 +254,62 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
 
   ByteWriter w;
   const size_t size_pos = WriteSc3dmcHeader(h, &w);
+  if (!tfan) {
+    // SVA / QBCR: connectivity and every array in input order (docs/bitstream.md §1.10-1.12).
+    if (s.mode == EncodingMode::kQbcr) {
+      EncodeQbcrConnectivity(mesh.triangles.data(), nt, nv, &w);
+    } else {
+      EncodeSvaConnectivity(mesh.triangles.data(), nt, conn_bin, &w);
+    }
+    std::vector<uint32_t> first_corners;
+    auto array = [&](ArrayKind kind, uint32_t dim, const float* floats, const int32_t* ints,
+                     const float* min, const float* max, uint32_t bits, PredictionMode p,
+                     Binarization b) {
+      OrderedArrayEncodeInput in;
+      in.kind = kind;
+      in.count = nv;
+      in.dim = dim;
+      in.floats = floats;
+      in.ints = ints;
+      in.min = min;
+      in.max = max;
+      in.quant_bits = bits;
+      in.prediction = p;
+      in.binarization = b;
+      in.triangles = mesh.triangles.data();
+      in.num_triangles = nt;
+      in.num_vertices = nv;
+      in.first_corners = &first_corners;
+      EncodeOrderedArray(in, &w);
+    };
+    if (nv > 0) {
+      array(ArrayKind::kFloat, 3, mesh.positions.data(), nullptr, h.coord_min, h.coord_max,
+            s.position_bits, s.position_prediction, pos_bin);
+    }
+    if (has_normals) {
+      array(ArrayKind::kNormal, 3, mesh.normals.data(), nullptr, h.normal_min, h.normal_max,
+            s.normal_bits, s.normal_prediction, nor_bin);
+    }
+    for (size_t a = 0; a < mesh.float_attributes.size(); ++a) {
+      const FloatAttribute& fa = mesh.float_attributes[a];
+      array(ArrayKind::kFloat, fa.dim, fa.values.data(), nullptr, h.float_attributes[a].min.data(),
+            h.float_attributes[a].max.data(), fset[a].quant_bits, fset[a].prediction, fbin[a]);
+    }
+    for (size_t a = 0; a < mesh.int_attributes.size(); ++a) {
+      const IntAttribute& ia = mesh.int_attributes[a];
+      array(ArrayKind::kInt, ia.dim, nullptr, ia.values.data(), nullptr, nullptr, 0, iset[a],
+            ibin[a]);
+    }
+    if (w.size() > 0xFFFFFFFFu) return Invalid("stream larger than 4 GiB");
+    w.PatchUInt32(size_pos, static_cast<uint32_t>(w.size()));
+    if (info != nullptr) {
+      info->decoded_to_input_vertex.resize(nv);
+      for (uint32_t v = 0; v < nv; ++v) info->decoded_to_input_vertex[v] = v;
+      info->decoded_to_input_triangle.resize(nt);
+      for (uint32_t t = 0; t < nt; ++t) info->decoded_to_input_triangle[t] = t;
+    }
+    return w.Release();
+  }
   TfanEncodeOptions topt;
   topt.write_vertex_order = s.keep_vertex_order;
   topt.write_triangle_order = s.keep_triangle_order;
@@ -278,6 +394,20 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     info->decoded_to_input_triangle.assign(conn.inv_tmap.begin(), conn.inv_tmap.end());
   }
   return w.Release();
+}
+
+EncodeSettings DefaultSettingsFor(EncodingMode mode) {
+  EncodeSettings s;
+  s.mode = mode;
+  if (mode == EncodingMode::kSva) {
+    s.binarization = Binarization::kBpc;
+    s.normal_prediction = PredictionMode::kDifferential;
+  } else if (mode == EncodingMode::kQbcr) {
+    s.binarization = Binarization::kFixedLength;
+    s.position_prediction = PredictionMode::kNone;
+    s.normal_prediction = PredictionMode::kNone;
+  }
+  return s;
 }
 
 }  // namespace p25::codec

@@ -1,14 +1,18 @@
-// SC3DMC encoder (TFAN connectivity, AC/EGC binary or 7-bit ASCII), bit-compatible with
-// Open3DGC's encoder for the settings it supports. Encoder library (p25_codec_enc) only.
+// SC3DMC encoder. TFAN (AC/EGC binary or 7-bit ASCII) is bit-compatible with Open3DGC's encoder
+// for the settings it supports; SVA and QBCR (binary only, p25 syntax, docs/bitstream.md
+// §1.9-1.12) keep the input order. Encoder library (p25_codec_enc) only.
 //
 // Input contract (checked, kInvalidArgument naming the array): positions a multiple of 3,
 // triangle indices < vertex count, every per-vertex array exactly vertices x dim, dims 1..31,
 // quantization bits 0..31 (0 = float32 kept exactly, a p25 extension), finite floats when
-// quantizing, prediction modes the array supports, int values coded without prediction >= 0.
+// quantizing, prediction modes and binarizations the encoding mode defines for the array
+// (TFAN: AC/EGC only, int values coded without prediction >= 0; QBCR: prediction none only; SVA:
+// no surface-normal prediction, no parallelogram on int arrays), binary flavour for SVA/QBCR.
 // Trusted input otherwise (not hardened against adversarial sizes beyond these checks).
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "base/status.h"
@@ -29,16 +33,29 @@ struct AttributeSettings {
 };
 
 struct EncodeSettings {
+  // SC3DMC encoding mode (digest §3.2 field 3). kSva and kQbcr keep the input order of vertices,
+  // triangles and corners (EncodeInfo maps are the identity; keep_*_order are not needed).
+  EncodingMode mode = EncodingMode::kTfan;
   StreamFlavour flavour = StreamFlavour::kBinary;
+  // Binarization of every array without its own choice below (mode byte bits 4-6). TFAN arrays
+  // support only kAcEgc (written as ASCII in ASCII streams); SVA and QBCR any of FL, BPC, 4C, AC
+  // and AC/EGC.
+  Binarization binarization = Binarization::kAcEgc;
+  std::optional<Binarization> connectivity_binarization;  // SVA only (QBCR indices are FL)
+  std::optional<Binarization> position_binarization;
+  std::optional<Binarization> normal_binarization;
+  std::vector<Binarization> float_binarizations;  // per float attribute; missing: `binarization`
+  std::vector<Binarization> int_binarizations;    // per int attribute; missing: `binarization`
   RangeMode range_mode = RangeMode::kLargestExtent;
-  uint32_t position_bits = 12;  // 0..31
+  uint32_t position_bits = 12;                                          // 0..31
   PredictionMode position_prediction = PredictionMode::kParallelogram;  // none/diff/parallelogram
-  uint32_t normal_bits = 8;     // 0..31 (at most 30 with surface-normal prediction)
+  uint32_t normal_bits = 8;  // 0..31 (at most 30 with surface-normal prediction)
   PredictionMode normal_prediction = PredictionMode::kSurfaceNormal;
   // One entry per float attribute; missing entries default by type: texcoords 10 bits
-  // parallelogram, colors 8 bits differential, anything else 12 bits differential.
+  // parallelogram, colors 8 bits differential, anything else 12 bits differential (QBCR: no
+  // prediction).
   std::vector<AttributeSettings> float_attributes;
-  // One entry per int attribute; missing entries default to differential.
+  // One entry per int attribute; missing entries default to differential (QBCR: none).
   std::vector<PredictionMode> int_attributes;
   // p25 vertex-order sub-stream: the decoder returns MeshArrays::vertex_order and
   // RestoreInputVertexOrder gives back the input vertex order (docs/bitstream.md).
@@ -53,6 +70,10 @@ struct EncodeInfo {
   std::vector<uint32_t> decoded_to_input_vertex;    // stream vertex i = input vertex [i]
   std::vector<uint32_t> decoded_to_input_triangle;  // stream triangle j (traversal order)
 };
+
+// Settings valid for `mode`: TFAN the defaults above; SVA parallelogram positions, differential
+// normals, BPC everywhere; QBCR no prediction and FL everywhere.
+EncodeSettings DefaultSettingsFor(EncodingMode mode);
 
 StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const EncodeSettings& settings,
                                             EncodeInfo* info = nullptr);

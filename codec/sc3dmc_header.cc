@@ -40,13 +40,14 @@ Status ReadSc3dmcHeader(ByteReader& r, const DecodeLimits& limits, Sc3dmcHeader*
                           std::to_string(r.size() - start) + " bytes available");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar(f, "encoding mode", &h.encoding_mode));
-  if (h.encoding_mode != static_cast<uint8_t>(EncodingMode::kTfan)) {
-    if (h.encoding_mode <= static_cast<uint8_t>(EncodingMode::kSva)) {
-      return UnsupportedError("sc3dmc: encoding mode " + std::to_string(h.encoding_mode) +
-                              (h.encoding_mode == 0 ? " (QBCR)" : " (SVA)") +
-                              " is not implemented; only TFAN (2) is");
-    }
+  if (h.encoding_mode > static_cast<uint8_t>(EncodingMode::kTfan)) {
     return r.Corrupt("encoding mode", "unknown value " + std::to_string(h.encoding_mode));
+  }
+  if (h.encoding_mode != static_cast<uint8_t>(EncodingMode::kTfan) && f == StreamFlavour::kAscii) {
+    // [p25] SVA and QBCR are defined for the binary flavour only (docs/bitstream.md §1.9).
+    return UnsupportedError("sc3dmc: encoding mode " + std::to_string(h.encoding_mode) +
+                            (h.encoding_mode == 0 ? " (QBCR)" : " (SVA)") +
+                            " in an ASCII stream is not defined");
   }
   P25_RETURN_IF_ERROR(r.ReadFloat32(f, "crease angle", &h.crease_angle));
   P25_RETURN_IF_ERROR(r.ReadUChar(f, "flags", &h.flags));
@@ -56,8 +57,8 @@ Status ReadSc3dmcHeader(ByteReader& r, const DecodeLimits& limits, Sc3dmcHeader*
   P25_RETURN_IF_ERROR(r.ReadUInt32(f, "numFloatAttributes", &num_float));
   P25_RETURN_IF_ERROR(r.ReadUInt32(f, "numIntAttributes", &num_int));
   P25_RETURN_IF_ERROR(CheckLimit(h.num_coord, limits.max_vertices, "sc3dmc: nCoord"));
-  P25_RETURN_IF_ERROR(CheckLimit(uint64_t{num_float} + num_int, limits.max_attributes,
-                                 "sc3dmc: attribute count"));
+  P25_RETURN_IF_ERROR(
+      CheckLimit(uint64_t{num_float} + num_int, limits.max_attributes, "sc3dmc: attribute count"));
   // Every attribute needs at least its count field: bounds the header arrays by the bytes left.
   if (uint64_t{num_float} + num_int > r.remaining() / 4) {
     return r.Corrupt("numFloatAttributes", std::to_string(uint64_t{num_float} + num_int) +

@@ -21,11 +21,11 @@ struct FloatArrayHeader {
   uint32_t count = 0;        // number of per-vertex values (0: nothing else in the header)
   uint32_t index_count = 0;  // o3dgc writes 0 (per-vertex attributes, no separate index)
   uint8_t dim = 0;
-  std::vector<float> min;    // dim entries
-  std::vector<float> max;    // dim entries
+  std::vector<float> min;  // dim entries
+  std::vector<float> max;  // dim entries
   uint8_t per_vertex = 1;
-  uint8_t type = 0;          // FloatAttributeType
-  uint8_t quant_bits = 0;    // 0 = p25 "no quantization" (float32 exact), docs/bitstream.md
+  uint8_t type = 0;        // FloatAttributeType
+  uint8_t quant_bits = 0;  // 0 = p25 "no quantization" (float32 exact), docs/bitstream.md
 };
 
 // digest §3.2 field 13.
@@ -63,10 +63,10 @@ struct Sc3dmcHeader {
 };
 
 // Parses the header at the start of `r` (whose first byte is the start code). Checks: start code
-// (kCorruptData), TFAN mode (kUnsupported for QBCR/SVA), quantization bits <= 31, attribute
-// dimensions 1..31, counts against `limits` (kResourceLimit), attribute counts <= num_coord,
-// per-vertex flags, stream_size against the bytes available (kTruncated). On failure *out is
-// untouched.
+// (kCorruptData), encoding mode 0..2 (kUnsupported for QBCR/SVA in ASCII streams), quantization
+// bits <= 31, attribute dimensions 1..31, counts against `limits` (kResourceLimit), attribute
+// counts <= num_coord, per-vertex flags, stream_size against the bytes available (kTruncated). On
+// failure *out is untouched.
 Status ReadSc3dmcHeader(ByteReader& r, const DecodeLimits& limits, Sc3dmcHeader* out);
 
 }  // namespace p25::codec

@@ -27,8 +27,9 @@ struct ArrayEncodeInput {
 };
 
 // Quantizes a float array as o3dgc does (digest §3.3), or maps it exactly when bits == 0.
-void QuantizeFloats(const float* values, uint32_t count, uint32_t dim, const float* min,
-                    const float* max, uint32_t bits, std::vector<int64_t>* out);
+// `order` (optional): output row v is input row order[v].
+void QuantizeFloats(const float* values, const int32_t* order, uint32_t count, uint32_t dim,
+                    const float* min, const float* max, uint32_t bits, std::vector<int64_t>* out);
 
 // Writes one array block (and, in ASCII, its predictor block). `quantized_out` (optional)
 // receives the quantized values (positions, for surface-normal prediction of the normals).

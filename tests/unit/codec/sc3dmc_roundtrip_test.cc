@@ -13,6 +13,7 @@
 
 #include "codec/sc3dmc_decoder.h"
 #include "codec/sc3dmc_encoder.h"
+#include "tests/testing/codec_fixtures.h"
 #include "tests/testing/mesh_fixtures.h"
 #include "tests/testing/shared_data.h"
 
@@ -148,50 +149,7 @@ INSTANTIATE_TEST_SUITE_P(Corpus, CorpusTest,
                            return s.substr(0, s.find('.'));
                          });
 
-// A grid with holes, extra components, isolated vertices, non-manifold edges and vertices,
-// degenerate and duplicate triangles, and a high-valence fan.
-MeshArrays HardMesh() {
-  MeshArrays m;
-  const int n = 12;
-  auto add_v = [&](float x, float y, float z) {
-    m.positions.insert(m.positions.end(), {x, y, z});
-    return static_cast<int32_t>(m.positions.size() / 3 - 1);
-  };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) add_v(float(i), float(j), float((i * j) % 5) * 0.1f);
-  }
-  for (int j = 0; j + 1 < n; ++j) {
-    for (int i = 0; i + 1 < n; ++i) {
-      if (i >= 4 && i <= 6 && j >= 4 && j <= 6) continue;  // a hole
-      const int32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-      m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});
-    }
-  }
-  // Non-manifold edge: two extra triangles on grid edge (0, 1).
-  const int32_t p = add_v(0.5f, -1, 1), q = add_v(0.5f, -1, -1);
-  m.triangles.insert(m.triangles.end(), {0, 1, p, 1, 0, q});
-  // Bow-tie (non-manifold vertex) component.
-  const int32_t c0 = add_v(20, 0, 0), c1 = add_v(21, 0, 0), c2 = add_v(21, 1, 0),
-                c3 = add_v(19, 0, 0), c4 = add_v(19, -1, 0);
-  m.triangles.insert(m.triangles.end(), {c0, c1, c2, c0, c3, c4});
-  // Degenerate and duplicate triangles.
-  m.triangles.insert(m.triangles.end(), {c1, c1, c2, c2, c2, c2, c0, c1, c2});
-  // Isolated vertices.
-  add_v(-5, -5, -5);
-  add_v(-6, -5, -5);
-  // High-valence fan (300 triangles around one vertex, open).
-  const int32_t hub = add_v(50, 50, 0);
-  int32_t prev = add_v(51, 50, 0);
-  for (int k = 1; k <= 300; ++k) {
-    const float ang = k * 0.02f;
-    const int32_t cur = add_v(50 + std::cos(ang), 50 + std::sin(ang), 0);
-    m.triangles.insert(m.triangles.end(), {hub, prev, cur});
-    prev = cur;
-  }
-  // Reverse-oriented triangle next to the fan (inconsistent orientation).
-  m.triangles.insert(m.triangles.end(), {hub, prev, prev - 1});
-  return m;
-}
+using p25::testing::HardMesh;
 
 TEST(HardMeshTest, RoundTripsBothFlavours) {
   const MeshArrays in = HardMesh();
@@ -213,7 +171,8 @@ TEST(HardMeshTest, KeepsInputOrderWhenAsked) {
   IntAttribute ids;
   ids.dim = 1;
   ids.type = IntAttributeType::kJointId;
-  for (uint32_t v = 0; v < in.num_vertices(); ++v) ids.values.push_back(static_cast<int32_t>(v % 7));
+  for (uint32_t v = 0; v < in.num_vertices(); ++v)
+    ids.values.push_back(static_cast<int32_t>(v % 7));
   in.int_attributes.push_back(ids);
   for (StreamFlavour f : {StreamFlavour::kBinary, StreamFlavour::kAscii}) {
     EncodeSettings s;
@@ -246,7 +205,8 @@ TEST(ExactModeTest, ZeroBitsKeepsEveryFloat) {
   in.positions[2] = INFINITY;
   in.positions[3] = std::nanf("");
   in.positions[4] = -1e-42f;  // denormal
-  for (int32_t t = 0; t + 2 < 66; t += 3) in.triangles.insert(in.triangles.end(), {t, t + 1, t + 2});
+  for (int32_t t = 0; t + 2 < 66; t += 3)
+    in.triangles.insert(in.triangles.end(), {t, t + 1, t + 2});
   FloatAttribute w;
   w.dim = 4;
   w.type = FloatAttributeType::kWeight;
@@ -261,8 +221,8 @@ TEST(ExactModeTest, ZeroBitsKeepsEveryFloat) {
   ASSERT_TRUE(RestoreInputVertexOrder(&out).ok());
   ASSERT_EQ(out.positions.size(), in.positions.size());
   EXPECT_EQ(0, std::memcmp(out.positions.data(), in.positions.data(), 4 * in.positions.size()));
-  EXPECT_EQ(0, std::memcmp(out.float_attributes[0].values.data(), w.values.data(),
-                           4 * w.values.size()));
+  EXPECT_EQ(
+      0, std::memcmp(out.float_attributes[0].values.data(), w.values.data(), 4 * w.values.size()));
 }
 
 TEST(SettingsTest, EveryPredictionAndRangeMode) {
@@ -271,7 +231,8 @@ TEST(SettingsTest, EveryPredictionAndRangeMode) {
   FloatAttribute col;
   col.dim = 3;
   col.type = FloatAttributeType::kColor;
-  for (size_t i = 0; i < in.positions.size(); ++i) col.values.push_back(std::fmod(in.positions[i] * 0.37f, 1.0f));
+  for (size_t i = 0; i < in.positions.size(); ++i)
+    col.values.push_back(std::fmod(in.positions[i] * 0.37f, 1.0f));
   in.float_attributes.push_back(col);
   in.normals.resize(in.positions.size());
   for (size_t i = 0; i < in.positions.size(); i += 3) {
@@ -281,9 +242,10 @@ TEST(SettingsTest, EveryPredictionAndRangeMode) {
     in.normals[i + 1] = y / l;
     in.normals[i + 2] = z / l;
   }
-  for (RangeMode rm : {RangeMode::kBoundingBoxDiagonal, RangeMode::kLargestExtent, RangeMode::kPerAxis}) {
-    for (PredictionMode pm : {PredictionMode::kNone, PredictionMode::kDifferential,
-                              PredictionMode::kParallelogram}) {
+  for (RangeMode rm :
+       {RangeMode::kBoundingBoxDiagonal, RangeMode::kLargestExtent, RangeMode::kPerAxis}) {
+    for (PredictionMode pm :
+         {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram}) {
       EncodeSettings s;
       s.range_mode = rm;
       s.position_prediction = pm;
