@@ -1,10 +1,12 @@
-// SC3DMC (TFAN, AC/EGC or ASCII) stream decoder, compatible with Open3DGC's streams.
+// SC3DMC stream decoder: TFAN (AC/EGC or ASCII), compatible with Open3DGC's streams, and p25's
+// SVA and QBCR streams (binary; FL, BPC, 4C, AC or AC/EGC arrays; docs/bitstream.md §1.9-1.12).
 //
 // Safety contract: safe for untrusted input. Every read is bounds-checked; every count is checked
 // against the bytes left and `limits` before anything is allocated from it (a stream declaring
 // 2^31 vertices in 100 bytes fails with kResourceLimit or kCorruptData without allocating); the
 // arithmetic decoder never reads outside its block; the first structural error is returned
-// (kCorruptData, kTruncated, kUnsupported for QBCR/SVA/FL/BPC/4C/XOR..., kResourceLimit) with
+// (kCorruptData, kTruncated, kUnsupported for combinations p25 does not define, docs/bitstream.md
+// §1.7, kResourceLimit) with
 // the field and byte offset; on failure nothing is returned. The whole input must be one SC3DMC
 // stream: trailing bytes after the declared stream size are refused.
 #pragma once
@@ -27,8 +29,9 @@ struct Sc3dmcDecodeOptions {
 };
 inline constexpr uint32_t kMinConcurrentVertices = 16384;
 
-// Decodes one SC3DMC stream. The returned vertex order is the stream's traversal order; triangles
-// come in stream order (or in the transmitted triangle order when the stream has one).
+// Decodes one SC3DMC stream. For TFAN the returned vertex order is the stream's traversal order;
+// triangles come in stream order (or in the transmitted triangle order when the stream has one).
+// SVA and QBCR streams return vertices, triangles and corners in the encoder's input order.
 StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const DecodeLimits& limits,
                                   const Sc3dmcDecodeOptions& options = {});
 
