@@ -124,22 +124,33 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     }
     return Status::Ok();
   };
-  auto check_binarization = [&](Binarization b, const std::string& name) -> Status {
-    if (tfan ? b != Binarization::kAcEgc : !IsRunBinarization(b)) {
+  // TFAN: AC/EGC, or any run binarization for an unpredicted array of a binary stream.
+  auto check_binarization = [&](Binarization b, PredictionMode p,
+                                const std::string& name) -> Status {
+    const bool ok =
+        tfan ? b == Binarization::kAcEgc || (IsRunBinarization(b) && p == PredictionMode::kNone &&
+                                             s.flavour == StreamFlavour::kBinary)
+             : IsRunBinarization(b);
+    if (!ok) {
       return Invalid(name + " binarization " + BinarizationName(b) + " is not defined for " +
-                     mode_name + (tfan ? " (AC/EGC only)" : ""));
+                     mode_name +
+                     (tfan ? " (AC/EGC, or FL/BPC/4C/AC for unpredicted binary arrays)" : ""));
     }
     return Status::Ok();
   };
-  const Binarization conn_bin = s.connectivity_binarization.value_or(s.binarization);
+  const Binarization conn_bin = s.connectivity_binarization.value_or(
+      s.mode == EncodingMode::kSva ? s.binarization : Binarization::kAcEgc);
   const Binarization pos_bin = s.position_binarization.value_or(s.binarization);
   const Binarization nor_bin = s.normal_binarization.value_or(s.binarization);
-  if (s.mode != EncodingMode::kQbcr) {
-    P25_RETURN_IF_ERROR(check_binarization(conn_bin, "connectivity"));
-  } else if (conn_bin != Binarization::kFixedLength && s.connectivity_binarization) {
+  if (s.mode == EncodingMode::kSva) {
+    P25_RETURN_IF_ERROR(check_binarization(conn_bin, PredictionMode::kNone, "connectivity"));
+  } else if (s.mode == EncodingMode::kQbcr && s.connectivity_binarization &&
+             conn_bin != Binarization::kFixedLength) {
     return Invalid("QBCR connectivity is always fixed length");
+  } else if (tfan && conn_bin != Binarization::kAcEgc) {
+    return Invalid("TFAN connectivity is always AC/EGC");
   }
-  P25_RETURN_IF_ERROR(check_binarization(pos_bin, "position"));
+  P25_RETURN_IF_ERROR(check_binarization(pos_bin, s.position_prediction, "position"));
   if (s.position_bits > kMaxQuantBits || s.normal_bits > kMaxQuantBits) {
     return Invalid("quantization bits above 31");
   }
@@ -151,7 +162,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   const bool has_normals = !mesh.normals.empty();
   if (has_normals) {
     if (mesh.normals.size() != mesh.positions.size()) return Invalid("normals are not per vertex");
-    P25_RETURN_IF_ERROR(check_binarization(nor_bin, "normal"));
+    P25_RETURN_IF_ERROR(check_binarization(nor_bin, s.normal_prediction, "normal"));
     P25_RETURN_IF_ERROR(
         check_prediction(s.normal_prediction, false,
                          {PredictionMode::kNone, PredictionMode::kDifferential,
@@ -179,7 +190,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
         name));
     const Binarization b =
         a < s.float_binarizations.size() ? s.float_binarizations[a] : s.binarization;
-    P25_RETURN_IF_ERROR(check_binarization(b, name));
+    P25_RETURN_IF_ERROR(check_binarization(b, as.prediction, name));
     P25_RETURN_IF_ERROR(CheckFloats(fa.values, as.quant_bits, name));
     fset.push_back(as);
     fbin.push_back(b);
@@ -200,7 +211,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
         {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
         name));
     const Binarization b = a < s.int_binarizations.size() ? s.int_binarizations[a] : s.binarization;
-    P25_RETURN_IF_ERROR(check_binarization(b, name));
+    P25_RETURN_IF_ERROR(check_binarization(b, m, name));
     if (tfan && m == PredictionMode::kNone) {
       for (int32_t x : ia.values) {
         if (x < 0) return Invalid(name + " has negative values: use differential prediction");
@@ -344,6 +355,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.coord_max;
     in.quant_bits = s.position_bits;
     in.mode = s.position_prediction;
+    in.binarization = pos_bin;
     EncodeAttributeArray(s.flavour, in, v2t, &w, &qpos);
   }
   if (has_normals) {
@@ -357,6 +369,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.normal_max;
     in.quant_bits = s.normal_bits;
     in.mode = s.normal_prediction;
+    in.binarization = nor_bin;
     in.quantized_positions = &qpos;
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }
@@ -372,6 +385,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.float_attributes[a].max.data();
     in.quant_bits = fset[a].quant_bits;
     in.mode = fset[a].prediction;
+    in.binarization = fbin[a];
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }
   for (size_t a = 0; a < mesh.int_attributes.size(); ++a) {
@@ -383,6 +397,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.ints = ia.values.data();
     in.order = conn.inv_vmap.data();
     in.mode = iset[a];
+    in.binarization = ibin[a];
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }
   if (w.size() > 0xFFFFFFFFu || (s.flavour == StreamFlavour::kAscii && w.size() > 0xFFFFFFFFu)) {

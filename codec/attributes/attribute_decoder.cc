@@ -5,6 +5,8 @@
 #include <type_traits>
 
 #include "codec/attributes/attribute_shared.h"
+#include "codec/binarization/binarization_decoder.h"
+#include "codec/binarization/binarization_shared.h"
 #include "codec/entropy/arithmetic_decoder.h"
 #include "codec/entropy/entropy_models.h"
 
@@ -119,10 +121,19 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
   const Binarization expected =
       flavour == StreamFlavour::kAscii ? Binarization::kAscii : Binarization::kAcEgc;
   if ((mask & 0x88) != 0) return r.Corrupt("attribute array mode", "reserved bits set");
-  if (binarization != expected) {
+  // [p25] A binary TFAN array without prediction is a plain run of its values in traversal
+  // order, so it may use any run binarization (docs/bitstream.md §1.5).
+  const bool run = flavour == StreamFlavour::kBinary && binarization != Binarization::kAcEgc &&
+                   IsRunBinarization(binarization);
+  if (binarization != expected && !run) {
     return UnsupportedError("sc3dmc: binarization " + std::to_string((mask >> 4) & 7) +
                             " at offset " + HexOffset(block_offset) +
                             " (only AC/EGC in binary and ASCII in ASCII streams)");
+  }
+  if (run && mode != PredictionMode::kNone) {
+    return UnsupportedError("sc3dmc: TFAN array at offset " + HexOffset(block_offset) + " in " +
+                            BinarizationName(binarization) +
+                            " with a prediction (only unpredicted arrays leave AC/EGC)");
   }
   const bool surface = mode == PredictionMode::kSurfaceNormal;
   const bool valid_mode = mode == PredictionMode::kNone || mode == PredictionMode::kDifferential ||
@@ -150,6 +161,49 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
 
   ByteReader payload(nullptr, 0);
   P25_RETURN_IF_ERROR(r.SubReader(block_size - head, "attribute array payload", &payload));
+
+  if (run) {
+    const bool is_int = in.kind == ArrayKind::kInt;
+    const uint32_t bits = is_int || in.quant_bits == 0 ? 32 : in.quant_bits;
+    const uint64_t total = uint64_t{in.count} * in.dim;
+    const uint64_t top = (uint64_t{1} << bits) - 1;
+    P25_RETURN_IF_ERROR(
+        CheckRunFits(payload, binarization, total, total, bits, "attribute array values"));
+    BigBuffer<int64_t> q(total);
+    int64_t* o = q.data();
+    P25_RETURN_IF_ERROR(DecodeRun(payload, binarization, total, total, bits,
+                                  "attribute array values", [&](uint64_t u) {
+                                    // Int values are coded unsigned: at most INT32_MAX.
+                                    if (u > (is_int ? uint64_t{INT32_MAX} : top)) return false;
+                                    *o++ = static_cast<int64_t>(u);
+                                    return true;
+                                  }));
+    ArrayDecodeOutput result;
+    result.prediction = mode;
+    result.binarization = binarization;
+    if (is_int) {
+      result.ints.resize(total);
+      for (uint64_t i = 0; i < total; ++i) result.ints[i] = static_cast<int32_t>(q[i]);
+    } else {
+      result.floats.resize(total);
+      if (in.quant_bits == 0) {
+        for (uint64_t i = 0; i < total; ++i) OrderedIntToFloat(q[i], &result.floats[i]);
+      } else {
+        float step[kMaxAttributeDim];
+        for (uint32_t d = 0; d < in.dim && in.count > 0; ++d) {
+          step[d] = DequantStep(in.min[d], in.max[d], in.quant_bits);
+        }
+        for (uint64_t i = 0; i < total;) {
+          for (uint32_t d = 0; d < in.dim; ++d, ++i) {
+            result.floats[i] = static_cast<float>(q[i]) * step[d] + in.min[d];
+          }
+        }
+      }
+    }
+    if (in.is_position) result.quantized = std::move(q);
+    *out = std::move(result);
+    return Status::Ok();
+  }
 
   std::unique_ptr<AcSource> ac;
   std::unique_ptr<AsciiSource> ascii;

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "codec/attributes/attribute_shared.h"
+#include "codec/binarization/binarization_encoder.h"
 #include "codec/entropy/arithmetic_encoder.h"
 
 namespace p25::codec {
@@ -119,10 +120,35 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
                           std::vector<int64_t>* quantized_out) {
   const size_t start = w->size();
   const Binarization bin =
-      flavour == StreamFlavour::kAscii ? Binarization::kAscii : Binarization::kAcEgc;
+      flavour == StreamFlavour::kAscii ? Binarization::kAscii : in.binarization;
   w->WriteUInt32(flavour, 0);
   w->WriteUChar(flavour, static_cast<uint8_t>(static_cast<uint8_t>(in.mode) |
                                               (static_cast<uint8_t>(bin) << 4)));
+  if (bin != Binarization::kAcEgc && bin != Binarization::kAscii) {
+    // Unpredicted array as one run in traversal order (EncodeSc3dmc checked mode == none).
+    const bool is_int = in.kind == ArrayKind::kInt;
+    const uint32_t bits = is_int || in.quant_bits == 0 ? 32 : in.quant_bits;
+    const size_t total = size_t{in.count} * in.dim;
+    std::vector<int64_t> q;
+    if (is_int) {
+      q.resize(total);
+      for (uint32_t v = 0; v < in.count; ++v) {
+        const int32_t* row =
+            in.ints + (in.order != nullptr ? size_t(in.order[v]) : size_t{v}) * in.dim;
+        for (uint32_t d = 0; d < in.dim; ++d) q[size_t{v} * in.dim + d] = row[d];
+      }
+    } else {
+      QuantizeFloats(in.floats, in.order, in.count, in.dim, in.min, in.max, in.quant_bits, &q);
+      // Float rounding can reach 2^Q for Q >= 25: keep every value in Q bits.
+      const int64_t top = static_cast<int64_t>((uint64_t{1} << bits) - 1);
+      for (int64_t& x : q) x = x > top ? top : (x < 0 ? 0 : x);
+    }
+    std::vector<uint64_t> u(q.begin(), q.end());
+    EncodeRun(bin, u.data(), u.size(), u.size(), bits, w);
+    w->PatchUInt32(flavour, start, static_cast<uint32_t>(w->size() - start));
+    if (quantized_out != nullptr) *quantized_out = std::move(q);
+    return;
+  }
   ValueSink sink(flavour, w);
   const uint32_t n = in.count;
   const bool surface = in.mode == PredictionMode::kSurfaceNormal;

@@ -23,6 +23,8 @@ struct ArrayEncodeInput {
   const float* max = nullptr;
   uint32_t quant_bits = 0;  // 0 = float32 exact (p25)
   PredictionMode mode = PredictionMode::kNone;
+  // Binary flavour: kAcEgc, or (mode kNone only) any run binarization (docs/bitstream.md §1.5).
+  Binarization binarization = Binarization::kAcEgc;
   const std::vector<int64_t>* quantized_positions = nullptr;  // mode 6
 };
 

@@ -1,4 +1,5 @@
-// Hostile SVA and QBCR streams (docs/bitstream.md §1.10-1.12): every prefix, every header and
+// Hostile SVA and QBCR streams (docs/bitstream.md §1.10-1.12), and TFAN streams with unpredicted
+// FL / AC arrays (§1.5): every prefix, every header and
 // block-head byte change, random bit flips and a trailing byte must give a clean error (or, for a
 // changed byte, possibly a consistent mesh), never a crash. Run under ASan/UBSan.
 #include <gtest/gtest.h>
@@ -37,12 +38,20 @@ std::vector<uint8_t> MakeStream(const StreamCase& c) {
     m.normals[size_t{v} * 3 + v % 3] = 1.0f;
     uv.values.insert(uv.values.end(), {v * 0.01f, 1.0f - v * 0.002f});
     col.values.insert(col.values.end(), {0.1f, (v % 5) * 0.2f, 0.3f});
-    ids.values.push_back(static_cast<int32_t>(v % 9) - 4);
+    // TFAN codes unpredicted int values unsigned.
+    ids.values.push_back(static_cast<int32_t>(v % 9) - (c.mode == EncodingMode::kTfan ? 0 : 4));
   }
   m.float_attributes = {uv, col};
   m.int_attributes = {ids};
   EncodeSettings s = DefaultSettingsFor(c.mode);
   s.binarization = c.bin;
+  if (c.mode == EncodingMode::kTfan) {
+    // Unpredicted TFAN arrays in a run binarization (docs/bitstream.md §1.5).
+    s.position_prediction = PredictionMode::kNone;
+    s.normal_prediction = PredictionMode::kNone;
+    s.float_attributes = {{10, PredictionMode::kNone}, {8, PredictionMode::kNone}};
+    s.int_attributes = {PredictionMode::kNone};
+  }
   if (c.mode == EncodingMode::kSva) {
     s.position_prediction = PredictionMode::kParallelogram;
     s.normal_prediction = PredictionMode::kXor;
@@ -140,13 +149,17 @@ std::vector<StreamCase> AllCases() {
       out.push_back({mode, b});
     }
   }
+  out.push_back({EncodingMode::kTfan, Binarization::kFixedLength});
+  out.push_back({EncodingMode::kTfan, Binarization::kAc});
   return out;
 }
 
 std::string CaseName(const ::testing::TestParamInfo<StreamCase>& info) {
   static const char* const kBin[] = {"Fl", "Bpc", "FourC", "Ac", "AcEgc"};
-  return std::string(info.param.mode == EncodingMode::kSva ? "Sva" : "Qbcr") +
-         kBin[static_cast<int>(info.param.bin)];
+  const char* mode = info.param.mode == EncodingMode::kSva
+                         ? "Sva"
+                         : (info.param.mode == EncodingMode::kQbcr ? "Qbcr" : "Tfan");
+  return std::string(mode) + kBin[static_cast<int>(info.param.bin)];
 }
 
 INSTANTIATE_TEST_SUITE_P(Streams, OrderedHostileTest, ::testing::ValuesIn(AllCases()), CaseName);

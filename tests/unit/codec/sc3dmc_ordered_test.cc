@@ -291,6 +291,116 @@ TEST(OrderedModesTest, DecoderRefusesUndefinedCombinations) {
   EXPECT_EQ(EncodeSc3dmc(m, s).status().code(), StatusCode::kInvalidArgument);
 }
 
+// TFAN arrays without prediction may use every run binarization (binary flavour); predicted TFAN
+// arrays stay AC/EGC.
+TEST(OrderedModesTest, TfanUnpredictedArraysUseEveryBinarization) {
+  MeshArrays m = RichMesh();
+  // TFAN codes unpredicted int values unsigned.
+  for (int32_t& x : m.int_attributes[0].values) x = x < 0 ? -x : x;
+  for (Binarization b : kBinarizations) {
+    for (uint32_t bits = 0; bits <= 31; bits += (bits < 4 ? 1 : 5)) {
+      EncodeSettings s;
+      s.binarization = b;
+      s.position_bits = bits;
+      s.position_prediction = PredictionMode::kNone;
+      s.normal_prediction = PredictionMode::kNone;
+      s.normal_bits = bits;
+      s.float_attributes = {{bits, PredictionMode::kNone}, {bits, PredictionMode::kNone}};
+      s.int_attributes = {PredictionMode::kNone};
+      EncodeInfo info;
+      StatusOr<std::vector<uint8_t>> bytes = EncodeSc3dmc(m, s, &info);
+      ASSERT_TRUE(bytes.ok()) << BinarizationName(b) << ": " << bytes.status().ToString();
+      StatusOr<MeshArrays> d = DecodeSc3dmc(bytes->data(), bytes->size(), DecodeLimits());
+      ASSERT_TRUE(d.ok()) << BinarizationName(b) << " q" << bits << ": " << d.status().ToString();
+      EXPECT_EQ(d->position_coding.binarization, b);
+      // TFAN renumbers: bring the decoded arrays back to input order first.
+      auto input_order = [&](const std::vector<float>& dec, uint32_t dim) {
+        std::vector<float> outv(dec.size());
+        for (size_t i = 0; i < info.decoded_to_input_vertex.size(); ++i) {
+          for (uint32_t c = 0; c < dim; ++c) {
+            outv[size_t{info.decoded_to_input_vertex[i]} * dim + c] = dec[i * dim + c];
+          }
+        }
+        return outv;
+      };
+      const std::string name =
+          std::string("TFAN ") + BinarizationName(b) + " q" + std::to_string(bits);
+      ExpectClose(input_order(d->positions, 3), m.positions, 3, bits, name + " positions");
+      ExpectClose(input_order(d->normals, 3), m.normals, 3, bits, name + " normals");
+      ExpectClose(input_order(d->float_attributes[1].values, 3), m.float_attributes[1].values, 3,
+                  bits, name + " colors");
+      std::vector<int32_t> ids(m.int_attributes[0].values.size());
+      for (size_t i = 0; i < info.decoded_to_input_vertex.size(); ++i) {
+        for (uint32_t c = 0; c < 2; ++c) {
+          ids[size_t{info.decoded_to_input_vertex[i]} * 2 + c] =
+              d->int_attributes[0].values[i * 2 + c];
+        }
+      }
+      EXPECT_EQ(ids, m.int_attributes[0].values) << name;
+    }
+    if (b == Binarization::kAcEgc) continue;
+    EncodeSettings s;
+    s.binarization = b;  // position prediction stays parallelogram
+    EXPECT_EQ(EncodeSc3dmc(m, s).status().code(), StatusCode::kInvalidArgument);
+  }
+  // A predicted TFAN array forced into FL: the decoder refuses it.
+  MeshArrays small = RichMesh();
+  small.normals.clear();
+  small.int_attributes.clear();
+  small.float_attributes.resize(1);
+  EncodeSettings s;
+  s.float_attributes = {{10, PredictionMode::kNone}};
+  s.float_binarizations = {Binarization::kFixedLength};
+  StatusOr<std::vector<uint8_t>> bytes = EncodeSc3dmc(small, s);
+  ASSERT_TRUE(bytes.ok());
+  std::vector<uint8_t> b = *bytes;
+  // The last array block ends the stream: find its size field and mode byte (0x00, FL | none).
+  size_t at = 0;
+  for (size_t p = b.size() - 5; p > 0; --p) {
+    const uint32_t size = b[p] | (b[p + 1] << 8) | (b[p + 2] << 16) | (uint32_t{b[p + 3]} << 24);
+    if (size == b.size() - p && b[p + 4] == 0x00) {
+      at = p + 4;
+      break;
+    }
+  }
+  ASSERT_GT(at, 0u);
+  b[at] = 0x01;  // differential, FL
+  StatusOr<MeshArrays> d = DecodeSc3dmc(b.data(), b.size(), DecodeLimits());
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().code(), StatusCode::kUnsupported) << d.status().ToString();
+}
+
+// Above kMinConcurrentVertices the TFAN positions decode on a second thread: an unpredicted FL
+// position array gives the same mesh on one and two threads.
+TEST(OrderedModesTest, TfanRunArraysDecodeTheSameOnTwoThreads) {
+  MeshArrays m;
+  const int n = 150;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) m.positions.insert(m.positions.end(), {float(i), float(j), 0.5f});
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const int32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});
+    }
+  }
+  ASSERT_GE(m.num_vertices(), kMinConcurrentVertices);
+  EncodeSettings s;
+  s.position_prediction = PredictionMode::kNone;
+  s.position_binarization = Binarization::kFixedLength;
+  StatusOr<std::vector<uint8_t>> bytes = EncodeSc3dmc(m, s);
+  ASSERT_TRUE(bytes.ok());
+  Sc3dmcDecodeOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  StatusOr<MeshArrays> a = DecodeSc3dmc(bytes->data(), bytes->size(), DecodeLimits(), one);
+  StatusOr<MeshArrays> b = DecodeSc3dmc(bytes->data(), bytes->size(), DecodeLimits(), two);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->positions, b->positions);
+  EXPECT_EQ(a->triangles, b->triangles);
+  EXPECT_EQ(a->position_coding.binarization, Binarization::kFixedLength);
+}
+
 TEST(OrderedModesTest, QbcrIndicesUseCeilLog2Bits) {
   MeshArrays m;
   for (int i = 0; i < 5; ++i) m.positions.insert(m.positions.end(), {float(i), 0, float(i % 2)});
