@@ -44,7 +44,7 @@ for t in "${targets[@]}"; do
   # Mesh-stream targets mutate faster on small inputs (session 2: 21 exec/s with 80 KB seeds and
   # a 262 KB cap, 216 exec/s for the round-trip target): cap them at 32 KB.
   max_len=262144
-  case "$t" in sc3dmc_*) max_len=32768 ;; esac
+  case "$t" in sc3dmc_* | sva_* | qbcr_*) max_len=32768 ;; esac
   echo "== $t: ${secs}s"
   if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
       build/fuzz/fuzz/"$t" "$work" "${dict[@]}" -max_total_time="$secs" -rss_limit_mb=2048 \
