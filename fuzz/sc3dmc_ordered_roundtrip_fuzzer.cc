@@ -40,7 +40,7 @@ void CheckClose(const std::vector<float>& got, const std::vector<float>& want, u
                 uint32_t bits, const char* what) {
   if (got.size() != want.size()) Fail(what);
   if (bits == 0) {
-    if (std::memcmp(got.data(), want.data(), 4 * want.size()) != 0) Fail(what);
+    if (!want.empty() && std::memcmp(got.data(), want.data(), 4 * want.size()) != 0) Fail(what);
     return;
   }
   float ext = 0;

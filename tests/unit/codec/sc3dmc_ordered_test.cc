@@ -77,7 +77,9 @@ void ExpectClose(const std::vector<float>& got, const std::vector<float>& want, 
                  uint32_t bits, const std::string& what) {
   ASSERT_EQ(got.size(), want.size()) << what;
   if (bits == 0) {
-    EXPECT_EQ(0, std::memcmp(got.data(), want.data(), 4 * want.size())) << what;
+    if (!want.empty()) {
+      EXPECT_EQ(0, std::memcmp(got.data(), want.data(), 4 * want.size())) << what;
+    }
     return;
   }
   const double ext = MaxExtent(want, dim);
