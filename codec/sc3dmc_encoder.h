@@ -6,8 +6,9 @@
 // triangle indices < vertex count, every per-vertex array exactly vertices x dim, dims 1..31,
 // quantization bits 0..31 (0 = float32 kept exactly, a p25 extension), finite floats when
 // quantizing, prediction modes and binarizations the encoding mode defines for the array
-// (TFAN: AC/EGC only, int values coded without prediction >= 0; QBCR: prediction none only; SVA:
-// no surface-normal prediction, no parallelogram on int arrays), binary flavour for SVA/QBCR.
+// (TFAN: AC/EGC, or FL/BPC/4C/AC for unpredicted arrays of binary streams, int values coded
+// without prediction >= 0; QBCR: prediction none only; SVA: no surface-normal prediction, no
+// parallelogram on int arrays), binary flavour for SVA/QBCR.
 // Trusted input otherwise (not hardened against adversarial sizes beyond these checks).
 #pragma once
 
@@ -38,8 +39,8 @@ struct EncodeSettings {
   EncodingMode mode = EncodingMode::kTfan;
   StreamFlavour flavour = StreamFlavour::kBinary;
   // Binarization of every array without its own choice below (mode byte bits 4-6). TFAN arrays
-  // support only kAcEgc (written as ASCII in ASCII streams); SVA and QBCR any of FL, BPC, 4C, AC
-  // and AC/EGC.
+  // take kAcEgc (written as ASCII in ASCII streams), unpredicted ones in binary streams also FL,
+  // BPC, 4C or AC; SVA and QBCR arrays any of FL, BPC, 4C, AC and AC/EGC.
   Binarization binarization = Binarization::kAcEgc;
   std::optional<Binarization> connectivity_binarization;  // SVA only (QBCR indices are FL)
   std::optional<Binarization> position_binarization;
