@@ -5,6 +5,8 @@
 # (docs/conformance.md, "Policy for format changes").
 # Usage: conformance/make_golden.sh [BUILD_DIR]   (default build/release)
 set -euo pipefail
+# COLLADA descriptions of inputs without dates carry the writer's time: make it the epoch.
+export SOURCE_DATE_EPOCH=0
 cd "$(dirname "$0")"
 build="$(cd .. && realpath "${1:-build/release}")"
 enc="$build/tools/p25enc"

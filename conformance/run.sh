@@ -5,6 +5,8 @@
 # DIR/<name>.md5 when that file exists). Fails loudly on any mismatch.
 # Usage: conformance/run.sh [BUILD_DIR] [--external DIR]
 set -uo pipefail
+# COLLADA descriptions of inputs without dates carry the writer's time: make it the epoch.
+export SOURCE_DATE_EPOCH=0
 cd "$(dirname "$0")"
 build="$(cd .. && realpath "${1:-build/release}")"
 shift || true

@@ -64,9 +64,17 @@ void DumpNode(const Scene& s, int index, int depth, std::set<int>* path, Out* o)
 }  // namespace
 
 std::vector<uint8_t> CanonicalDump(const Scene& s) {
-  static constexpr char kHeader[] = "p25 canonical dump 1\n";
+  // Version 2 adds skins and animations (sections 6 and 7); a scene with neither dumps as
+  // version 1, so the MD5s of the golden streams made before them stay valid.
+  const bool v2 = !s.skins.empty() || !s.animations.empty();
+  static constexpr char kHeader1[] = "p25 canonical dump 1\n";
+  static constexpr char kHeader2[] = "p25 canonical dump 2\n";
   Out o;
-  o.b_.assign(kHeader, kHeader + sizeof kHeader - 1);
+  if (v2) {
+    o.b_.assign(kHeader2, kHeader2 + sizeof kHeader2 - 1);
+  } else {
+    o.b_.assign(kHeader1, kHeader1 + sizeof kHeader1 - 1);
+  }
   o.U32(static_cast<uint32_t>(s.roots.size()));
   std::set<int> path;
   for (int r : s.roots) DumpNode(s, r, 0, &path, &o);
@@ -109,6 +117,44 @@ std::vector<uint8_t> CanonicalDump(const Scene& s) {
   }
   o.U32(static_cast<uint32_t>(s.textures.size()));
   for (const Texture& t : s.textures) o.Bytes(t.bytes);
+  if (!v2) return o.b_;
+  o.U32(static_cast<uint32_t>(s.skins.size()));
+  for (const Skin& k : s.skins) {
+    o.I32(k.geometry);
+    o.U32(static_cast<uint32_t>(k.joints.size()));
+    for (int j : k.joints) o.I32(j);
+    for (double v : k.bind_shape_matrix) o.F64(v);
+    o.U32(static_cast<uint32_t>(k.inverse_bind_matrices.size()));
+    for (const Mat4& m : k.inverse_bind_matrices) {
+      for (double v : m) o.F64(v);
+    }
+    o.U32(static_cast<uint32_t>(k.influence_counts.size()));
+    for (uint32_t c : k.influence_counts) o.U32(c);
+    o.U32(static_cast<uint32_t>(k.influence_joints.size()));
+    for (int32_t j : k.influence_joints) o.I32(j);
+    o.U32(static_cast<uint32_t>(k.influence_weights.size()));
+    for (float w : k.influence_weights) o.F32(w);
+  }
+  o.U32(static_cast<uint32_t>(s.animations.size()));
+  for (const Animation& a : s.animations) {
+    o.Str(a.id);
+    o.U32(static_cast<uint32_t>(a.samplers.size()));
+    for (const AnimationSampler& smp : a.samplers) {
+      o.U8(static_cast<uint8_t>(smp.interpolation));
+      o.U32(static_cast<uint32_t>(smp.output_components));
+      o.U32(static_cast<uint32_t>(smp.input.size()));
+      for (float v : smp.input) o.F32(v);
+      o.U32(static_cast<uint32_t>(smp.output.size()));
+      for (float v : smp.output) o.F32(v);
+    }
+    o.U32(static_cast<uint32_t>(a.channels.size()));
+    for (const AnimationChannel& ch : a.channels) {
+      o.I32(ch.sampler);
+      o.I32(ch.target_node);
+      o.Str(ch.target_path);
+      o.I32(ch.target_transform);
+    }
+  }
   return o.b_;
 }
 

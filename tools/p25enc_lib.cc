@@ -27,7 +27,7 @@ namespace {
 const char* kUsage =
     "usage: p25enc [-h] [--version] -i SCENE -o OUT.mp4|OUT.s3d [-qp N -qn N -qt N -qc N -qw N]\n"
     "              [--motion CLIP.bvh [--avatar SCENE --bone-map MAP]] [--animations bba|inline]\n"
-    "              [-m tfan] [-pp MODE] [-pn MODE] [-b acegc|ascii] [--keep-order]\n"
+    "              [-m tfan|sva|qbcr] [-pp MODE] [-pn MODE] [-pt MODE] [-b MODE] [--keep-order]\n"
     "              [--report FILE.json] [-q|-v] [--no-progress]\n";
 
 const char* kHelp =
@@ -52,12 +52,17 @@ const char* kHelp =
     "                   diagonal (bounding-box diagonal), axis (per axis)\n"
     "\n"
     "coding:\n"
-    "  -m MODE          encoding mode: tfan (default). sva and qbcr are not implemented yet.\n"
-    "  -pp MODE         position prediction: parallelogram (default), diff, none\n"
-    "  -pn MODE         normal prediction: normal (surface normal, default), diff, none\n"
-    "  -pt MODE         texcoord prediction: parallelogram (default), diff, none\n"
-    "  -b MODE          binarization: acegc (arithmetic + Exp-Golomb, default); ascii (7-bit\n"
-    "                   ASCII flavour, .s3d only)\n"
+    "  -m MODE          encoding mode: tfan (default, smallest), sva (input order, fast), qbcr\n"
+    "                   (input order, no prediction, fastest)\n"
+    "  -pp MODE         position prediction: parallelogram (default), diff, none; SVA also xor,\n"
+    "                   adaptive, circular (QBCR: none only)\n"
+    "  -pn MODE         normal prediction: normal (surface normal, TFAN default), diff, none,\n"
+    "                   xor, adaptive, circular (SVA)\n"
+    "  -pt MODE         texcoord prediction: parallelogram (default), diff, none, xor, adaptive,\n"
+    "                   circular (SVA)\n"
+    "  -b MODE          binarization: acegc (arithmetic + Exp-Golomb, TFAN default), fl (fixed\n"
+    "                   length, QBCR default), bpc (SVA default), 4c, ac; ascii (7-bit ASCII\n"
+    "                   flavour, TFAN .s3d only). docs/bitstream.md 1.7 lists what each mode takes\n"
     "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
     "\n"
     "animation (MPEG-4 Bone-Based Animation, docs/bba.md):\n"
@@ -81,10 +86,10 @@ const char* kHelp =
     "exit status: 0 ok, 1 usage error, 2 input or processing error\n";
 
 struct Flags {
-  std::string input, output, report, mode = "tfan", binarization = "acegc", description = "auto";
+  std::string input, output, report, mode = "tfan", binarization, description = "auto";
   std::string range = "extent";
   int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
-  std::string pp = "parallelogram", pn = "normal", pt = "parallelogram";
+  std::string pp, pn, pt;  // empty: the encoding mode's default
   std::string motion, avatar, bone_map, animations = "bba", tolerance;
   bool keep_order = false, quiet = false, verbose = false, progress = true;
 };
@@ -105,6 +110,9 @@ bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* 
   static const std::map<std::string, codec::PredictionMode> kModes = {
       {"none", codec::PredictionMode::kNone},
       {"diff", codec::PredictionMode::kDifferential},
+      {"xor", codec::PredictionMode::kXor},
+      {"adaptive", codec::PredictionMode::kAdaptiveDifferential},
+      {"circular", codec::PredictionMode::kCircularDifferential},
       {"parallelogram", codec::PredictionMode::kParallelogram},
       {"normal", codec::PredictionMode::kSurfaceNormal}};
   auto it = kModes.find(s);
@@ -344,24 +352,33 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     err << "p25enc: -o " << f.output << ": the output must end in .mp4 or .s3d\n";
     return kExitUsage;
   }
-  if (f.mode == "sva" || f.mode == "qbcr") {
-    err << "p25enc: -m " << f.mode << ": not implemented yet (only tfan)\n";
-    return kExitUsage;
-  }
-  if (f.mode != "tfan") {
+  static const std::map<std::string, codec::EncodingMode> kEncodingModes = {
+      {"tfan", codec::EncodingMode::kTfan},
+      {"sva", codec::EncodingMode::kSva},
+      {"qbcr", codec::EncodingMode::kQbcr}};
+  static const std::map<std::string, codec::Binarization> kBinarizations = {
+      {"fl", codec::Binarization::kFixedLength}, {"bpc", codec::Binarization::kBpc},
+      {"4c", codec::Binarization::kFourC},       {"ac", codec::Binarization::kAc},
+      {"acegc", codec::Binarization::kAcEgc},    {"ascii", codec::Binarization::kAscii}};
+  auto mode_it = kEncodingModes.find(f.mode);
+  if (mode_it == kEncodingModes.end()) {
     err << "p25enc: -m " << f.mode << ": unknown encoding mode (tfan, sva, qbcr)\n";
     return kExitUsage;
   }
-  if (f.binarization != "acegc" && f.binarization != "ascii") {
-    err << "p25enc: -b " << f.binarization << ": unknown binarization (acegc, ascii)\n";
+  auto bin_it = kBinarizations.find(f.binarization.empty() ? "-" : f.binarization);
+  if (!f.binarization.empty() && bin_it == kBinarizations.end()) {
+    err << "p25enc: -b " << f.binarization << ": unknown binarization (fl, bpc, 4c, ac, acegc, ascii)\n";
     return kExitUsage;
   }
   if (f.binarization == "ascii" && ext == "mp4") {
     err << "p25enc: -b ascii and -o " << f.output << " conflict: MP4 files carry binary SC3DMC\n";
     return kExitUsage;
   }
-  codec::EncodeSettings cs;
+  // The mode's own defaults (SVA: BPC, parallelogram positions; QBCR: FL, no prediction), then
+  // what the flags say.
+  codec::EncodeSettings cs = codec::DefaultSettingsFor(mode_it->second);
   cs.flavour = f.binarization == "ascii" ? codec::StreamFlavour::kAscii : codec::StreamFlavour::kBinary;
+  if (bin_it != kBinarizations.end() && f.binarization != "ascii") cs.binarization = bin_it->second;
   cs.position_bits = static_cast<uint32_t>(f.qp);
   cs.normal_bits = static_cast<uint32_t>(f.qn);
   cs.keep_vertex_order = cs.keep_triangle_order = f.keep_order;
@@ -375,18 +392,54 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     err << "p25enc: --range " << f.range << ": use extent, diagonal or axis\n";
     return kExitUsage;
   }
-  codec::PredictionMode tex_pred = codec::PredictionMode::kParallelogram;
-  if (!Prediction(f.pp, false, &cs.position_prediction)) {
-    err << "p25enc: -pp " << f.pp << ": use parallelogram, diff or none\n";
+  const bool qbcr = mode_it->second == codec::EncodingMode::kQbcr;
+  codec::PredictionMode tex_pred =
+      qbcr ? codec::PredictionMode::kNone : codec::PredictionMode::kParallelogram;
+  if (!f.pp.empty() && !Prediction(f.pp, false, &cs.position_prediction)) {
+    err << "p25enc: -pp " << f.pp << ": use parallelogram, diff, xor, adaptive, circular or none\n";
     return kExitUsage;
   }
-  if (!Prediction(f.pn, true, &cs.normal_prediction) ||
-      cs.normal_prediction == codec::PredictionMode::kParallelogram) {
-    err << "p25enc: -pn " << f.pn << ": use normal, diff or none\n";
+  if (!f.pn.empty() && (!Prediction(f.pn, true, &cs.normal_prediction) ||
+                        cs.normal_prediction == codec::PredictionMode::kParallelogram)) {
+    err << "p25enc: -pn " << f.pn << ": use normal, diff, xor, adaptive, circular or none\n";
     return kExitUsage;
   }
-  if (!Prediction(f.pt, false, &tex_pred)) {
-    err << "p25enc: -pt " << f.pt << ": use parallelogram, diff or none\n";
+  if (!f.pt.empty() && !Prediction(f.pt, false, &tex_pred)) {
+    err << "p25enc: -pt " << f.pt << ": use parallelogram, diff, xor, adaptive, circular or none\n";
+    return kExitUsage;
+  }
+  // What the modes refuse (docs/bitstream.md 1.7), said here rather than leaving every mesh
+  // inline in the scene description.
+  const bool tfan = mode_it->second == codec::EncodingMode::kTfan;
+  if (qbcr) {
+    for (const std::string* p : {&f.pp, &f.pn, &f.pt}) {
+      if (!p->empty() && *p != "none") {
+        err << "p25enc: -m qbcr codes values without prediction: drop the prediction flags or use "
+               "-m sva\n";
+        return kExitUsage;
+      }
+    }
+  }
+  if (!tfan && f.pn == "normal") {
+    err << "p25enc: -pn normal (surface-normal prediction) is TFAN's; use diff, xor, adaptive, "
+           "circular or none with -m " << f.mode << "\n";
+    return kExitUsage;
+  }
+  if (tfan) {
+    for (const std::string* p : {&f.pp, &f.pn, &f.pt}) {
+      if (*p == "xor" || *p == "adaptive" || *p == "circular") {
+        err << "p25enc: prediction " << *p << " works in input order: use -m sva\n";
+        return kExitUsage;
+      }
+    }
+    if (bin_it != kBinarizations.end() && f.binarization != "acegc" && f.binarization != "ascii") {
+      err << "p25enc: -b " << f.binarization << " with -m tfan: TFAN codes predicted arrays with "
+             "acegc (use -m sva or qbcr for fl, bpc, 4c, ac)\n";
+      return kExitUsage;
+    }
+  }
+  if (f.binarization == "ascii" && !tfan) {
+    err << "p25enc: -b ascii is TFAN's ASCII flavour\n";
     return kExitUsage;
   }
   if (cs.normal_prediction == codec::PredictionMode::kSurfaceNormal && f.qn > 30) {
@@ -432,6 +485,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   ss.texcoord = {static_cast<uint32_t>(f.qt), tex_pred};
   ss.color.quant_bits = static_cast<uint32_t>(f.qc);
   ss.other.quant_bits = static_cast<uint32_t>(f.qw);
+  if (qbcr) ss.color.prediction = ss.other.prediction = codec::PredictionMode::kNone;
   ss.animations = f.animations == "bba" ? part25::SceneEncodeSettings::Animations::kBba
                                         : part25::SceneEncodeSettings::Animations::kInline;
   ss.bba.tolerance = tolerance;

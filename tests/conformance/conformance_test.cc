@@ -4,6 +4,8 @@
 // the shared data (skipped without it, an error under CI=true).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -74,6 +76,9 @@ TEST(Conformance, EveryStreamDecodesToItsMd5) {
 }
 
 TEST(Conformance, GoldenStreamsAreStillWhatTheEncoderWrites) {
+  // A COLLADA description of an input without dates (a BVH clip) carries the writer's time:
+  // the golden streams were made at the epoch (conformance/make_golden.sh).
+  ::setenv("SOURCE_DATE_EPOCH", "0", 1);
   const std::string dir = testing::TempDir("conformance");
   for (const Row& r : LoadSuite()) {
     if (r.source == "-") continue;
