@@ -20,8 +20,12 @@ class P25Codec {
     mesh_.triangles = triangles;
     mesh_.normals = normals;
   }
+  // Encoding mode: TFAN (above), or SVA / QBCR with their defaults (docs/bitstream.md 1.10-1.12:
+  // SVA BPC with parallelogram positions and differential normals, QBCR FL without prediction).
+  p25::codec::EncodingMode mode = p25::codec::EncodingMode::kTfan;
+
   std::vector<uint8_t> Encode(int position_bits, int normal_bits) {
-    p25::codec::EncodeSettings s;
+    p25::codec::EncodeSettings s = p25::codec::DefaultSettingsFor(mode);
     s.position_bits = static_cast<uint32_t>(position_bits);
     s.normal_bits = static_cast<uint32_t>(normal_bits);
     auto r = p25::codec::EncodeSc3dmc(mesh_, s);

@@ -13,8 +13,8 @@ PACKAGES=(
   libegl-dev libgl-dev libosmesa6-dev
   # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
   libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb
-  # benchmark anchors
-  draco libdraco-dev libmeshoptimizer-dev libassimp-dev gltfpack
+  # benchmark anchors and plots
+  draco libdraco-dev libmeshoptimizer-dev libassimp-dev gltfpack python3-matplotlib
 )
 
 SUDO=""
