@@ -1,7 +1,9 @@
 // Small helpers shared by the COLLADA reader and writer (internal to parsers/collada/).
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <utility>
 
 #include "scene/scene.h"
 
@@ -16,6 +18,13 @@ inline void RowMajorToColumnMajor(const double* row, double* col) {
 inline void RowMajorToColumnMajor(const float* row, double* col) {
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) col[c * 4 + r] = row[r * 4 + c];
+}
+// Transposes each 4x4 key of a float4x4 sampler output in place (`n` floats, a multiple of 16).
+inline void TransposeMatrixKeys(float* keys, size_t n) {
+  for (size_t k = 0; k + 16 <= n; k += 16) {
+    for (int r = 0; r < 4; ++r)
+      for (int c = r + 1; c < 4; ++c) std::swap(keys[k + c * 4 + r], keys[k + r * 4 + c]);
+  }
 }
 
 // The attribute semantic for a COLLADA input semantic ("TEXCOORD" -> kTexCoord); semantics the

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <string_view>
 #include <unordered_map>
 #include <unordered_set>
@@ -256,6 +257,8 @@ class Reader {
   scene::Scene scene_;
 
   std::unordered_map<std::string_view, xmlNode*> ids_;
+  std::set<std::pair<const scene::Animation*, int>>
+      transposed_samplers_;  // float4x4 keys made column-major
   std::unordered_map<const xmlNode*, Source> sources_;
   std::unordered_map<const xmlNode*, int> textures_;   // <image> -> texture index
   std::unordered_map<const xmlNode*, int> materials_;  // <material> -> material index
@@ -1810,6 +1813,15 @@ Status Reader::FlattenAnimation(xmlNode* a, uint64_t depth, scene::Animation* ou
             break;
           }
         }
+        // Keys of a whole <matrix> are row-major in the file; the model keeps them in the op's
+        // column-major layout (scene.h kMatrix), so a consumer can copy a key into the op.
+        scene::AnimationSampler& smp = out->samplers[static_cast<size_t>(ch.sampler)];
+        if (ch.target_transform >= 0 && ch.target_path == sid &&
+            nd.transforms[static_cast<size_t>(ch.target_transform)].kind ==
+                TransformKind::kMatrix &&
+            smp.output_components == 16 && transposed_samplers_.insert({out, ch.sampler}).second) {
+          collada::TransposeMatrixKeys(smp.output.data(), smp.output.size());
+        }
       } else {
         ch.target_path = target;
         Warn(c, "channel target '" + target + "' is not a node transform; kept as a path");
@@ -1832,6 +1844,7 @@ Status Reader::ReadAnimations(xmlNode* lib) {
     a.id = Attr(c, "id");
     a.name = Attr(c, "name");
     std::unordered_map<const xmlNode*, int> samplers;
+    transposed_samplers_.clear();  // keyed by this animation's address, reused for the next
     P25_RETURN_IF_ERROR(FlattenAnimation(c, 3, &a, &samplers));
     if (a.channels.empty()) {
       Skipped(c, "'" + a.id + "' has no channels; dropped");

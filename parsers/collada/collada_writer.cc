@@ -1046,7 +1046,10 @@ void Writer::WriteAnimations() {
       int comps = std::max(1, s.output_components);
       size_t out_keys = s.output.size() / static_cast<size_t>(comps);
       if (comps == 16) {
-        FloatSource(sid + "-output", s.output.data(), out_keys, 16, {}, "float4x4");
+        // The model keeps matrix keys column-major (as the op); COLLADA writes them row-major.
+        std::vector<float> rows(s.output.begin(), s.output.begin() + out_keys * 16);
+        collada::TransposeMatrixKeys(rows.data(), rows.size());
+        FloatSource(sid + "-output", rows.data(), out_keys, 16, {}, "float4x4");
       } else {
         std::vector<std::string> names;
         if (comps == 1) names = {"ANGLE"};

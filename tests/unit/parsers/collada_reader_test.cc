@@ -7,6 +7,7 @@
 
 #include "base/file_io.h"
 #include "parsers/collada/collada_reader.h"
+#include "parsers/collada/collada_writer.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25::parsers {
@@ -314,6 +315,40 @@ TEST(ColladaReader, AnimationsNestedPerKeyInterpolationAndTangents) {
   EXPECT_EQ(a.channels[0].target_node, s->roots[0]);
   EXPECT_EQ(a.channels[0].target_path, "rz.ANGLE");
   EXPECT_EQ(a.channels[0].target_transform, 0);
+}
+
+TEST(ColladaReader, MatrixKeysAreColumnMajorLikeTheirOp) {
+  // Two float4x4 keys (row-major in the file) animating a <matrix>: in the model each key has
+  // the op's column-major layout (translation in [12..14]), both in two animations (the
+  // transposition is tracked per animation), and the writer puts them back row-major.
+  auto anim = [](const std::string& id, const std::string& tx) {
+    return "<animation id=\"" + id + "\">"
+           "<source id=\"" + id + "i\"><float_array id=\"" + id + "ia\" count=\"2\">0 1</float_array>"
+           "<technique_common><accessor source=\"#" + id + "ia\" count=\"2\"><param name=\"TIME\" type=\"float\"/></accessor></technique_common></source>"
+           "<source id=\"" + id + "o\"><float_array id=\"" + id + "oa\" count=\"32\">"
+           "1 0 0 " + tx + " 0 1 0 6 0 0 1 7 0 0 0 1  1 0 0 8 0 1 0 9 0 0 1 10 0 0 0 1</float_array>"
+           "<technique_common><accessor source=\"#" + id + "oa\" count=\"2\" stride=\"16\"><param name=\"TRANSFORM\" type=\"float4x4\"/></accessor></technique_common></source>"
+           "<sampler id=\"" + id + "s\"><input semantic=\"INPUT\" source=\"#" + id + "i\"/><input semantic=\"OUTPUT\" source=\"#" + id + "o\"/></sampler>"
+           "<channel source=\"#" + id + "s\" target=\"n/m\"/></animation>";
+  };
+  const std::string lib = "<library_animations>" + anim("a", "5") + anim("b", "4") + "</library_animations>";
+  auto s = Read(MeshDoc("", lib, R"(<matrix sid="m">1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1</matrix>)"));
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->animations.size(), 2u);
+  for (size_t a = 0; a < 2; ++a) {
+    const std::vector<float>& o = s->animations[a].samplers[0].output;
+    ASSERT_EQ(o.size(), 32u);
+    EXPECT_EQ(o[12], a == 0 ? 5 : 4);
+    EXPECT_EQ(o[13], 6);
+    EXPECT_EQ(o[14], 7);
+    EXPECT_EQ(o[3], 0);
+    EXPECT_EQ(o[16 + 12], 8);
+  }
+  auto text = WriteColladaString(*s, "", WriteOptions{});
+  ASSERT_TRUE(text.ok()) << text.status().ToString();
+  auto back = Read(*text);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->animations[0].samplers[0].output, s->animations[0].samplers[0].output);
 }
 
 TEST(ColladaReader, LightsCamerasAndExtrasAreKeptAndReported) {
