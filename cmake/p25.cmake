@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# One section per function and datum, so that a binary linked with --gc-sections keeps only what
+# is reachable from main (p25play uses this to show that no XML writer is reachable from the MP4
+# path, docs/player.md).
+add_compile_options(-ffunction-sections -fdata-sections)
 
 if(P25_SANITIZE)
   message(STATUS "p25: building with -fsanitize=${P25_SANITIZE}")
