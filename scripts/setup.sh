@@ -10,9 +10,11 @@ PACKAGES=(
   # libraries of the card
   libxml2-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenmesh-dev
   libpcl-dev libopenni2-dev libglfw3-dev libglm-dev libgtest-dev
-  libegl-dev libgl-dev libosmesa6-dev
+  libegl-dev libgl-dev libopengl-dev libosmesa6-dev
+  # the player's headless path: Mesa's EGL (surfaceless platform) and llvmpipe driver
+  libegl-mesa0 libgl1-mesa-dri
   # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
-  libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb
+  libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb xauth
   # benchmark anchors
   draco libdraco-dev libmeshoptimizer-dev libassimp-dev
 )
