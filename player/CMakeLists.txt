@@ -35,12 +35,12 @@ message(STATUS "p25: player/ enabled (EGL headless + GLFW ${glfw3_VERSION} windo
 # The GL-free part (pose evaluation, scene flattening, camera) is its own library so that tests
 # and tools that only need the maths link no GL at all.
 p25_library(p25_player_core
-  SOURCES pose.cc
+  SOURCES pose.cc render_scene.cc camera.cc
   DEPS p25_scene p25_base)
 target_link_libraries(p25_player_core PRIVATE glm::glm)
 
 p25_library(p25_player
-  SOURCES gl_context.cc image_io.cc
+  SOURCES gl_context.cc renderer.cc image_io.cc load_scene.cc
   DEPS p25_player_core p25_part25 p25_parsers p25_scene p25_base
-  PRIVATE_DEPS OpenGL::OpenGL OpenGL::EGL glfw ${P25_STB_LIBRARY})
+  PRIVATE_DEPS OpenGL::OpenGL OpenGL::EGL glfw glm::glm ${P25_STB_LIBRARY})
 target_include_directories(p25_player SYSTEM PRIVATE ${P25_STB_INCLUDE_DIR})
