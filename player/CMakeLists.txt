@@ -40,7 +40,7 @@ p25_library(p25_player_core
 target_link_libraries(p25_player_core PRIVATE glm::glm)
 
 p25_library(p25_player
-  SOURCES gl_context.cc renderer.cc image_io.cc load_scene.cc
+  SOURCES gl_context.cc renderer.cc image_io.cc load_scene.cc viewer.cc
   DEPS p25_player_core p25_part25 p25_parsers p25_scene p25_base
   PRIVATE_DEPS OpenGL::OpenGL OpenGL::EGL glfw glm::glm ${P25_STB_LIBRARY})
 target_include_directories(p25_player SYSTEM PRIVATE ${P25_STB_INCLUDE_DIR})

@@ -1,0 +1,161 @@
+// p25play as a tool: usage errors, hostile input (damaged MP4s and scene files give a message
+// naming the file and exit status 2, never a crash), frame sequences, and the GLFW window path
+// under Xvfb.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "base/file_io.h"
+#include "mp4/part25_file.h"
+#include "parsers/scene_io.h"
+#include "part25/scene_codec.h"
+#include "tests/testing/external_tools.h"
+#include "tests/testing/shared_data.h"
+#include "tools/cli_common.h"
+#include "tools/p25play_lib.h"
+
+namespace p25::tools {
+namespace {
+
+struct PlayResult {
+  int code;
+  std::string out, err;
+};
+
+PlayResult Play(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  int code = P25PlayMain(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string DuckMp4(const std::string& dir) {
+  parsers::ReadOptions ro;
+  auto sc = parsers::ReadScene(p25::testing::RepoPath("examples/duck/duck.dae"), ro, nullptr);
+  EXPECT_TRUE(sc.ok());
+  auto file = part25::EncodeScene(*sc, part25::SceneEncodeSettings());
+  EXPECT_TRUE(file.ok());
+  const std::string path = dir + "/duck.mp4";
+  EXPECT_TRUE(mp4::WritePart25FileToPath(*file, path).ok());
+  return path;
+}
+
+TEST(P25Play, UsageErrors) {
+  EXPECT_EQ(Play({}).code, kExitUsage);
+  EXPECT_EQ(Play({"-h"}).code, kExitOk);
+  EXPECT_NE(Play({"-h"}).out.find("--frames A:B"), std::string::npos);
+  PlayResult r = Play({"a.dae", "--output", "x.png", "--time", "1", "--frame", "2"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("--time"), std::string::npos);
+  EXPECT_NE(r.err.find("--frame"), std::string::npos);
+  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--size", "0x10"}).code, kExitUsage);
+  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--camera", "1,2,3"}).code, kExitUsage);
+  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--camera", "1,2,3,1,2,3"}).code, kExitUsage);
+  EXPECT_EQ(Play({"a.dae", "--frames", "0:3"}).code, kExitUsage);  // needs --output
+  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--frames", "3:1"}).code, kExitUsage);
+  EXPECT_EQ(Play({"a.dae", "b.dae"}).code, kExitUsage);
+}
+
+TEST(P25Play, MissingFileNamesIt) {
+  const std::string dir = p25::testing::TempDir("play_missing");
+  PlayResult r = Play({dir + "/nothing.mp4", "--output", dir + "/x.png"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_NE(r.err.find("nothing.mp4"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.png"));
+}
+
+TEST(P25Play, DamagedMp4sGiveAnErrorNamingTheFile) {
+  const std::string dir = p25::testing::TempDir("play_damaged");
+  const std::string good = DuckMp4(dir);
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(ReadFileBytes(good, 1 << 30, &bytes).ok());
+  // Prefixes (truncations) at a spread of lengths, and flipped bytes in the middle of the file.
+  std::vector<std::string> damaged;
+  for (size_t cut : {size_t(8), size_t(40), bytes.size() / 3, bytes.size() / 2, bytes.size() - 1}) {
+    const std::string p = dir + "/cut_" + std::to_string(cut) + ".mp4";
+    ASSERT_TRUE(WriteFileAtomic(p, bytes.data(), cut).ok());
+    damaged.push_back(p);
+  }
+  for (size_t at : {size_t(30), bytes.size() / 4, bytes.size() / 2 + 7}) {
+    std::vector<uint8_t> b = bytes;
+    for (size_t i = at; i < at + 16 && i < b.size(); ++i) b[i] ^= 0xA5;
+    const std::string p = dir + "/flip_" + std::to_string(at) + ".mp4";
+    ASSERT_TRUE(WriteFileAtomic(p, b).ok());
+    damaged.push_back(p);
+  }
+  size_t errors = 0;
+  for (const std::string& p : damaged) {
+    SCOPED_TRACE(p);
+    PlayResult r = Play({p, "--output", dir + "/out.png", "--size", "64x64", "-q"});
+    // A flipped byte inside a texture or mesh payload may still decode to something drawable;
+    // it must then render. Anything else is a clean error naming the file.
+    if (r.code == kExitOk) continue;
+    ++errors;
+    EXPECT_EQ(r.code, kExitError) << r.err;
+    EXPECT_NE(r.err.find(p), std::string::npos) << r.err;
+  }
+  EXPECT_GE(errors, 5u) << "every truncation must fail";
+  // The MP4 fuzz seeds (valid or not) never crash the player either.
+  for (const auto& e :
+       std::filesystem::directory_iterator(p25::testing::RepoPath("fuzz/mp4_demuxer_seeds"))) {
+    PlayResult r =
+        Play({e.path().string(), "--output", dir + "/seed.png", "--size", "64x64", "-q"});
+    EXPECT_TRUE(r.code == kExitOk || r.code == kExitError) << e.path() << ": " << r.err;
+  }
+}
+
+TEST(P25Play, DamagedSceneFileGivesAnError) {
+  const std::string dir = p25::testing::TempDir("play_damaged_scene");
+  const std::string p = dir + "/broken.gltf";
+  ASSERT_TRUE(
+      WriteFileAtomic(p, std::string("{\"asset\":{\"version\":\"2.0\"},\"meshes\":[{")).ok());
+  PlayResult r = Play({p, "--output", dir + "/x.png"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_NE(r.err.find("broken.gltf"), std::string::npos) << r.err;
+}
+
+TEST(P25Play, FrameSequenceFromMp4) {
+  const std::string dir = p25::testing::TempDir("play_frames");
+  const std::string mp4 = DuckMp4(dir);
+  PlayResult r = Play({mp4, "--output", dir + "/f.png", "--frames", "2:4", "--size", "96x64"});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  for (const char* n : {"f_0002.png", "f_0003.png", "f_0004.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + n)) << n;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/f_0001.png"));
+  EXPECT_NE(r.out.find("decode"), std::string::npos) << r.out;
+}
+
+// The window path: p25play re-runs this test binary under xvfb-run, where the inner test opens
+// a GLFW window, draws a few frames and closes it.
+TEST(P25Play, WindowUnderXvfb) {
+  if (std::getenv("P25_PLAY_WINDOW_INNER")) {
+    const std::string dir = std::getenv("P25_PLAY_WINDOW_INNER");
+    PlayResult r = Play({p25::testing::RepoPath("examples/duck/duck.dae"), "--size", "160x120",
+                         "--exit-after-frames", "3"});
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    EXPECT_NE(r.out.find("triangles"), std::string::npos) << r.out;
+    std::ofstream(dir + "/window_ok") << r.out;
+    return;
+  }
+  P25_REQUIRE_TOOL(p25::testing::HaveCommand("xvfb-run"), "xvfb-run (package xvfb)");
+  const std::string dir = p25::testing::TempDir("play_window");
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  auto res = p25::testing::RunCommand("P25_PLAY_WINDOW_INNER=" + dir + " xvfb-run -a " + self +
+                                      " --gtest_filter=P25Play.WindowUnderXvfb 2>&1");
+  EXPECT_EQ(res.exit_code, 0) << res.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/window_ok")) << res.out;
+}
+
+TEST(P25Play, NoWindowWithoutDisplayIsACleanError) {
+  if (std::getenv("DISPLAY")) GTEST_SKIP() << "a display is set";
+  PlayResult r = Play({p25::testing::RepoPath("examples/duck/duck.dae")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_NE(r.err.find("GLFW"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--output"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace p25::tools

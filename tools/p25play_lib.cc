@@ -1,0 +1,336 @@
+#include "tools/p25play_lib.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "player/camera.h"
+#include "player/gl_context.h"
+#include "player/image_io.h"
+#include "player/load_scene.h"
+#include "player/pose.h"
+#include "player/render_scene.h"
+#include "player/renderer.h"
+#include "player/viewer.h"
+#include "tools/cli_common.h"
+
+namespace p25::tools {
+namespace {
+
+const char* kUsage =
+    "usage: p25play [-h] [--version] IN [--output FRAME.png] [--time T | --frame N | --frames "
+    "A:B]\n"
+    "               [--size WxH] [--camera ex,ey,ez,tx,ty,tz[,ux,uy,uz]]\n";
+const char* kHelp =
+    "p25play: render a scene rebuilt from an MPEG-4 Part 25 MP4 (or any plain scene file).\n"
+    "\n"
+    "usage: p25play IN [options]\n"
+    "  IN               .mp4 (the scene is rebuilt from its streams) or .dae .x3d .xmt .gltf .glb\n"
+    "                   .obj .ply .off\n"
+    "headless (no display needed, EGL surfaceless):\n"
+    "  --output FRAME.png  render to a PNG instead of opening a window\n"
+    "  --time T         animation time in seconds (default: the start of the animation)\n"
+    "  --frame N        animation frame N (at the animation's frame rate)\n"
+    "  --frames A:B     frames A..B, written as FRAME_%04d.png (N in the name)\n"
+    "  --silhouette     white object on black, unlit (mask comparisons)\n"
+    "both:\n"
+    "  --size WxH       image / window size (default 640x480)\n"
+    "  --camera E,T[,U] eye x,y,z, target x,y,z and optionally up x,y,z (default: frame the\n"
+    "                   scene's bounding box from +Z looking down -Z, 45 degree vertical FOV)\n"
+    "  --animation K    play animation K only (-1: all at once; default: 0 for glTF, else all)\n"
+    "  -q               print nothing but errors\n"
+    "  -h, --help       this help\n"
+    "  --version        print the version\n"
+    "window controls: left drag orbit, right/middle drag pan, wheel zoom, R reset, F frame,\n"
+    "  Space play/pause, arrows step a frame, S screenshot, Esc quit; a stats line each second\n"
+    "\n"
+    "exit status: 0 ok, 1 usage error, 2 unreadable or damaged input, or no OpenGL context\n";
+
+bool ParseInt(const std::string& s, long* out) {
+  char* end = nullptr;
+  long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0') return false;
+  *out = v;
+  return true;
+}
+
+bool ParseDouble(const std::string& s, double* out) {
+  char* end = nullptr;
+  double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+std::string FrameName(const std::string& output, long n) {
+  std::string base = output, ext;
+  const size_t dot = output.find_last_of('.');
+  const size_t slash = output.find_last_of('/');
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
+    base = output.substr(0, dot);
+    ext = output.substr(dot);
+  }
+  char num[32];
+  std::snprintf(num, sizeof num, "_%04ld", n);
+  return base + num + ext;
+}
+
+}  // namespace
+
+int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::string input, output, camera_text;
+  std::string time_flag, frame_flag, frames_flag;
+  double time = 0;
+  long frame = 0, first = 0, last = -1, animation = -2, exit_after = 0;
+  int width = 640, height = 480;
+  bool quiet = false, silhouette = false;
+  if (args.empty()) {
+    err << kUsage;
+    return kExitUsage;
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string* v) {
+      if (i + 1 >= args.size()) {
+        err << "p25play: " << a << " needs a value\n" << kUsage;
+        return false;
+      }
+      *v = args[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "-h" || a == "--help") {
+      out << kHelp;
+      return kExitOk;
+    } else if (a == "--version") {
+      out << kVersion << "\n";
+      return kExitOk;
+    } else if (a == "-q") {
+      quiet = true;
+    } else if (a == "--silhouette") {
+      silhouette = true;
+    } else if (a == "--output" || a == "-o") {
+      if (!value(&output)) return kExitUsage;
+    } else if (a == "--time") {
+      if (!value(&time_flag)) return kExitUsage;
+      if (!ParseDouble(time_flag, &time)) {
+        err << "p25play: --time '" << time_flag << "' is not a number of seconds\n";
+        return kExitUsage;
+      }
+    } else if (a == "--frame") {
+      if (!value(&frame_flag)) return kExitUsage;
+      if (!ParseInt(frame_flag, &frame) || frame < 0) {
+        err << "p25play: --frame '" << frame_flag << "' is not a frame number >= 0\n";
+        return kExitUsage;
+      }
+    } else if (a == "--frames") {
+      if (!value(&frames_flag)) return kExitUsage;
+      const size_t colon = frames_flag.find(':');
+      if (colon == std::string::npos || !ParseInt(frames_flag.substr(0, colon), &first) ||
+          !ParseInt(frames_flag.substr(colon + 1), &last) || first < 0 || last < first ||
+          last - first > 100000) {
+        err << "p25play: --frames '" << frames_flag << "' is not A:B with 0 <= A <= B\n";
+        return kExitUsage;
+      }
+    } else if (a == "--size") {
+      if (!value(&v)) return kExitUsage;
+      const size_t x = v.find('x');
+      long w = 0, h = 0;
+      if (x == std::string::npos || !ParseInt(v.substr(0, x), &w) ||
+          !ParseInt(v.substr(x + 1), &h) || w < 1 || h < 1 || w > 16384 || h > 16384) {
+        err << "p25play: --size '" << v << "' is not WxH within 1..16384\n";
+        return kExitUsage;
+      }
+      width = static_cast<int>(w);
+      height = static_cast<int>(h);
+    } else if (a == "--camera") {
+      if (!value(&camera_text)) return kExitUsage;
+    } else if (a == "--animation") {
+      if (!value(&v)) return kExitUsage;
+      if (!ParseInt(v, &animation) || animation < -1) {
+        err << "p25play: --animation '" << v << "' is not an index (or -1 for all)\n";
+        return kExitUsage;
+      }
+    } else if (a == "--exit-after-frames") {  // tests: close the window after N frames
+      if (!value(&v)) return kExitUsage;
+      if (!ParseInt(v, &exit_after) || exit_after < 1) {
+        err << "p25play: --exit-after-frames '" << v << "' must be >= 1\n";
+        return kExitUsage;
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      err << "p25play: unknown option " << a << "\n" << kUsage;
+      return kExitUsage;
+    } else if (input.empty()) {
+      input = a;
+    } else {
+      err << "p25play: more than one input ('" << input << "' and '" << a << "')\n";
+      return kExitUsage;
+    }
+  }
+  if (input.empty()) {
+    err << "p25play: no input file\n" << kUsage;
+    return kExitUsage;
+  }
+  const int timing_flags = !time_flag.empty() + !frame_flag.empty() + !frames_flag.empty();
+  if (timing_flags > 1) {
+    err << "p25play: --time, --frame and --frames exclude each other (got "
+        << (!time_flag.empty() ? "--time " : "") << (!frame_flag.empty() ? "--frame " : "")
+        << (!frames_flag.empty() ? "--frames" : "") << ")\n";
+    return kExitUsage;
+  }
+  if (output.empty() && (!frames_flag.empty() || silhouette)) {
+    err << "p25play: " << (silhouette ? "--silhouette" : "--frames") << " needs --output\n";
+    return kExitUsage;
+  }
+  player::Camera explicit_cam;
+  if (!camera_text.empty()) {
+    auto c = player::ParseCamera(camera_text);
+    if (!c.ok()) {
+      err << "p25play: " << c.status().message() << "\n";
+      return kExitUsage;
+    }
+    explicit_cam = *c;
+  }
+
+  // Load and flatten: every failure here is the input's.
+  DecodeLimits limits;
+  auto loaded = player::LoadSceneFile(input, limits);
+  if (!loaded.ok()) {
+    err << "p25play: " << loaded.status().ToString() << "\n";
+    return kExitError;
+  }
+  const scene::Scene& sc = loaded->scene;
+  player::FlattenOptions fo;
+  fo.limits = limits;
+  auto rs = player::FlattenScene(sc, fo);
+  Status valid = rs.ok() ? player::ValidateAnimations(sc) : rs.status();
+  if (!valid.ok()) {
+    err << "p25play: " << input << ": " << valid.ToString() << "\n";
+    return kExitError;
+  }
+  player::PoseOptions po;
+  po.limits = limits;
+  const bool gltf = sc.source_format == scene::SourceFormat::kGltf ||
+                    sc.source_format == scene::SourceFormat::kGlb;
+  po.animation =
+      animation >= -1 ? static_cast<int>(animation) : (gltf && !sc.animations.empty() ? 0 : -1);
+  const player::TimeRange range = player::AnimationRange(sc, po.animation);
+  const double fps = player::AnimationFrameRate(sc, po.animation);
+  auto frame_time = [&](long n) { return range.start + double(n) / fps; };
+  double t0 = range.start;
+  if (!time_flag.empty()) t0 = time;
+  if (!frame_flag.empty()) t0 = frame_time(frame);
+  if (!frames_flag.empty()) t0 = frame_time(first);
+
+  char decode[160];
+  if (loaded->from_mp4) {
+    std::snprintf(decode, sizeof decode, "decode %.1f ms (description %.1f, streams %.1f)",
+                  loaded->load_ms, loaded->description_ms, loaded->streams_ms);
+  } else {
+    std::snprintf(decode, sizeof decode, "load %.1f ms", loaded->load_ms);
+  }
+
+  // The start camera: explicit, or framing the scene at the first frame's pose.
+  auto first_pose = player::EvaluatePose(sc, t0, po);
+  if (!first_pose.ok()) {
+    err << "p25play: " << input << ": " << first_pose.status().ToString() << "\n";
+    return kExitError;
+  }
+  const player::Box box = player::SceneBounds(sc, *rs, *first_pose);
+  player::Camera cam = player::FrameBox(box, double(width) / height);
+  if (!camera_text.empty()) {
+    cam = explicit_cam;
+    player::FitDepthRange(box, &cam);
+  }
+
+  if (output.empty()) {
+    auto win = player::CreateWindowContext(width, height, "p25play " + input, true);
+    if (!win.ok()) {
+      err << "p25play: " << win.status().message() << "\n";
+      return kExitError;
+    }
+    auto renderer = player::Renderer::Create(sc, *rs);
+    if (!renderer.ok()) {
+      err << "p25play: " << renderer.status().message() << "\n";
+      return kExitError;
+    }
+    if (!quiet) {
+      out << "p25play: " << input << ": " << rs->triangle_count << " triangles, "
+          << sc.animations.size() << " animations, " << decode << "; " << (*win)->RendererString()
+          << "\n";
+    }
+    player::ViewerInput vi;
+    vi.scene = &sc;
+    vi.render_scene = &*rs;
+    vi.renderer = renderer->get();
+    vi.home = cam;
+    vi.pose = po;
+    vi.range = range;
+    vi.fps = fps;
+    vi.start_time = t0;
+    vi.decode_stats = decode;
+    vi.exit_after_frames = static_cast<int>(exit_after);
+    Status st = player::RunViewer(win->get(), vi, out);
+    renderer->reset();
+    if (!st.ok()) {
+      err << "p25play: " << input << ": " << st.ToString() << "\n";
+      return kExitError;
+    }
+    return kExitOk;
+  }
+
+  auto ctx = player::CreateHeadlessContext(width, height);
+  if (!ctx.ok()) {
+    err << "p25play: " << ctx.status().message() << "\n";
+    return kExitError;
+  }
+  (*ctx)->BeginFrame();
+  auto renderer = player::Renderer::Create(sc, *rs);
+  if (!renderer.ok()) {
+    err << "p25play: " << renderer.status().message() << "\n";
+    return kExitError;
+  }
+  if (!quiet) {
+    for (const std::string& w : (*renderer)->warnings()) err << "p25play: warning: " << w << "\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "p25play: camera %.4g,%.4g,%.4g,%.4g,%.4g,%.4g (%s)",
+                  cam.eye[0], cam.eye[1], cam.eye[2], cam.target[0], cam.target[1], cam.target[2],
+                  camera_text.empty() ? "framing the scene" : "--camera");
+    out << line << "\n";
+  }
+  player::RenderOptions ro;
+  ro.silhouette = silhouette;
+  const long n0 = frames_flag.empty() ? 0 : first, n1 = frames_flag.empty() ? 0 : last;
+  for (long n = n0; n <= n1; ++n) {
+    const double t = frames_flag.empty() ? t0 : frame_time(n);
+    auto pose = player::EvaluatePose(sc, t, po);
+    if (!pose.ok()) {
+      err << "p25play: " << input << ": " << pose.status().ToString() << "\n";
+      return kExitError;
+    }
+    const auto r0 = std::chrono::steady_clock::now();
+    (*ctx)->BeginFrame();
+    (*renderer)->Draw(sc, *rs, *pose, cam, width, height, ro);
+    const player::Image img = (*ctx)->ReadPixels();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
+    const std::string path = frames_flag.empty() ? output : FrameName(output, n);
+    Status st = player::WritePng(img, path);
+    if (!st.ok()) {
+      err << "p25play: " << st.ToString() << "\n";
+      return kExitError;
+    }
+    if (!quiet) {
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "p25play: wrote %s (%dx%d, t %.4f s, %zu triangles, %s, render %.1f ms)",
+                    path.c_str(), width, height, t, rs->triangle_count, decode, ms);
+      out << line << "\n";
+    }
+  }
+  renderer->reset();
+  return kExitOk;
+}
+
+}  // namespace p25::tools
