@@ -51,7 +51,22 @@ foreach(src ${P25_TEST_SRCS})
       endforeach()
     endif()
   endif()
+  if(name STREQUAL "no_xml_writer_test" AND NOT TARGET p25play)
+    continue()  # P25_BUILD_TOOLS=OFF: nothing to inspect
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${libs} p25_testing GTest::gtest_main)
+  if(name STREQUAL "no_xml_writer_test")
+    # The binary and archives whose symbols the test compares (docs/player.md).
+    add_dependencies(${name} p25play)
+    target_compile_definitions(${name} PRIVATE
+      P25PLAY_BINARY="$<TARGET_FILE:p25play>"
+      P25_PARSERS_LIB="$<TARGET_FILE:p25_parsers>"
+      P25_PARSERS_X3D_LIB="$<TARGET_FILE:p25_parsers_x3d>"
+      P25_PARSERS_COLLADA_LIB="$<TARGET_FILE:p25_parsers_collada>"
+      P25_PARSERS_XMT_LIB="$<TARGET_FILE:p25_parsers_xmt>"
+      P25_PARSERS_GLTF_LIB="$<TARGET_FILE:p25_parsers_gltf>"
+      P25_PART25_LIB="$<TARGET_FILE:p25_part25>")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "P25_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()

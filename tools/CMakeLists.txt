@@ -21,6 +21,8 @@ if(TARGET p25_player)
   if(P25_BUILD_TOOLS)
     add_executable(p25play p25play.cc)
     target_link_libraries(p25play PRIVATE p25_tools_play)
+    # Keep only what main reaches: tests/unit/player/no_xml_writer_test.cc reads the symbols.
+    target_link_options(p25play PRIVATE -Wl,--gc-sections)
   endif()
 else()
   message(STATUS "p25: p25play skipped: player/ is not built")
