@@ -15,6 +15,9 @@ PACKAGES=(
   libegl-mesa0 libgl1-mesa-dri
   # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
   libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb xauth
+  # the player's independent renderer (tests/tools/blender_silhouette.py); its glTF importer
+  # needs numpy. About 15 s to install from a warm apt cache on the project machine.
+  blender python3-numpy
   # benchmark anchors
   draco libdraco-dev libmeshoptimizer-dev libassimp-dev
 )
