@@ -43,7 +43,9 @@ class EglContext : public GlContext {
         eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(display_, context_);
       }
-      eglTerminate(display_);
+      // The display is not terminated: eglGetPlatformDisplay hands every context the same one,
+      // re-initialising it costs tens of milliseconds, and eglTerminate makes Mesa unload its
+      // driver, after which LeakSanitizer cannot name (or suppress) the driver's own leaks.
     }
   }
   const char* kind() const override { return "EGL surfaceless"; }
@@ -63,7 +65,7 @@ class EglContext : public GlContext {
                               ")");
     }
     EGLint major = 0, minor = 0;
-    if (!eglInitialize(display_, &major, &minor)) {
+    if (!eglInitialize(display_, &major, &minor)) {  // a no-op when it is initialised already
       EGLint e = eglGetError();
       display_ = EGL_NO_DISPLAY;
       return UnsupportedError("EGL: eglInitialize failed (" + Hex(e) +
@@ -102,8 +104,7 @@ class EglContext : public GlContext {
   EGLContext context_ = EGL_NO_CONTEXT;
 };
 
-// GLFW is initialised once for all windows and terminated with the last one.
-int g_glfw_windows = 0;
+bool g_glfw_initialized = false;
 std::string g_glfw_error;
 void OnGlfwError(int code, const char* text) {
   g_glfw_error = Hex(static_cast<unsigned>(code)) + " " + (text ? text : "");
@@ -198,7 +199,7 @@ WindowContext::~WindowContext() {
     MakeCurrent();
     DestroyFramebuffer();
     glfwDestroyWindow(static_cast<GLFWwindow*>(window_));
-    if (--g_glfw_windows == 0) glfwTerminate();
+    // GLFW stays initialised for the process (see CreateWindowContext).
   }
 }
 
@@ -222,12 +223,16 @@ StatusOr<std::unique_ptr<WindowContext>> CreateWindowContext(int width, int heig
                                                              bool visible) {
   P25_RETURN_IF_ERROR(CheckSize(width, height));
   glfwSetErrorCallback(OnGlfwError);
-  if (g_glfw_windows == 0) {
+  // Initialised once and never terminated: glfwTerminate closes the X display, which unloads
+  // the GLX driver, after which LeakSanitizer can no longer attribute (or suppress) what the
+  // driver keeps; the process exit releases it all.
+  if (!g_glfw_initialized) {
     g_glfw_error.clear();
     if (!glfwInit()) {
       return UnsupportedError("GLFW: cannot initialise (" + g_glfw_error +
                               "); use --output FRAME.png for headless rendering");
     }
+    g_glfw_initialized = true;
   }
   glfwDefaultWindowHints();
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -237,11 +242,9 @@ StatusOr<std::unique_ptr<WindowContext>> CreateWindowContext(int width, int heig
   glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
   GLFWwindow* w = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
   if (!w) {
-    if (g_glfw_windows == 0) glfwTerminate();
     return UnsupportedError("GLFW: cannot open a window with an OpenGL 3.3 core context (" +
                             g_glfw_error + ")");
   }
-  ++g_glfw_windows;
   std::unique_ptr<WindowContext> c(new WindowContext());
   c->window_ = w;
   glfwMakeContextCurrent(w);
