@@ -149,9 +149,27 @@ Status BuildMesh(const scene::Scene& sc, int g, int p, const SkinSource* skin,
       c += s;
     }
   }
-  std::vector<V3> corner_n;
-  if (!nrm) {
-    const double crease = m.crease_angle > 0 ? m.crease_angle : DefaultCrease(sc.source_format);
+  const double crease = m.crease_angle > 0 ? m.crease_angle : DefaultCrease(sc.source_format);
+  // One GL vertex per position when nothing differs between the corners of a position (every
+  // drawn attribute per vertex, normals given or smooth): the usual scanned mesh then uploads a
+  // third of the vertices. Otherwise one GL vertex per corner.
+  auto per_position = [&](const Attribute* a) {
+    return !a || (a->binding == AttributeBinding::kPerVertex && a->count() >= nv);
+  };
+  const bool shared =
+      per_position(nrm) && per_position(uv) && per_position(col) && (nrm || crease >= kPi);
+  std::vector<V3> corner_n, vertex_n;
+  if (!nrm && shared) {
+    vertex_n.assign(nv, V3{0, 0, 0});
+    size_t c = 0;
+    for (size_t f = 0; f < m.face_sizes.size(); ++f) {
+      for (uint32_t k = 0; k < m.face_sizes[f]; ++k, ++c) {
+        V3& s = vertex_n[m.corner_indices[c]];
+        for (int i = 0; i < 3; ++i) s[i] += face_n[f][i];
+      }
+    }
+    for (V3& n : vertex_n) n = Normalized(n);
+  } else if (!nrm) {
     corner_n.resize(corners);
     if (crease <= 0) {
       size_t c = 0;
@@ -206,63 +224,74 @@ Status BuildMesh(const scene::Scene& sc, int g, int p, const SkinSource* skin,
                               " vertices, the mesh needs " + std::to_string(need));
     }
   }
-  out->positions.reserve(corners * 3);
-  out->normals.reserve(corners * 3);
-  size_t c = 0;
-  for (size_t f = 0; f < m.face_sizes.size(); ++f) {
-    for (uint32_t k = 0; k < m.face_sizes[f]; ++k, ++c) {
-      const int32_t v = m.corner_indices[c];
-      V3 p = position(v);
-      out->positions.insert(out->positions.end(), {float(p[0]), float(p[1]), float(p[2])});
-      if (nrm) {
-        const float* q = &nrm->floats[size_t(ValueIndex(m, *nrm, f, c)) * nrm->components];
-        V3 n = Normalized({q[0], q[1], q[2]});
-        out->normals.insert(out->normals.end(), {float(n[0]), float(n[1]), float(n[2])});
-      } else {
-        const V3& n = corner_n[c];
-        out->normals.insert(out->normals.end(), {float(n[0]), float(n[1]), float(n[2])});
+  const size_t gl_vertices = shared ? nv : corners;
+  out->positions.reserve(gl_vertices * 3);
+  out->normals.reserve(gl_vertices * 3);
+  // Appends the GL vertex of position v at corner c of face f (for a shared vertex, f and c are
+  // unused: every attribute is then per vertex and indexed by v).
+  auto emit = [&](size_t f, size_t c, int32_t v) {
+    auto index = [&](const Attribute& a) {
+      return shared ? size_t(v) : size_t(ValueIndex(m, a, f, c));
+    };
+    V3 p = position(v);
+    out->positions.insert(out->positions.end(), {float(p[0]), float(p[1]), float(p[2])});
+    V3 n;
+    if (nrm) {
+      const float* q = &nrm->floats[index(*nrm) * nrm->components];
+      n = Normalized({q[0], q[1], q[2]});
+    } else {
+      n = shared ? vertex_n[v] : corner_n[c];
+    }
+    out->normals.insert(out->normals.end(), {float(n[0]), float(n[1]), float(n[2])});
+    if (uv) {
+      const float* q = &uv->floats[index(*uv) * uv->components];
+      out->texcoords.insert(out->texcoords.end(), {q[0], q[1]});
+    }
+    if (col) {
+      const float* q = &col->floats[index(*col) * col->components];
+      out->colors.insert(out->colors.end(), {q[0], q[1], q[2], col->components > 3 ? q[3] : 1.0f});
+    }
+    if (skin) {
+      const scene::Skin& s = *skin->skin;
+      const size_t sv = skin->vertex_offset + size_t(v);
+      const size_t b = skin->starts[sv], e = b + s.influence_counts[sv];
+      std::array<std::pair<float, uint16_t>, 64> inf;
+      size_t ni = 0;
+      for (size_t i = b; i < e && ni < inf.size(); ++i) {
+        const int32_t j = s.influence_joints[i];
+        const float w = s.influence_weights[i];
+        if (j < 0 || size_t(j) >= s.joints.size() || !(w > 0)) continue;
+        inf[ni++] = {w, uint16_t(j)};
       }
-      if (uv) {
-        const float* q = &uv->floats[size_t(ValueIndex(m, *uv, f, c)) * uv->components];
-        out->texcoords.insert(out->texcoords.end(), {q[0], q[1]});
-      }
-      if (col) {
-        const float* q = &col->floats[size_t(ValueIndex(m, *col, f, c)) * col->components];
-        out->colors.insert(out->colors.end(),
-                           {q[0], q[1], q[2], col->components > 3 ? q[3] : 1.0f});
-      }
-      if (skin) {
-        const scene::Skin& s = *skin->skin;
-        const size_t sv = skin->vertex_offset + size_t(v);
-        const size_t b = skin->starts[sv], e = b + s.influence_counts[sv];
-        std::array<std::pair<float, uint16_t>, 64> inf;
-        size_t ni = 0;
-        for (size_t i = b; i < e && ni < inf.size(); ++i) {
-          const int32_t j = s.influence_joints[i];
-          const float w = s.influence_weights[i];
-          if (j < 0 || size_t(j) >= s.joints.size() || !(w > 0)) continue;
-          inf[ni++] = {w, uint16_t(j)};
-        }
-        std::partial_sort(inf.begin(), inf.begin() + std::min<size_t>(ni, kMaxInfluences),
-                          inf.begin() + ni, [](const auto& x, const auto& y) {
-                            return x.first > y.first || (x.first == y.first && x.second < y.second);
-                          });
-        ni = std::min<size_t>(ni, kMaxInfluences);
-        float total = 0;
-        for (size_t i = 0; i < ni; ++i) total += inf[i].first;
-        for (int i = 0; i < kMaxInfluences; ++i) {
-          const bool has = size_t(i) < ni && total > 0;
-          out->joints.push_back(has ? inf[i].second : 0);
-          out->weights.push_back(has ? inf[i].first / total : 0.0f);
-        }
+      std::partial_sort(inf.begin(), inf.begin() + std::min<size_t>(ni, kMaxInfluences),
+                        inf.begin() + ni, [](const auto& x, const auto& y) {
+                          return x.first > y.first || (x.first == y.first && x.second < y.second);
+                        });
+      ni = std::min<size_t>(ni, kMaxInfluences);
+      float total = 0;
+      for (size_t i = 0; i < ni; ++i) total += inf[i].first;
+      for (int i = 0; i < kMaxInfluences; ++i) {
+        const bool has = size_t(i) < ni && total > 0;
+        out->joints.push_back(has ? inf[i].second : 0);
+        out->weights.push_back(has ? inf[i].first / total : 0.0f);
       }
     }
+  };
+  if (shared) {
+    for (size_t v = 0; v < nv; ++v) emit(0, 0, int32_t(v));
+  } else {
+    size_t c = 0;
+    for (size_t f = 0; f < m.face_sizes.size(); ++f) {
+      for (uint32_t k = 0; k < m.face_sizes[f]; ++k, ++c) emit(f, c, m.corner_indices[c]);
+    }
   }
-  c = 0;
+  // Fan triangulation of every face, over GL vertex numbers.
+  auto gl_index = [&](size_t c) { return shared ? uint32_t(m.corner_indices[c]) : uint32_t(c); };
+  size_t c = 0;
   for (size_t f = 0; f < m.face_sizes.size(); ++f) {
     const uint32_t s = m.face_sizes[f];
     for (uint32_t k = 2; k < s; ++k) {
-      out->indices.insert(out->indices.end(), {uint32_t(c), uint32_t(c + k - 1), uint32_t(c + k)});
+      out->indices.insert(out->indices.end(), {gl_index(c), gl_index(c + k - 1), gl_index(c + k)});
     }
     c += s;
   }

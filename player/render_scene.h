@@ -2,7 +2,8 @@
 //
 // * Meshes: each polygon primitive used by a node becomes one vertex list with one GL vertex per
 //   face corner (per-vertex, per-corner and per-face attributes, indexed or not, all expand the
-//   same way) and fan-triangulated faces. Lines and points are not drawn in this version.
+//   same way), or one per position when every drawn attribute is per vertex and the normals are
+//   given or smooth, and fan-triangulated faces. Lines and points are not drawn in this version.
 // * Normals: the mesh's own (set 0) when it has them; otherwise computed from the faces: corner
 //   normals average the area-weighted normals of the faces around the same position whose normal
 //   is within the crease angle of the corner's face. The crease angle is the mesh's (X3D

@@ -68,6 +68,28 @@ TEST(PlayerFlatten, TriangulatesExpandsAndInstances) {
   EXPECT_EQ(box.max[1], 1);
 }
 
+TEST(PlayerFlatten, SmoothPerVertexMeshesShareVertices) {
+  // Positions only, smooth computed normals (a scan): one GL vertex per position.
+  scene::Scene sc = QuadScene();
+  sc.geometries[0].primitives[0].attributes.pop_back();  // drop the per-corner texcoords
+  auto rs = FlattenScene(sc, FlattenOptions());
+  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  EXPECT_EQ(rs->meshes[0].vertex_count(), 4u);
+  EXPECT_EQ(rs->meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+  sc.geometries[0].primitives[0].corner_indices = {3, 2, 1, 0};
+  rs = FlattenScene(sc, FlattenOptions());
+  ASSERT_TRUE(rs.ok());
+  EXPECT_EQ(rs->meshes[0].indices, (std::vector<uint32_t>{3, 2, 1, 3, 1, 0}));
+  EXPECT_NEAR(rs->meshes[0].normals[2], -1.0f, 1e-6);  // the reversed winding faces -Z
+  // Flat shading (glTF without normals) needs one vertex per corner again.
+  sc.source_format = scene::SourceFormat::kGltf;
+  sc.geometries[0].primitives[0].face_sizes = {3, 3};
+  sc.geometries[0].primitives[0].corner_indices = {0, 1, 2, 0, 2, 3};
+  rs = FlattenScene(sc, FlattenOptions());
+  ASSERT_TRUE(rs.ok());
+  EXPECT_EQ(rs->meshes[0].vertex_count(), 6u);
+}
+
 TEST(PlayerFlatten, ZUpScenesAreTurnedToYUp) {
   scene::Scene sc = QuadScene();
   sc.asset.up_axis = "Z_UP";
