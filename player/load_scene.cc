@@ -10,6 +10,15 @@
 
 namespace p25::player {
 
+namespace {
+
+// The readers name the file in their messages already; add it only when one does not.
+Status NameFile(const Status& st, const std::string& path) {
+  return st.message().find(path) != std::string::npos ? st : st.WithContext(path);
+}
+
+}  // namespace
+
 bool LooksLikeMp4(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   char head[8] = {0};
@@ -30,7 +39,7 @@ StatusOr<LoadedScene> LoadSceneFile(const std::string& path, const DecodeLimits&
   if (LooksLikeMp4(path)) {
     part25::SceneDecodeReport rep;
     auto s = part25::DecodeSceneFile(path, limits, &rep);
-    if (!s.ok()) return s.status().WithContext(path);
+    if (!s.ok()) return NameFile(s.status(), path);
     out.scene = std::move(s).value();
     out.from_mp4 = true;
     out.description_ms = rep.description_ms;
@@ -41,7 +50,7 @@ StatusOr<LoadedScene> LoadSceneFile(const std::string& path, const DecodeLimits&
     ro.limits = limits;
     scene::ReadReport rr;
     auto s = parsers::ReadScene(path, ro, &rr);
-    if (!s.ok()) return s.status().WithContext(path);
+    if (!s.ok()) return NameFile(s.status(), path);
     out.scene = std::move(s).value();
     out.warnings = rr.warnings;
   }
