@@ -26,6 +26,7 @@ seed_glob() {  # format-specific seed files from the shared corpus
     xmt_*) find "$shared/corpus/xmt" -name '*.xmt' 2>/dev/null ;;
     meshio_*) find "$shared/corpus/meshes" -name '*.obj' -size -2M 2>/dev/null ;;
     sc3dmc_*) find "$shared/reference/o3dgc" -name '*.s3d' -size -24k 2>/dev/null ;;
+    player_*) find fuzz/part25_decoder_seeds fuzz/mp4_demuxer_seeds -name '*.mp4' 2>/dev/null ;;
     *) ;;
   esac
 }
