@@ -2,8 +2,9 @@
 # The main job on the bundled example (examples/duck, a real COLLADA scene): set up, build,
 # show the scene tree and its stream split, encode it to one MPEG-4 Part 25 MP4 (SC3DMC mesh
 # stream, PNG texture stream, gzip'd COLLADA scene description), list the MP4's tracks, decode the
-# scene straight from the streams, write it back as X3D and glTF, and print the sizes, the
-# ratio and the geometric error of the round trip.
+# scene straight from the streams, write it back as X3D and glTF, draw it with p25play (headless,
+# out/demo/duck.png; the README's picture), and print the sizes, the ratio and the geometric
+# error of the round trip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -25,6 +26,11 @@ echo
 echo "== p25dec -i $out/duck.mp4 -o $out/duck.x3d -o $out/duck.gltf --md5"
 "$bin/p25dec" -i "$out/duck.mp4" -o "$out/duck.x3d" -o "$out/duck.gltf" --md5
 echo
+if [ -x "$bin/p25play" ]; then
+  echo "== p25play $out/duck.mp4 --output $out/duck.png   (the scene rebuilt from the streams, drawn headless)"
+  "$bin/p25play" "$out/duck.mp4" --output "$out/duck.png"
+  echo
+fi
 echo "== p25diff $in $out/duck.mp4   (surface distance of the round trip)"
 "$bin/p25diff" --samples 200000 "$in" "$out/duck.mp4"
 echo
