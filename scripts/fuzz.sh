@@ -28,6 +28,7 @@ seed_glob() {  # format-specific seed files from the shared corpus
     sc3dmc_*) find "$shared/reference/o3dgc" -name '*.s3d' -size -24k 2>/dev/null ;;
     bvh_*) find "$shared/corpus/bvh" -name '*.bvh' -size -200k 2>/dev/null ;;
     bba_*) find tests/data/bba -name '*.bba' 2>/dev/null ;;
+    player_*) find fuzz/part25_decoder_seeds fuzz/mp4_demuxer_seeds -name '*.mp4' 2>/dev/null ;;
     *) ;;
   esac
 }

@@ -10,9 +10,14 @@ PACKAGES=(
   # libraries of the card
   libxml2-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenmesh-dev
   libpcl-dev libopenni2-dev libglfw3-dev libglm-dev libgtest-dev
-  libegl-dev libgl-dev libosmesa6-dev
+  libegl-dev libgl-dev libopengl-dev libosmesa6-dev
+  # the player's headless path: Mesa's EGL (surfaceless platform) and llvmpipe driver
+  libegl-mesa0 libgl1-mesa-dri
   # checking tools: schemas, fuzzing/sanitizers, independent readers, MP4 inspectors
-  libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb
+  libxml2-utils clang libclang-rt-14-dev assimp-utils mediainfo ffmpeg xvfb xauth
+  # the player's independent renderer (tests/tools/blender_silhouette.py); its glTF importer
+  # needs numpy. About 15 s to install from a warm apt cache on the project machine.
+  blender python3-numpy
   # benchmark anchors and plots
   draco libdraco-dev libmeshoptimizer-dev libassimp-dev gltfpack python3-matplotlib
 )

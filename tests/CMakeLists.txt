@@ -16,7 +16,7 @@ foreach(extra p25_part25 p25_metrics)
     list(INSERT P25_ALL_LIBS 0 ${extra})
   endif()
 endforeach()
-foreach(extra p25_mp4 p25_bba p25_tools p25_player p25_capture)
+foreach(extra p25_mp4 p25_bba p25_tools p25_player p25_tools_play p25_capture)
   if(TARGET ${extra})
     list(INSERT P25_ALL_LIBS 0 ${extra})
   endif()
@@ -29,6 +29,10 @@ foreach(src ${P25_TEST_SRCS})
   set(libs ${P25_ALL_LIBS})
   if(rel MATCHES "^unit/([a-z0-9]+)/")
     set(module ${CMAKE_MATCH_1})
+    # Optional modules' tests exist only when the module builds (player/: GL, EGL, GLFW, GLM).
+    if(module STREQUAL "player" AND NOT TARGET p25_player)
+      continue()
+    endif()
     string(REGEX MATCH "^[a-z0-9]+" sub ${name})
     if(TARGET p25_${module}_${sub})
       set(libs p25_${module}_${sub})
@@ -38,8 +42,31 @@ foreach(src ${P25_TEST_SRCS})
     if(module STREQUAL "codec")
       set(libs p25_codec_enc p25_codec)
     endif()
+    if(module STREQUAL "player")
+      set(libs p25_player)
+      foreach(extra p25_player_core p25_bba p25_tools_play)
+        if(TARGET ${extra})
+          list(INSERT libs 0 ${extra})
+        endif()
+      endforeach()
+    endif()
+  endif()
+  if(name STREQUAL "no_xml_writer_test" AND NOT TARGET p25play)
+    continue()  # P25_BUILD_TOOLS=OFF: nothing to inspect
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${libs} p25_testing GTest::gtest_main)
+  if(name STREQUAL "no_xml_writer_test")
+    # The binary and archives whose symbols the test compares (docs/player.md).
+    add_dependencies(${name} p25play)
+    target_compile_definitions(${name} PRIVATE
+      P25PLAY_BINARY="$<TARGET_FILE:p25play>"
+      P25_PARSERS_LIB="$<TARGET_FILE:p25_parsers>"
+      P25_PARSERS_X3D_LIB="$<TARGET_FILE:p25_parsers_x3d>"
+      P25_PARSERS_COLLADA_LIB="$<TARGET_FILE:p25_parsers_collada>"
+      P25_PARSERS_XMT_LIB="$<TARGET_FILE:p25_parsers_xmt>"
+      P25_PARSERS_GLTF_LIB="$<TARGET_FILE:p25_parsers_gltf>"
+      P25_PART25_LIB="$<TARGET_FILE:p25_part25>")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "P25_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
