@@ -78,7 +78,8 @@ TEST(P25Enc, ChecksFlagsBeforeDoingAnyWork) {
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
            {"-i", Duck(), "-o", out, "-qp", "32"},
            {"-i", Duck(), "-o", out, "-qp", "x"},
-           {"-i", Duck(), "-o", out, "-m", "qbcr"},
+           {"-i", Duck(), "-o", out, "-m", "lzma"},
+           {"-i", Duck(), "-o", out, "-m", "qbcr", "-pp", "diff"},
            {"-i", Duck(), "-o", out, "-b", "ascii"},
            {"-i", Duck(), "-o", dir + "/x.obj"},
            {"-i", Duck(), "-o", out, "-q", "-v"},
