@@ -91,6 +91,58 @@ int ComponentIndex(const std::string& path) {
   return -2;  // a component p25 does not interpret
 }
 
+// Per-frame keys of joint j's local translation (the offset, position channels replacing it),
+// rotation (quaternion x, y, z, w) and scale (scale channels multiplied), as floats.
+std::vector<float> TranslationKeys(const Motion& m, int j) {
+  std::vector<float> o;
+  o.reserve(3 * m.frame_count);
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    for (double v : MatGetTranslation(LocalMatrix(m.skeleton, j, m.Frame(f)))) {
+      o.push_back(static_cast<float>(v));
+    }
+  }
+  return o;
+}
+std::vector<float> RotationKeys(const Motion& m, int j) {
+  std::vector<float> o;
+  o.reserve(4 * m.frame_count);
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const Quat q = LocalRotation(m.skeleton, j, m.Frame(f));
+    o.insert(o.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
+  }
+  return o;
+}
+std::vector<float> ScaleKeys(const Motion& m, int j) {
+  const Joint& joint = m.skeleton.joints[static_cast<size_t>(j)];
+  const size_t first = m.skeleton.ChannelOffsets()[static_cast<size_t>(j)];
+  std::vector<float> o;
+  o.reserve(3 * m.frame_count);
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    Vec3 sc{1, 1, 1};
+    for (size_t c = 0; c < joint.channels.size(); ++c) {
+      if (IsScale(joint.channels[c])) sc[ChannelAxis(joint.channels[c])] *= m.Frame(f)[first + c];
+    }
+    for (double v : sc) o.push_back(static_cast<float>(v));
+  }
+  return o;
+}
+
+// Appends one LINEAR sampler keyed at `times` and the channel that applies it.
+void AddTrack(scene::Animation* anim, const std::vector<float>& times, int node,
+              const std::string& path, int op, int comps, std::vector<float> output) {
+  AnimationSampler smp;
+  smp.input = times;
+  smp.output = std::move(output);
+  smp.output_components = comps;
+  anim->samplers.push_back(std::move(smp));
+  AnimationChannel ch;
+  ch.sampler = static_cast<int>(anim->samplers.size() - 1);
+  ch.target_node = node;
+  ch.target_path = path;
+  ch.target_transform = op;
+  anim->channels.push_back(std::move(ch));
+}
+
 }  // namespace
 
 StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& name,
@@ -143,60 +195,15 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
   anim.id = anim.name = name;
   std::vector<float> times(m.frame_count);
   for (size_t f = 0; f < m.frame_count; ++f) times[f] = static_cast<float>(f * m.frame_time);
-  const std::vector<size_t> offsets = s.ChannelOffsets();
-  auto add = [&](int node, const char* path, int op, int comps, std::vector<float> output) {
-    AnimationSampler smp;
-    smp.input = times;
-    smp.output = std::move(output);
-    smp.output_components = comps;
-    anim.samplers.push_back(std::move(smp));
-    AnimationChannel ch;
-    ch.sampler = static_cast<int>(anim.samplers.size() - 1);
-    ch.target_node = node;
-    ch.target_path = path;
-    ch.target_transform = op;
-    anim.channels.push_back(std::move(ch));
-  };
   if (m.frame_count > 0) {
     for (size_t j = 0; j < s.size(); ++j) {
       const Joint& joint = s.joints[j];
       const int node = base + static_cast<int>(j);
-      if (HasPosition(joint)) {
-        std::vector<float> o;
-        o.reserve(3 * m.frame_count);
-        for (size_t f = 0; f < m.frame_count; ++f) {
-          Vec3 t = joint.offset;
-          for (size_t c = 0; c < joint.channels.size(); ++c) {
-            if (IsPosition(joint.channels[c])) {
-              t[ChannelAxis(joint.channels[c])] = m.Frame(f)[offsets[j] + c];
-            }
-          }
-          for (double v : t) o.push_back(static_cast<float>(v));
-        }
-        add(node, "translation", 0, 3, std::move(o));
-      }
-      if (HasRotation(joint)) {
-        std::vector<float> o;
-        o.reserve(4 * m.frame_count);
-        for (size_t f = 0; f < m.frame_count; ++f) {
-          const Quat q = LocalRotation(s, static_cast<int>(j), m.Frame(f));
-          o.insert(o.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
-        }
-        add(node, "rotation", 1, 4, std::move(o));
-      }
-      if (HasScale(joint)) {
-        std::vector<float> o;
-        for (size_t f = 0; f < m.frame_count; ++f) {
-          Vec3 sc{1, 1, 1};
-          for (size_t c = 0; c < joint.channels.size(); ++c) {
-            if (IsScale(joint.channels[c])) {
-              sc[ChannelAxis(joint.channels[c])] *= m.Frame(f)[offsets[j] + c];
-            }
-          }
-          for (double v : sc) o.push_back(static_cast<float>(v));
-        }
-        add(node, "scale", 2, 3, std::move(o));
-      }
+      const int ji = static_cast<int>(j);
+      if (HasPosition(joint))
+        AddTrack(&anim, times, node, "translation", 0, 3, TranslationKeys(m, ji));
+      if (HasRotation(joint)) AddTrack(&anim, times, node, "rotation", 1, 4, RotationKeys(m, ji));
+      if (HasScale(joint)) AddTrack(&anim, times, node, "scale", 2, 3, ScaleKeys(m, ji));
     }
   }
   scene->animations.push_back(std::move(anim));
@@ -257,19 +264,6 @@ StatusOr<scene::Animation> AnimationFromMotion(const Motion& m, const std::vecto
   std::vector<float> times(m.frame_count);
   for (size_t f = 0; f < m.frame_count; ++f) times[f] = static_cast<float>(f * m.frame_time);
   std::vector<std::pair<int, std::vector<TransformOp>>> new_ops;
-  auto add = [&](int node, const std::string& path, int op, int comps, std::vector<float> output) {
-    AnimationSampler smp;
-    smp.input = times;
-    smp.output = std::move(output);
-    smp.output_components = comps;
-    anim.samplers.push_back(std::move(smp));
-    AnimationChannel ch;
-    ch.sampler = static_cast<int>(anim.samplers.size() - 1);
-    ch.target_node = node;
-    ch.target_path = path;
-    ch.target_transform = op;
-    anim.channels.push_back(std::move(ch));
-  };
   for (size_t j = 0; j < s.size() && m.frame_count > 0; ++j) {
     const Joint& joint = s.joints[j];
     if (joint.channels.empty()) continue;
@@ -295,7 +289,7 @@ StatusOr<scene::Animation> AnimationFromMotion(const Motion& m, const std::vecto
         const Mat4 l = MatMul(LocalMatrix(s, static_cast<int>(j), m.Frame(f)), scale);
         for (double v : l) o.push_back(static_cast<float>(v));
       }
-      add(node, sid, 0, 16, std::move(o));
+      AddTrack(&anim, times, node, sid, 0, 16, std::move(o));
       continue;
     }
     std::vector<TransformOp> ops = {
@@ -303,37 +297,12 @@ StatusOr<scene::Animation> AnimationFromMotion(const Motion& m, const std::vecto
         {TransformKind::kQuaternion, "rotation", {rest_r.x, rest_r.y, rest_r.z, rest_r.w}},
         {TransformKind::kScale, "scale", {rest_s[0], rest_s[1], rest_s[2]}}};
     new_ops.push_back({node, std::move(ops)});
+    const int ji = static_cast<int>(j);
     if (HasPosition(joint) || joint.parent < 0) {
-      std::vector<float> o;
-      o.reserve(3 * m.frame_count);
-      for (size_t f = 0; f < m.frame_count; ++f) {
-        const Vec3 t = MatGetTranslation(LocalMatrix(s, static_cast<int>(j), m.Frame(f)));
-        for (double v : t) o.push_back(static_cast<float>(v));
-      }
-      add(node, "translation", 0, 3, std::move(o));
+      AddTrack(&anim, times, node, "translation", 0, 3, TranslationKeys(m, ji));
     }
-    if (HasRotation(joint)) {
-      std::vector<float> o;
-      o.reserve(4 * m.frame_count);
-      for (size_t f = 0; f < m.frame_count; ++f) {
-        const Quat q = LocalRotation(s, static_cast<int>(j), m.Frame(f));
-        o.insert(o.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
-      }
-      add(node, "rotation", 1, 4, std::move(o));
-    }
-    if (HasScale(joint)) {
-      const std::vector<size_t> offsets = s.ChannelOffsets();
-      std::vector<float> o;
-      for (size_t f = 0; f < m.frame_count; ++f) {
-        Vec3 sc{1, 1, 1};
-        for (size_t c = 0; c < joint.channels.size(); ++c) {
-          if (IsScale(joint.channels[c]))
-            sc[ChannelAxis(joint.channels[c])] = m.Frame(f)[offsets[j] + c];
-        }
-        for (double v : sc) o.push_back(static_cast<float>(v));
-      }
-      add(node, "scale", 2, 3, std::move(o));
-    }
+    if (HasRotation(joint)) AddTrack(&anim, times, node, "rotation", 1, 4, RotationKeys(m, ji));
+    if (HasScale(joint)) AddTrack(&anim, times, node, "scale", 2, 3, ScaleKeys(m, ji));
   }
   for (auto& [node, ops] : new_ops)
     scene->nodes[static_cast<size_t>(node)].transforms = std::move(ops);
