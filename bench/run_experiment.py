@@ -101,7 +101,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--samples", type=int, default=200000)
     ap.add_argument("--meshes", default=",".join(MESHES))
-    ap.add_argument("--plots", default=os.path.join(ROOT, "docs", "img"))
+    ap.add_argument("--plots", default=os.path.join(ROOT, "docs", "images"))
     ap.add_argument("--json")
     ap.add_argument("--markdown")
     args = ap.parse_args()
