@@ -410,7 +410,16 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
   if (!unwelded) {
     m.corner_indices = std::move(corner_vertex);
     *float_target(l.position) = std::move(ar.positions);
-    if (l.normal >= 0) *float_target(l.normal) = std::move(ar.normals);
+    if (l.normal >= 0) {
+      Attribute& n = m.attributes[static_cast<size_t>(l.normal)];
+      if (n.components != 3 || ar.normals.size() != nc * 3) {
+        return CorruptDataError("normal attribute of " + std::to_string(n.components) +
+                                " components for the stream's " +
+                                std::to_string(ar.normals.size()) + " normal values of " +
+                                std::to_string(nc) + " vertices");
+      }
+      n.floats = std::move(ar.normals);
+    }
     size_t fi = 0, ii = 0;
     for (int ai : l.others) {
       Attribute& a = m.attributes[static_cast<size_t>(ai)];
@@ -420,7 +429,10 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
       } else {
         a.floats = std::move(ar.float_attributes[fi++].values);
       }
-      if (a.count() != nc) return CorruptDataError("attribute count disagrees with the vertex count");
+      const size_t values = a.is_int ? a.ints.size() : a.floats.size();
+      if (a.components <= 0 || values != nc * static_cast<size_t>(a.components)) {
+        return CorruptDataError("attribute count disagrees with the vertex count");
+      }
     }
     return m;
   }
@@ -460,6 +472,8 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
     }
     return -1;
   };
+  if (ar.positions.size() != nc * 3)
+    return CorruptDataError("positions do not match the coded vertices");
   scatter(ar.positions, 3, -1, float_target(l.position), nv);
   m.corner_indices.resize(corners);
   for (size_t c = 0; c < corners; ++c) {
@@ -469,6 +483,14 @@ StatusOr<scene::Mesh> ArraysToMesh(codec::MeshArrays ar, const std::vector<uint3
     Attribute& a = m.attributes[static_cast<size_t>(ai)];
     int slot = slot_of(ai);
     size_t count = slot < 0 ? nv : static_cast<size_t>(max_idx[static_cast<size_t>(slot)] + 1);
+    // The side info's components must be the stream array's: each coded vertex carries one value.
+    const size_t have = a.is_int ? isrc->size() : fsrc->size();
+    if (a.components <= 0 || have != nc * static_cast<size_t>(a.components)) {
+      return CorruptDataError(std::string(scene::AttributeSemanticName(a.semantic)) +
+                              " attribute of " + std::to_string(a.components) + " components has " +
+                              std::to_string(have) + " coded values for " + std::to_string(nc) +
+                              " coded vertices");
+    }
     if (a.is_int) {
       scatter(*isrc, a.components, slot, &a.ints, count);
     } else {
