@@ -29,6 +29,26 @@ ArrayCoding MakeCoding(uint32_t bits, const ArrayDecodeOutput& out, const float*
   return c;
 }
 
+// A decoded float or int array as the attribute MeshArrays returns (every encoding mode).
+FloatAttribute MakeFloatAttribute(const FloatArrayHeader& fh, ArrayDecodeOutput&& out) {
+  FloatAttribute attr;
+  attr.dim = fh.dim;
+  attr.type = static_cast<FloatAttributeType>(fh.type);
+  attr.values = std::move(out.floats);
+  attr.coding = MakeCoding(fh.quant_bits, out, fh.count > 0 ? fh.min.data() : nullptr,
+                           fh.count > 0 ? fh.max.data() : nullptr, fh.dim);
+  return attr;
+}
+
+IntAttribute MakeIntAttribute(const IntArrayHeader& ih, ArrayDecodeOutput&& out) {
+  IntAttribute attr;
+  attr.dim = ih.dim;
+  attr.type = static_cast<IntAttributeType>(ih.type);
+  attr.values = std::move(out.ints);
+  attr.coding = MakeCoding(0, out, nullptr, nullptr, 0);
+  return attr;
+}
+
 Status CheckArrayBytes(uint64_t count, uint64_t dim, const DecodeLimits& limits) {
   // Decoded floats/ints (4 bytes) plus the int64 prediction buffer.
   uint64_t elements = 0;
@@ -122,13 +142,7 @@ StatusOr<MeshArrays> DecodeOrderedStream(ByteReader& r, const Sc3dmcHeader& h,
                                  fh.min.data(), fh.max.data(), fh.quant_bits),
                            &out)
             .WithContext("float attribute " + std::to_string(a)));
-    FloatAttribute attr;
-    attr.dim = fh.dim;
-    attr.type = static_cast<FloatAttributeType>(fh.type);
-    attr.values = std::move(out.floats);
-    attr.coding = MakeCoding(fh.quant_bits, out, fh.count > 0 ? fh.min.data() : nullptr,
-                             fh.count > 0 ? fh.max.data() : nullptr, fh.dim);
-    mesh.float_attributes.push_back(std::move(attr));
+    mesh.float_attributes.push_back(MakeFloatAttribute(fh, std::move(out)));
   }
   for (size_t a = 0; a < h.int_attributes.size(); ++a) {
     const IntArrayHeader& ih = h.int_attributes[a];
@@ -139,12 +153,7 @@ StatusOr<MeshArrays> DecodeOrderedStream(ByteReader& r, const Sc3dmcHeader& h,
             r, input(ArrayKind::kInt, ih.count, ih.count > 0 ? ih.dim : 1, nullptr, nullptr, 0),
             &out)
             .WithContext("int attribute " + std::to_string(a)));
-    IntAttribute attr;
-    attr.dim = ih.dim;
-    attr.type = static_cast<IntAttributeType>(ih.type);
-    attr.values = std::move(out.ints);
-    attr.coding = MakeCoding(0, out, nullptr, nullptr, 0);
-    mesh.int_attributes.push_back(std::move(attr));
+    mesh.int_attributes.push_back(MakeIntAttribute(ih, std::move(out)));
   }
   if (r.remaining() != 0) {
     return CorruptDataError("sc3dmc: " + std::to_string(r.remaining()) +
@@ -283,13 +292,7 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
     ArrayDecodeOutput out;
     P25_RETURN_IF_ERROR(DecodeAttributeArray(r, f, in, v2t, &out)
                             .WithContext("float attribute " + std::to_string(a)));
-    FloatAttribute attr;
-    attr.dim = fh.dim;
-    attr.type = static_cast<FloatAttributeType>(fh.type);
-    attr.values = std::move(out.floats);
-    attr.coding = MakeCoding(fh.quant_bits, out, fh.count > 0 ? fh.min.data() : nullptr,
-                             fh.count > 0 ? fh.max.data() : nullptr, fh.dim);
-    mesh.float_attributes.push_back(std::move(attr));
+    mesh.float_attributes.push_back(MakeFloatAttribute(fh, std::move(out)));
   }
   for (size_t a = 0; a < h.int_attributes.size(); ++a) {
     const IntArrayHeader& ih = h.int_attributes[a];
@@ -301,12 +304,7 @@ StatusOr<MeshArrays> DecodeSc3dmc(const uint8_t* data, size_t size, const Decode
     ArrayDecodeOutput out;
     P25_RETURN_IF_ERROR(DecodeAttributeArray(r, f, in, v2t, &out)
                             .WithContext("int attribute " + std::to_string(a)));
-    IntAttribute attr;
-    attr.dim = ih.dim;
-    attr.type = static_cast<IntAttributeType>(ih.type);
-    attr.values = std::move(out.ints);
-    attr.coding = MakeCoding(0, out, nullptr, nullptr, 0);
-    mesh.int_attributes.push_back(std::move(attr));
+    mesh.int_attributes.push_back(MakeIntAttribute(ih, std::move(out)));
   }
   if (r.remaining() != 0) {
     return CorruptDataError("sc3dmc: " + std::to_string(r.remaining()) +
