@@ -1,0 +1,41 @@
+# capture/: RGB-D sources (OpenNI2 device and .oni, frame folders, PCL .pcd and grabber
+# sequences), depth filters, the face mesh (PCL greedy projection triangulation) and 16-joint
+# skeleton extraction. PCL, OpenNI2, libpng and libtiff stay inside this folder (STYLE.md §1).
+# Every dependency is looked up first; when one is missing capture/ (and p25capture and its tests)
+# is skipped with a message naming it, and the rest of p25 builds as usual.
+find_package(PCL 1.10 QUIET COMPONENTS common kdtree search features surface filters segmentation)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(P25_OPENNI2 QUIET IMPORTED_TARGET libopenni2)
+endif()
+find_package(PNG QUIET)
+find_package(TIFF QUIET)
+
+set(missing "")
+if(NOT PCL_FOUND)
+  list(APPEND missing "PCL (libpcl-dev)")
+endif()
+if(NOT P25_OPENNI2_FOUND)
+  list(APPEND missing "OpenNI2 (libopenni2-dev)")
+endif()
+if(NOT PNG_FOUND)
+  list(APPEND missing "libpng (libpng-dev)")
+endif()
+if(NOT TIFF_FOUND)
+  list(APPEND missing "libtiff (libtiff-dev)")
+endif()
+if(missing)
+  string(REPLACE ";" ", " missing "${missing}")
+  message(STATUS "p25: capture/ skipped: missing ${missing} (scripts/setup.sh installs them)")
+  return()
+endif()
+message(STATUS "p25: capture/ enabled (PCL ${PCL_VERSION}, OpenNI2 ${P25_OPENNI2_VERSION})")
+
+p25_glob_sources(CAPTURE_SRCS ${CMAKE_CURRENT_SOURCE_DIR})
+p25_library(p25_capture
+  SOURCES ${CAPTURE_SRCS}
+  DEPS p25_bba p25_scene p25_base
+  PRIVATE_DEPS ${PCL_LIBRARIES} PkgConfig::P25_OPENNI2 PNG::PNG TIFF::TIFF)
+# PCL's and Eigen's headers are not -Wall -Wextra clean: include them as system headers.
+target_include_directories(p25_capture SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(p25_capture PRIVATE ${PCL_DEFINITIONS})
