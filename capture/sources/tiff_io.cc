@@ -80,8 +80,10 @@ StatusOr<TiffImage> DecodeTiff(const uint8_t* data, size_t size, const std::stri
   std::unique_ptr<TIFFOpenOptions, OptionsFree> opts(TIFFOpenOptionsAlloc());
   TIFFOpenOptionsSetErrorHandlerExtR(opts.get(), OnError, &mem);
   TIFFOpenOptionsSetWarningHandlerExtR(opts.get(), OnWarning, &mem);
+  // libtiff's own cap on one allocation is a safety net behind the checks below (which give the
+  // kResourceLimit errors): never below 64 MiB, so small limits still report through p25.
   TIFFOpenOptionsSetMaxSingleMemAlloc(
-      opts.get(), tmsize_t(std::min<uint64_t>(limits.max_bytes, uint64_t(1) << 31)));
+      opts.get(), tmsize_t(std::clamp<uint64_t>(limits.max_bytes, 64ull << 20, 1ull << 31)));
   // "m": no memory mapping; "h": read only the header until asked.
   std::unique_ptr<TIFF, TiffCloser> tif(TIFFClientOpenExt(what.c_str(), "rm", &mem, MemRead,
                                                           MemWrite, MemSeek, MemClose, MemSize,
