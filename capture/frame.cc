@@ -28,8 +28,8 @@ Status Intrinsics::Validate(const std::string& what) const {
                               " px is not a positive value up to 100x the image side");
     }
   }
-  if (!std::isfinite(cx) || !std::isfinite(cy) || cx < -width || cx > 2.0 * width ||
-      cy < -height || cy > 2.0 * height) {
+  if (!std::isfinite(cx) || !std::isfinite(cy) || cx < -width || cx > 2.0 * width || cy < -height ||
+      cy > 2.0 * height) {
     return CorruptDataError(what + ": principal point (" + std::to_string(cx) + ", " +
                             std::to_string(cy) + ") lies more than one image size off the image");
   }
@@ -44,9 +44,9 @@ Status Frame::Validate(const std::string& what) const {
                             std::to_string(height()) + " frame");
   }
   if (!rgb.empty() && rgb.size() != pixels() * 3) {
-    return CorruptDataError(what + ": colour has " + std::to_string(rgb.size()) +
-                            " bytes for a " + std::to_string(width()) + "x" +
-                            std::to_string(height()) + " RGB frame");
+    return CorruptDataError(what + ": colour has " + std::to_string(rgb.size()) + " bytes for a " +
+                            std::to_string(width()) + "x" + std::to_string(height()) +
+                            " RGB frame");
   }
   for (float z : depth) {
     if (!(z >= 0) || !std::isfinite(z)) {

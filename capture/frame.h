@@ -38,9 +38,9 @@ Intrinsics KinectV1Intrinsics();
 // 0 = no reading (never negative, never NaN). `rgb` is 8-bit RGB, width*height*3 bytes, or empty
 // when the source has no colour.
 struct Frame {
-  int64_t index = 0;       // frame number in the source, from 0
-  double timestamp = 0;    // seconds (the source's clock; 30 fps clock when the source has none)
-  Intrinsics intrinsics;   // width and height are the frame's size
+  int64_t index = 0;      // frame number in the source, from 0
+  double timestamp = 0;   // seconds (the source's clock; 30 fps clock when the source has none)
+  Intrinsics intrinsics;  // width and height are the frame's size
   std::vector<float> depth;
   std::vector<uint8_t> rgb;
 
