@@ -5,6 +5,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "scene/animation_sample.h"
+
 namespace p25::bba {
 namespace {
 
@@ -43,41 +45,6 @@ void DecomposeTrs(const Mat4& m, Vec3* t, Quat* r, Vec3* s) {
     for (int row = 0; row < 3; ++row) rot[row] = -rot[row];
   }
   *r = QuatFromMat(rot);
-}
-
-// Value of `smp` at time `t` (components in *out). Samplers were validated by the caller.
-void Sample(const AnimationSampler& smp, bool slerp, double t, std::vector<double>* out) {
-  const size_t n = smp.input.size();
-  const size_t k = static_cast<size_t>(smp.output_components);
-  const bool cubic = smp.interpolation == scene::Interpolation::kCubicSpline &&
-                     smp.output.size() == 3 * n * k;
-  const size_t stride = cubic ? 3 * k : k;
-  const size_t base = cubic ? k : 0;
-  out->assign(k, 0.0);
-  auto value = [&](size_t key, size_t c) { return double(smp.output[key * stride + base + c]); };
-  size_t hi = static_cast<size_t>(std::upper_bound(smp.input.begin(), smp.input.end(), t) -
-                                  smp.input.begin());
-  if (hi == 0 || n == 1) {
-    for (size_t c = 0; c < k; ++c) (*out)[c] = value(0, c);
-    return;
-  }
-  if (hi >= n) {
-    for (size_t c = 0; c < k; ++c) (*out)[c] = value(n - 1, c);
-    return;
-  }
-  const size_t lo = hi - 1;
-  const double t0 = smp.input[lo], t1 = smp.input[hi];
-  double u = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
-  u = std::clamp(u, 0.0, 1.0);
-  if (smp.interpolation == scene::Interpolation::kStep) u = 0;
-  if (slerp && k == 4) {
-    const Quat a{value(lo, 3), value(lo, 0), value(lo, 1), value(lo, 2)};
-    const Quat b{value(hi, 3), value(hi, 0), value(hi, 1), value(hi, 2)};
-    const Quat q = QuatSlerp(QuatNormalize(a), QuatNormalize(b), u);
-    *out = {q.x, q.y, q.z, q.w};
-    return;
-  }
-  for (size_t c = 0; c < k; ++c) (*out)[c] = value(lo, c) + (value(hi, c) - value(lo, c)) * u;
 }
 
 int ComponentIndex(const std::string& path) {
@@ -398,24 +365,12 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
                                 " out of range");
       }
       const AnimationSampler& smp = anim->samplers[ch.sampler];
-      const size_t k = static_cast<size_t>(std::max(smp.output_components, 0));
+      P25_RETURN_IF_ERROR(
+          scene::ValidateSampler(smp, "scene motion: animation " + std::to_string(opt.animation) +
+                                          " sampler " + std::to_string(ch.sampler)));
       const size_t n = smp.input.size();
-      if (k == 0 || k > 16 || n == 0 ||
-          (smp.output.size() != n * k && smp.output.size() != 3 * n * k)) {
-        return CorruptDataError("scene motion: sampler " + std::to_string(ch.sampler) + " has " +
-                                std::to_string(smp.output.size()) + " values for " +
-                                std::to_string(n) + " keys of " + std::to_string(k));
-      }
-      for (size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(smp.input[i]) || (i > 0 && smp.input[i] < smp.input[i - 1])) {
-          return CorruptDataError("scene motion: sampler key times must be finite and ascending");
-        }
-      }
       if (n > 1 && smp.input.back() > smp.input.front()) {
         min_dt = std::min(min_dt, (double(smp.input.back()) - smp.input.front()) / double(n - 1));
-      }
-      for (float v : smp.output) {
-        if (!std::isfinite(v)) return CorruptDataError("scene motion: non-finite sampler value");
       }
       duration = std::max(duration, double(smp.input.back()));
       channels[j].push_back(&ch);
@@ -467,7 +422,12 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
         const int op = ch->target_transform;
         const bool op_ok = op >= 0 && op < static_cast<int>(ops.size());
         const bool x3d = op_ok && ops[op].kind == TransformKind::kX3dTransform;
-        Sample(smp, p == "rotation" && smp.output_components == 4 && !x3d, t, &v);
+        const bool rotation = p == "rotation" && smp.output_components == 4;
+        scene::SampleAnimation(smp, t,
+                               !rotation ? scene::SampleMode::kComponents
+                               : x3d     ? scene::SampleMode::kAxisAngle
+                                         : scene::SampleMode::kQuaternion,
+                               &v);
         if (x3d) {
           std::vector<double>& vals = ops[op].values;
           if (vals.size() < 17) vals.resize(17, 0.0);

@@ -58,34 +58,6 @@ int Component(const std::string& path) {
 
 bool StartsWith(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
 
-Status CheckSampler(const AnimationSampler& s, const std::string& what) {
-  const size_t n = s.input.size();
-  const int k = s.output_components;
-  if (k < 1 || k > 16) {
-    return CorruptDataError(what + ": " + std::to_string(k) + " output components");
-  }
-  const size_t nk = n * static_cast<size_t>(k);
-  if (n == 0 || (s.output.size() != nk && s.output.size() != 3 * nk)) {
-    return CorruptDataError(what + ": " + std::to_string(s.output.size()) + " values for " +
-                            std::to_string(n) + " keys of " + std::to_string(k));
-  }
-  if (!s.per_key_interpolation.empty() && s.per_key_interpolation.size() != n) {
-    return CorruptDataError(what + ": per-key interpolation has " +
-                            std::to_string(s.per_key_interpolation.size()) + " entries for " +
-                            std::to_string(n) + " keys");
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(s.input[i]) || (i > 0 && s.input[i] < s.input[i - 1])) {
-      return CorruptDataError(what + ": key times must be finite and ascending (key " +
-                              std::to_string(i) + ")");
-    }
-  }
-  for (float v : s.output) {
-    if (!std::isfinite(v)) return CorruptDataError(what + ": non-finite value");
-  }
-  return Status::Ok();
-}
-
 bool IsQuaternionTarget(const scene::Node& node, const AnimationChannel& ch, int k) {
   if (k != 4) return false;
   if (ch.target_transform >= 0 && ch.target_transform < static_cast<int>(node.transforms.size())) {
@@ -97,82 +69,15 @@ bool IsQuaternionTarget(const scene::Node& node, const AnimationChannel& ch, int
 
 }  // namespace
 
-// X3D OrientationInterpolator keys (axis x, y, z, angle in radians): slerp of their quaternions.
-void SampleAxisAngle(const AnimationSampler& s, double t, std::vector<double>* out) {
-  AnimationSampler q = s;
-  const size_t n = s.output.size() / 4;
-  for (size_t i = 0; i < n; ++i) {
-    const float* a = &s.output[4 * i];
-    glm::dvec3 axis(a[0], a[1], a[2]);
-    const double len = glm::length(axis);
-    glm::dquat r = len > 0 ? glm::angleAxis(double(a[3]), axis / len) : glm::dquat(1, 0, 0, 0);
-    q.output[4 * i] = float(r.x), q.output[4 * i + 1] = float(r.y);
-    q.output[4 * i + 2] = float(r.z), q.output[4 * i + 3] = float(r.w);
-  }
-  SampleAt(q, t, true, out);
-  glm::dquat r = glm::normalize(glm::dquat((*out)[3], (*out)[0], (*out)[1], (*out)[2]));
-  const double angle = glm::angle(r);
-  glm::dvec3 axis = glm::axis(r);
-  *out = {axis.x, axis.y, axis.z, angle};
-}
-
 Status ValidateAnimations(const scene::Scene& sc) {
   for (size_t a = 0; a < sc.animations.size(); ++a) {
     const scene::Animation& an = sc.animations[a];
     for (size_t s = 0; s < an.samplers.size(); ++s) {
-      P25_RETURN_IF_ERROR(CheckSampler(
+      P25_RETURN_IF_ERROR(scene::ValidateSampler(
           an.samplers[s], "animation " + std::to_string(a) + " sampler " + std::to_string(s)));
     }
   }
   return Status::Ok();
-}
-
-void SampleAt(const AnimationSampler& s, double t, bool slerp, std::vector<double>* out) {
-  const size_t n = s.input.size();
-  const size_t k = static_cast<size_t>(s.output_components);
-  const bool three = s.output.size() == 3 * n * k;  // glTF CUBICSPLINE layout
-  const size_t stride = three ? 3 * k : k;
-  const size_t base = three ? k : 0;
-  auto val = [&](size_t key, size_t c) { return double(s.output[key * stride + base + c]); };
-  out->assign(k, 0.0);
-  const size_t hi = static_cast<size_t>(
-      std::upper_bound(s.input.begin(), s.input.end(), static_cast<float>(t)) - s.input.begin());
-  size_t key = hi == 0 ? 0 : std::min(hi, n) - 1;
-  if (hi == 0 || hi >= n) {
-    for (size_t c = 0; c < k; ++c) (*out)[c] = val(key, c);
-  } else {
-    const size_t lo = hi - 1;
-    const double t0 = s.input[lo], t1 = s.input[hi], dt = t1 - t0;
-    const double u = dt > 0 ? std::clamp((t - t0) / dt, 0.0, 1.0) : 0.0;
-    const Interpolation mode =
-        s.per_key_interpolation.empty() ? s.interpolation : s.per_key_interpolation[lo];
-    if (mode == Interpolation::kStep) {
-      for (size_t c = 0; c < k; ++c) (*out)[c] = val(lo, c);
-    } else if (mode == Interpolation::kCubicSpline && three) {
-      // glTF 2.0 Appendix C: p(u) = (2u^3-3u^2+1) v0 + (u^3-2u^2+u) dt b0 + (-2u^3+3u^2) v1
-      //                              + (u^3-u^2) dt a1, a = in-tangent, b = out-tangent.
-      const double u2 = u * u, u3 = u2 * u;
-      for (size_t c = 0; c < k; ++c) {
-        const double v0 = val(lo, c), v1 = val(hi, c);
-        const double b0 = s.output[lo * stride + 2 * k + c];
-        const double a1 = s.output[hi * stride + c];
-        (*out)[c] = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 +
-                    (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1;
-      }
-      if (slerp && k == 4) {
-        glm::dquat q = glm::normalize(glm::dquat((*out)[3], (*out)[0], (*out)[1], (*out)[2]));
-        *out = {q.x, q.y, q.z, q.w};
-      }
-    } else if (slerp && k == 4) {
-      glm::dquat a = glm::normalize(glm::dquat(val(lo, 3), val(lo, 0), val(lo, 1), val(lo, 2)));
-      glm::dquat b = glm::normalize(glm::dquat(val(hi, 3), val(hi, 0), val(hi, 1), val(hi, 2)));
-      if (glm::dot(a, b) < 0) b = -b;  // shorter arc
-      glm::dquat q = glm::normalize(glm::slerp(a, b, u));
-      *out = {q.x, q.y, q.z, q.w};
-    } else {
-      for (size_t c = 0; c < k; ++c) (*out)[c] = val(lo, c) + (val(hi, c) - val(lo, c)) * u;
-    }
-  }
 }
 
 StatusOr<Pose> EvaluatePose(const scene::Scene& sc, double time, const PoseOptions& opt) {
@@ -221,11 +126,11 @@ StatusOr<Pose> EvaluatePose(const scene::Scene& sc, double time, const PoseOptio
           ch.target_transform >= 0 && ch.target_transform < static_cast<int>(ops.size());
       const bool quat = IsQuaternionTarget(node, ch, k);
       const bool x3d = op_ok && ops[ch.target_transform].kind == TransformKind::kX3dTransform;
-      if (x3d && p == "rotation" && k == 4) {
-        SampleAxisAngle(*b.sampler, time, &v);
-      } else {
-        SampleAt(*b.sampler, time, quat, &v);
-      }
+      const scene::SampleMode mode = x3d && p == "rotation" && k == 4
+                                         ? scene::SampleMode::kAxisAngle
+                                     : quat ? scene::SampleMode::kQuaternion
+                                            : scene::SampleMode::kComponents;
+      scene::SampleAnimation(*b.sampler, time, mode, &v);
       if (x3d) {
         std::vector<double>& vals = ops[ch.target_transform].values;
         if (vals.size() < 17) vals.resize(17, 0.0);

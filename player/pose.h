@@ -33,6 +33,7 @@
 
 #include "base/limits.h"
 #include "base/status.h"
+#include "scene/animation_sample.h"
 #include "scene/scene.h"
 
 namespace p25::player {
@@ -72,12 +73,6 @@ TimeRange AnimationRange(const scene::Scene& scene, int animation);
 // sampler with two or more keys, rounded to 1/1000 and kept within [1, 1000]; 30 when no sampler
 // has two keys. Frame N of a clip is at AnimationRange().start + N / fps.
 double AnimationFrameRate(const scene::Scene& scene, int animation);
-
-// The value of sampler `s` at time t, components in `out` (quaternion x,y,z,w when `slerp`).
-// Precondition: the sampler passed ValidateAnimations.
-void SampleAt(const scene::AnimationSampler& s, double t, bool slerp, std::vector<double>* out);
-// Same for X3D axis-angle keys (x, y, z, radians): the slerp of their quaternions, as axis-angle.
-void SampleAxisAngle(const scene::AnimationSampler& s, double t, std::vector<double>* out);
 
 // Column-major 4x4 helpers (m[col*4+row]).
 Mat4 MatMul4(const Mat4& a, const Mat4& b);

@@ -133,38 +133,6 @@ TEST(PlayerPose, StormtrooperFromItsMp4MatchesForwardKinematics) {
   }
 }
 
-TEST(PlayerPose, SamplerInterpolation) {
-  scene::AnimationSampler s;
-  s.input = {0, 1, 2};
-  s.output = {0, 10, 20};
-  s.output_components = 1;
-  std::vector<double> v;
-  SampleAt(s, 0.25, false, &v);
-  EXPECT_NEAR(v[0], 2.5, 1e-6);
-  SampleAt(s, -1, false, &v);
-  EXPECT_EQ(v[0], 0);
-  SampleAt(s, 5, false, &v);
-  EXPECT_EQ(v[0], 20);
-  s.interpolation = scene::Interpolation::kStep;
-  SampleAt(s, 1.9, false, &v);
-  EXPECT_EQ(v[0], 10);
-  // glTF CUBICSPLINE with zero tangents: smoothstep between the keys.
-  s.interpolation = scene::Interpolation::kCubicSpline;
-  s.output = {0, 0, 0, 0, 10, 0, 0, 20, 0};
-  SampleAt(s, 0.5, false, &v);
-  EXPECT_NEAR(v[0], 5, 1e-6);
-  SampleAt(s, 0.25, false, &v);
-  EXPECT_NEAR(v[0], 10 * (3 * 0.0625 - 2 * 0.015625), 1e-6);
-  // Slerp of quaternions takes the shorter arc: 0 and 180 degrees about Z, halfway = 90.
-  scene::AnimationSampler q;
-  q.input = {0, 1};
-  q.output = {0, 0, 0, 1, 0, 0, 1, 0};
-  q.output_components = 4;
-  SampleAt(q, 0.5, true, &v);
-  EXPECT_NEAR(std::fabs(v[2]), std::sqrt(0.5), 1e-9);
-  EXPECT_NEAR(std::fabs(v[3]), std::sqrt(0.5), 1e-9);
-}
-
 TEST(PlayerPose, HostileSamplersAreErrors) {
   scene::Scene sc;
   sc.nodes.resize(1);
