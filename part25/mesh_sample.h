@@ -35,6 +35,9 @@ struct MeshSampleInfo {
   size_t sc3dmc_bytes = 0;   // size of the SC3DMC part
   size_t side_info_bytes = 0;
   uint64_t dropped_values = 0;  // unreferenced per-corner values that could not be carried
+  // When set, receives what DecodeMeshSample gives for the sample (the encoder decodes its own
+  // stream once anyway for an unwelded mesh's map, so a caller needing the decode asks here).
+  scene::Mesh* decoded = nullptr;
 };
 
 // Encodes the arrays of `mesh` (a stream-split payload mesh: faces, corners, attribute arrays

@@ -163,12 +163,9 @@ struct PositionRenumbering {
   size_t decoded_count = 0;
 };
 
-// Decodes our own mesh sample and matches its faces to the input's (the stream keeps the face
+// Matches the faces of our own decoded mesh sample `out` to the input's (the stream keeps the face
 // order; a face's corners may come back rotated, found by the nearest decoded positions).
-StatusOr<PositionRenumbering> DecodedPositionIds(const scene::Mesh& in,
-                                                 const std::vector<uint8_t>& sample) {
-  P25_ASSIGN_OR_RETURN(scene::Mesh out,
-                       DecodeMeshSample(sample.data(), sample.size(), DecodeLimits{}));
+StatusOr<PositionRenumbering> DecodedPositionIds(const scene::Mesh& in, const scene::Mesh& out) {
   const int pa = in.position_attribute(), pb = out.position_attribute();
   if (pa < 0 || pb < 0 || in.face_sizes != out.face_sizes ||
       in.corner_indices.size() != out.corner_indices.size()) {
@@ -460,6 +457,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     mp.mesh.convex = m.convex;
     mp.mesh.crease_angle = m.crease_angle;
     MeshSampleInfo info;
+    scene::Mesh decoded;
     codec::EncodeSettings mesh_settings = MeshEncodeSettings(mp.mesh, settings);
     // A skin's influences index its mesh's positions, which the stream renumbers: a one-mesh
     // skinned geometry gets its skins renumbered below (from the stream's own decode); a
@@ -471,12 +469,15 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     if (shared_numbering) mesh_settings.keep_vertex_order = true;
     // The renumbering is found by matching faces, so they must stay in order.
     if (skinned) mesh_settings.keep_triangle_order = true;
+    const bool renumber = skinned && !shared_numbering && !mesh_settings.keep_vertex_order;
+    if (renumber) info.decoded = &decoded;
     StatusOr<std::vector<uint8_t>> sample =
         m.kind == scene::PrimitiveKind::kPolygons && !mp.mesh.face_sizes.empty()
             ? EncodeMeshSample(mp.mesh, mesh_settings, &info)
             : StatusOr<std::vector<uint8_t>>(UnsupportedError("not a non-empty polygon mesh"));
-    if (sample.ok() && skinned && !shared_numbering && !mesh_settings.keep_vertex_order) {
-      auto renumbering = DecodedPositionIds(mp.mesh, *sample);
+    if (sample.ok() && renumber) {
+      info.decoded = nullptr;
+      auto renumbering = DecodedPositionIds(mp.mesh, decoded);
       if (!renumbering.ok()) {
         // Should not happen (our own stream): keep the input order instead.
         rep.warnings.push_back(owner + ": " + renumbering.status().message() +

@@ -204,6 +204,31 @@ TEST(UnweldMapSample, ComesBackRenumberedAndSmaller) {
   EXPECT_EQ(same->attributes[1].indices, m.attributes[1].indices);
 }
 
+TEST(UnweldMapSample, EncoderHandsBackExactlyWhatTheDecoderGives) {
+  // The encoder's own decode (MeshSampleInfo::decoded, used for skinned meshes' renumbering)
+  // must be the decoder's, in both vertex-order modes.
+  scene::Mesh m = ObjCube();
+  for (bool keep : {false, true}) {
+    codec::EncodeSettings st;
+    st.keep_vertex_order = st.keep_triangle_order = keep;
+    scene::Mesh mine;
+    MeshSampleInfo info;
+    info.decoded = &mine;
+    auto bytes = EncodeMeshSample(m, st, &info);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    ASSERT_FALSE(mine.corner_indices.empty());
+    EXPECT_EQ(mine.corner_indices, back->corner_indices);
+    EXPECT_EQ(mine.face_sizes, back->face_sizes);
+    ASSERT_EQ(mine.attributes.size(), back->attributes.size());
+    for (size_t a = 0; a < mine.attributes.size(); ++a) {
+      EXPECT_EQ(mine.attributes[a].floats, back->attributes[a].floats) << a;
+      EXPECT_EQ(mine.attributes[a].indices, back->attributes[a].indices) << a;
+    }
+  }
+}
+
 TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
   // A version 1 sample is a version 2 sample without flags bit2 (the map in the SC3DMC stream),
   // which is what the input vertex order writes.
