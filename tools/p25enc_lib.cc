@@ -11,6 +11,7 @@
 
 #include "base/file_io.h"
 #include "base/json_writer.h"
+#include "bba/avatar_motion.h"
 #include "bba/bvh_reader.h"
 #include "bba/retarget.h"
 #include "bba/scene_motion.h"
@@ -153,63 +154,20 @@ StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimi
   return s;
 }
 
-// --motion with --avatar: the clip retargeted onto the avatar's skeleton (its rest pose) through
-// the bone map (default: same names), replacing the avatar's joint animations.
+// --motion with --avatar: the clip retargeted onto the avatar's skeleton (bba/avatar_motion.h).
 Status ApplyMotion(const std::string& clip, const std::string& map_path, const DecodeLimits& limits,
                    scene::Scene* avatar, std::vector<std::string>* notes,
                    std::shared_ptr<const bba::Motion>* coded) {
   P25_ASSIGN_OR_RETURN(bba::Motion source, bba::ReadBvhFile(clip, limits));
-  bba::SceneMotionOptions rest;
-  rest.animation = -1;
-  rest.limits = limits;
-  std::vector<int> joint_nodes;
-  auto target = bba::MotionFromScene(*avatar, rest, &joint_nodes);
-  if (!target.ok()) return target.status().WithContext("--avatar " + avatar->source_path);
   bba::BoneMap map;
   if (!map_path.empty()) {
-    std::vector<uint8_t> bytes;
-    P25_RETURN_IF_ERROR(ReadFileBytes(map_path, limits.max_input_bytes, &bytes));
-    P25_ASSIGN_OR_RETURN(map, bba::ParseBoneMap(bytes.data(), bytes.size(), map_path));
-  } else {
-    for (const bba::Joint& j : source.skeleton.joints) {
-      if (target->skeleton.Find(j.name) >= 0) map.entries.push_back({j.name, {j.name}, 0});
-    }
-    if (map.entries.empty()) {
-      return InvalidArgumentError("--motion " + clip +
-                                  ": no joint has the name of an avatar bone; "
-                                  "give --bone-map");
-    }
-    notes->push_back("no --bone-map: " + std::to_string(map.entries.size()) +
-                     " joints mapped onto the avatar bones of the same name");
+    P25_ASSIGN_OR_RETURN(map, bba::ReadBoneMapFile(map_path, limits));
   }
-  P25_ASSIGN_OR_RETURN(bba::Motion moved,
-                       bba::Retarget(source, target->skeleton, map, target->Frame(0)));
-  // Joint animations of the avatar (every channel on a joint) give way to the motion.
-  std::vector<scene::Animation> kept;
-  size_t replaced = 0;
-  for (scene::Animation& a : avatar->animations) {
-    bool joints = !a.channels.empty();
-    for (const scene::AnimationChannel& ch : a.channels) {
-      joints &= ch.target_node >= 0 && static_cast<size_t>(ch.target_node) < avatar->nodes.size() &&
-                avatar->nodes[static_cast<size_t>(ch.target_node)].kind == scene::NodeKind::kJoint;
-    }
-    if (joints) {
-      ++replaced;
-    } else {
-      kept.push_back(std::move(a));
-    }
-  }
-  if (replaced) {
-    notes->push_back(std::to_string(replaced) + " joint animations of the avatar replaced by " +
-                     clip);
-  }
-  avatar->animations = std::move(kept);
-  P25_ASSIGN_OR_RETURN(
-      scene::Animation anim,
-      bba::AnimationFromMotion(moved, joint_nodes, bba::AnimationStyle::kMatrix, avatar));
   std::string name = clip.substr(clip.find_last_of('/') + 1);
-  anim.id = anim.name = name.substr(0, name.find_last_of('.'));
-  avatar->animations.push_back(std::move(anim));
+  name = name.substr(0, name.find_last_of('.'));
+  bba::Motion moved;
+  P25_RETURN_IF_ERROR(bba::DriveAvatar(source, name, map_path.empty() ? nullptr : &map, avatar,
+                                       limits, notes, &moved));
   *coded = std::make_shared<const bba::Motion>(std::move(moved));
   return Status::Ok();
 }

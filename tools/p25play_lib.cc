@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "bba/avatar_motion.h"
+#include "bba/bvh_reader.h"
 #include "player/camera.h"
 #include "player/gl_context.h"
 #include "player/image_io.h"
@@ -21,13 +23,19 @@ namespace {
 const char* kUsage =
     "usage: p25play [-h] [--version] IN [--output FRAME.png] [--time T | --frame N | --frames "
     "A:B]\n"
-    "               [--size WxH] [--camera ex,ey,ez,tx,ty,tz[,ux,uy,uz]]\n";
+    "               [--size WxH] [--camera ex,ey,ez,tx,ty,tz[,ux,uy,uz]]\n"
+    "       p25play --avatar AVATAR --motion CLIP.bvh [--bone-map MAP] [options]\n";
 const char* kHelp =
     "p25play: render a scene rebuilt from an MPEG-4 Part 25 MP4 (or any plain scene file).\n"
     "\n"
     "usage: p25play IN [options]\n"
     "  IN               .mp4 (the scene is rebuilt from its streams) or .dae .x3d .xmt .gltf .glb\n"
     "                   .obj .ply .off\n"
+    "  --avatar AVATAR  a skinned scene (any IN format) to drive with --motion (replaces IN)\n"
+    "  --motion CLIP    a BVH clip retargeted onto the avatar's skeleton, played instead of the\n"
+    "                   avatar's own joint animations\n"
+    "  --bone-map MAP   source joint -> target bone(s) per line (docs/bba.md); default: the\n"
+    "                   clip's joints onto the avatar bones of the same name\n"
     "headless (no display needed, EGL surfaceless):\n"
     "  --output FRAME.png  render to a PNG instead of opening a window\n"
     "  --time T         animation time in seconds (default: the start of the animation)\n"
@@ -79,7 +87,7 @@ std::string FrameName(const std::string& output, long n) {
 }  // namespace
 
 int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string input, output, camera_text;
+  std::string input, output, camera_text, avatar, motion, bone_map;
   std::string time_flag, frame_flag, frames_flag;
   double time = 0;
   long frame = 0, first = 0, last = -1, animation = -2, exit_after = 0;
@@ -146,6 +154,12 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
       height = static_cast<int>(h);
     } else if (a == "--camera") {
       if (!value(&camera_text)) return kExitUsage;
+    } else if (a == "--avatar") {
+      if (!value(&avatar)) return kExitUsage;
+    } else if (a == "--motion") {
+      if (!value(&motion)) return kExitUsage;
+    } else if (a == "--bone-map") {
+      if (!value(&bone_map)) return kExitUsage;
     } else if (a == "--animation") {
       if (!value(&v)) return kExitUsage;
       if (!ParseInt(v, &animation) || animation < -1) {
@@ -167,6 +181,21 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
       err << "p25play: more than one input ('" << input << "' and '" << a << "')\n";
       return kExitUsage;
     }
+  }
+  if (!avatar.empty()) {
+    if (!input.empty() && input != avatar) {
+      err << "p25play: " << input << " and --avatar " << avatar << " conflict (give one)\n";
+      return kExitUsage;
+    }
+    if (motion.empty()) {
+      err << "p25play: --avatar needs --motion CLIP.bvh\n";
+      return kExitUsage;
+    }
+    input = avatar;
+  } else if (!motion.empty() || !bone_map.empty()) {
+    err << "p25play: " << (motion.empty() ? "--bone-map" : "--motion")
+        << " needs --avatar (the skinned scene the motion drives)\n";
+    return kExitUsage;
   }
   if (input.empty()) {
     err << "p25play: no input file\n" << kUsage;
@@ -199,6 +228,30 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
   if (!loaded.ok()) {
     err << "p25play: " << loaded.status().ToString() << "\n";
     return kExitError;
+  }
+  if (!motion.empty()) {
+    // The troll scenario: a clip retargeted onto the avatar (bba/avatar_motion.h).
+    std::vector<std::string> notes;
+    Status driven = [&]() -> Status {
+      P25_ASSIGN_OR_RETURN(bba::Motion clip, bba::ReadBvhFile(motion, limits));
+      bba::BoneMap map;
+      if (!bone_map.empty()) {
+        P25_ASSIGN_OR_RETURN(map, bba::ReadBoneMapFile(bone_map, limits));
+      }
+      std::string name = motion.substr(motion.find_last_of('/') + 1);
+      name = name.substr(0, name.find_last_of('.'));
+      return bba::DriveAvatar(clip, name, bone_map.empty() ? nullptr : &map, &loaded->scene, limits,
+                              &notes, nullptr);
+    }();
+    if (!driven.ok()) {
+      err << "p25play: " << driven.ToString() << "\n";
+      return kExitError;
+    }
+    if (!quiet) {
+      for (const std::string& n : notes) out << "p25play: " << n << "\n";
+    }
+    // Play the clip (the last animation) unless --animation says otherwise.
+    if (animation < -1) animation = static_cast<long>(loaded->scene.animations.size()) - 1;
   }
   const scene::Scene& sc = loaded->scene;
   player::FlattenOptions fo;

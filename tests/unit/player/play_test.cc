@@ -12,9 +12,11 @@
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
+#include "player/image_io.h"
 #include "tests/testing/external_tools.h"
 #include "tests/testing/shared_data.h"
 #include "tools/cli_common.h"
+#include "tools/p25enc_lib.h"
 #include "tools/p25play_lib.h"
 
 namespace p25::tools {
@@ -104,6 +106,69 @@ TEST(P25Play, DamagedMp4sGiveAnErrorNamingTheFile) {
         Play({e.path().string(), "--output", dir + "/seed.png", "--size", "64x64", "-q"});
     EXPECT_TRUE(r.code == kExitOk || r.code == kExitError) << e.path() << ": " << r.err;
   }
+}
+
+TEST(P25Play, AvatarFlagsNeedEachOther) {
+  PlayResult r = Play({"--motion", "clip.bvh", "--output", "x.png"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("needs --avatar"), std::string::npos);
+  r = Play({"--avatar", "a.dae", "--output", "x.png"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("needs --motion"), std::string::npos);
+  r = Play({"b.dae", "--avatar", "a.dae", "--motion", "c.bvh"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("conflict"), std::string::npos);
+  // A clip that is not there is the input's fault, named.
+  r = Play({"--avatar", p25::testing::RepoPath("examples/duck/duck.dae"), "--motion",
+            "/nonexistent/clip.bvh", "--output", "x.png"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_NE(r.err.find("/nonexistent/clip.bvh"), std::string::npos);
+}
+
+// The seed's troll scenario: a BVH clip played on a skinned avatar through a bone map, straight
+// from the files -- and the same as what p25enc makes of the same three inputs, played from MP4.
+TEST(P25Play, ClipOnAvatarThroughABoneMap) {
+  P25_REQUIRE_SHARED();
+  const std::string dir = p25::testing::TempDir("p25play_avatar");
+  const std::string avatar =
+      p25::testing::SharedPath("corpus/collada/threejs/stormtrooper/stormtrooper.dae");
+  const std::string clip = p25::testing::SharedPath("corpus/bvh/cmu/01_01.bvh");
+  const std::string map = p25::testing::RepoPath("examples/bonemaps/cmu_to_mixamo.map");
+  const std::string camera = "0,1.7,11,0,1.7,0";  // the whole figure, about 7 units tall
+  auto render = [&](const std::vector<std::string>& in, const std::string& frame,
+                    const std::string& png) {
+    std::vector<std::string> args = in;
+    for (const char* a : {"--silhouette", "--size", "320x240", "--frame"}) args.push_back(a);
+    args.push_back(frame);
+    args.insert(args.end(), {"--camera", camera, "--output", dir + "/" + png});
+    PlayResult r = Play(args);
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    auto img = player::ReadImage(dir + "/" + png);
+    EXPECT_TRUE(img.ok());
+    return img.ok() ? *img : player::Image{};
+  };
+  const std::vector<std::string> files = {"--avatar", avatar, "--motion", clip, "--bone-map", map};
+  const player::Image a0 = render(files, "0", "a0.png");
+  const player::Image a1 = render(files, "400", "a400.png");
+  const uint8_t black[3] = {0, 0, 0};
+  ASSERT_GT(player::ForegroundPixels(a0, black), 1000u);
+  // The clip moves the figure: frames 0 and 400 of the walk differ.
+  EXPECT_LT(player::MaskIoU(a0, a1, black), 0.9);
+  // The avatar's own animation is not what plays: its first frame differs from the clip's.
+  const player::Image own = render({avatar}, "0", "own.png");
+  EXPECT_LT(player::MaskIoU(a0, own, black), 0.95);
+  // p25enc with the same inputs, then p25play of the MP4: the same poses (BBA is lossy by about a
+  // millimetre; rasterisation edges differ by a pixel).
+  std::ostringstream out, err;
+  const std::string mp4 = dir + "/trooper.mp4";
+  ASSERT_EQ(P25EncMain({"--avatar", avatar, "--motion", clip, "--bone-map", map, "-o", mp4, "-q"},
+                       out, err),
+            kExitOk)
+      << err.str();
+  const player::Image m0 = render({mp4}, "0", "m0.png");
+  const player::Image m1 = render({mp4}, "400", "m400.png");
+  EXPECT_GE(player::MaskIoU(a0, m0, black), 0.97);
+  EXPECT_GE(player::MaskIoU(a1, m1, black), 0.97);
 }
 
 TEST(P25Play, DamagedSceneFileGivesAnError) {
