@@ -465,6 +465,13 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
         if (!mesh && m.kind == scene::PrimitiveKind::kPolygons && !m.face_sizes.empty()) mesh = &m;
       }
     }
+    // A scene whose only polygon mesh has no faces (points, or nothing) still makes a stream:
+    // SC3DMC codes empty connectivity (docs/bitstream.md 1.7).
+    for (const scene::Geometry& g : loaded->geometries) {
+      for (const scene::Mesh& m : g.primitives) {
+        if (!mesh && m.kind == scene::PrimitiveKind::kPolygons) mesh = &m;
+      }
+    }
     if (!mesh) {
       err << "p25enc: " << f.input << ": no polygon mesh to encode\n";
       return kExitError;
