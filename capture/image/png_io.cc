@@ -58,7 +58,10 @@ bool RunPng(ReadState* state, Header* header, uint8_t* pixels, size_t row_bytes)
     std::snprintf(state->error, sizeof(state->error), "out of memory");
     return false;
   }
-  png_bytep* rows = nullptr;
+  // volatile: `rows` is set after setjmp, and a longjmp from png_read_image/png_read_end must see
+  // the pointer to free it (a non-volatile local may be restored from a register: a leak the
+  // capture_frames_fuzzer found).
+  png_bytep* volatile rows = nullptr;
   if (setjmp(png_jmpbuf(png))) {
     if (rows) png_free(png, rows);
     png_destroy_read_struct(&png, &info, nullptr);
