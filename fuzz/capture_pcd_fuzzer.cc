@@ -2,7 +2,8 @@
 // tight limits, then the organized-cloud-to-frame conversion when the cloud is organized.
 // The first byte picks the entry point: even -> DecodePcd (+ PcdCloudToFrame), odd -> the PCLZF
 // image decoder (same LZF code, its own header), so one corpus covers both LZF users.
-// Replay a crash without the harness: p25capture --input pcd:CRASH_FILE (same entry points).
+// Replay a crash without the harness: drop the first byte (tail -c +2 CRASH > x.pcd) and open
+// pcd:x.pcd with capture::OpenSource (the p25capture tool's input; same entry points).
 #include <cstddef>
 #include <cstdint>
 

@@ -164,6 +164,23 @@ TEST(PcdCorrupt, EveryPrefixAndManyMutationsFailCleanly) {
   }
 }
 
+TEST(PcdCorrupt, OrganizedCloudWiderThanAFrameIsNotAFrame) {
+  // 9000 x 2 points: a valid cloud, but wider than kMaxFrameSide.
+  std::string text = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9000\nHEIGHT 2\nDATA binary\n";
+  text.append(size_t(9000) * 2 * 12, '\0');
+  auto cloud = Decode(text);
+  ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
+  auto frame = PcdCloudToFrame(*cloud, "bad.pcd");
+  ASSERT_FALSE(frame.ok());
+  EXPECT_NE(frame.status().message().find("larger than 8192"), std::string::npos)
+      << frame.status().message();
+  const std::string path = testing::TempDir("pcd_wide") + "/bad.pcd";
+  ASSERT_TRUE(WriteFileAtomic(path, text).ok());
+  auto source = OpenPcdSource(path, SourceOptions());
+  ASSERT_FALSE(source.ok());
+  EXPECT_NE(source.status().message().find("bad.pcd"), std::string::npos);
+}
+
 TEST(PcdCorrupt, MissingFilesAreNamed) {
   auto r = ReadPcd("/nonexistent/cloud.pcd", DecodeLimits());
   ASSERT_FALSE(r.ok());
