@@ -9,6 +9,25 @@
 #include <mutex>
 #include <thread>
 
+// Sanitizer builds: OpenNI2 and its drivers keep allocations until OpenNI::shutdown(), which p25
+// never calls (see the header), so LeakSanitizer would report them at exit in every program that
+// opened a source. They are suppressed here, by library, for all programs linking this file;
+// p25's own allocations are still checked.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define P25_OPENNI_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define P25_OPENNI_ASAN 1
+#endif
+#ifdef P25_OPENNI_ASAN
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libOpenNI2.so\nleak:libDummyDevice.so\nleak:libOniFile.so\nleak:libPS1080.so\n"
+         "leak:libPSLink.so\n";
+}
+#endif
+
 namespace p25::capture {
 namespace {
 
