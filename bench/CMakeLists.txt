@@ -20,3 +20,16 @@ else()
   message(STATUS "p25: Draco or meshoptimizer not found; bench/codec_bench skipped "
                  "(apt-get install libdraco-dev libmeshoptimizer-dev)")
 endif()
+
+# capture/ sources: decode speed of each source kind and RecordFrames' write speed; p25's PCD
+# reader against pcl::io::loadPCDFile when PCL's io component is installed.
+if(TARGET p25_capture)
+  add_executable(capture_sources_bench capture_sources_bench.cc)
+  target_link_libraries(capture_sources_bench PRIVATE p25_capture)
+  find_package(PCL QUIET COMPONENTS common io)
+  if(PCL_IO_FOUND)
+    target_compile_definitions(capture_sources_bench PRIVATE P25_BENCH_PCL_IO ${PCL_DEFINITIONS})
+    target_include_directories(capture_sources_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(capture_sources_bench PRIVATE ${PCL_LIBRARIES})
+  endif()
+endif()
