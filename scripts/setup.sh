@@ -20,6 +20,8 @@ PACKAGES=(
   blender python3-numpy
   # benchmark anchors and plots
   draco libdraco-dev libmeshoptimizer-dev libassimp-dev gltfpack python3-matplotlib
+  # the venv holding pymeshlab (MeshLab's Hausdorff filter, p25diff's independent check)
+  python3-venv
 )
 
 SUDO=""
@@ -49,4 +51,15 @@ if [ ! -d "$TOOLS/node_modules/gltf-validator" ] || [ ! -d "$TOOLS/node_modules/
   (cd "$TOOLS" && $SUDO npm install --no-audit --no-fund --silent gltf-validator mp4box >/dev/null)
 else
   echo "setup: node tools present in $TOOLS"
+fi
+
+# MeshLab's distance filter for tests/roundtrip/p25diff_meshlab_test.cc (pymeshlab from PyPI, in a
+# venv beside the node tools; about 380 MB, one minute).
+PYMESHLAB_VERSION=2025.7.post1
+if ! "$TOOLS/venv/bin/python" -c "import pymeshlab" >/dev/null 2>&1; then
+  echo "setup: installing pymeshlab $PYMESHLAB_VERSION into $TOOLS/venv"
+  $SUDO /usr/bin/python3 -m venv "$TOOLS/venv"
+  $SUDO "$TOOLS/venv/bin/pip" install -q --disable-pip-version-check "pymeshlab==$PYMESHLAB_VERSION"
+else
+  echo "setup: pymeshlab present in $TOOLS/venv"
 fi
