@@ -1,6 +1,7 @@
 #include "part25/mesh_adapter.h"
 
 #include <algorithm>
+#include <string>
 #include <unordered_map>
 
 namespace p25::part25 {
@@ -142,7 +143,82 @@ bool RenumberToCornerOrder(std::vector<int32_t>* idx, int comps, std::vector<T>*
 
 }  // namespace
 
-StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& m) {
+scene::Mesh WithoutAttributes(const scene::Mesh& mesh, const std::vector<int>& remove) {
+  scene::Mesh out;
+  out.id = mesh.id;
+  out.name = mesh.name;
+  out.kind = mesh.kind;
+  out.face_sizes = mesh.face_sizes;
+  out.corner_indices = mesh.corner_indices;
+  out.ccw = mesh.ccw;
+  out.solid = mesh.solid;
+  out.convex = mesh.convex;
+  out.crease_angle = mesh.crease_angle;
+  out.material = mesh.material;
+  for (size_t i = 0; i < mesh.attributes.size(); ++i) {
+    if (!std::binary_search(remove.begin(), remove.end(), static_cast<int>(i))) {
+      out.attributes.push_back(mesh.attributes[i]);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The attributes a welded adaptation takes out of the SC3DMC arrays, or empty when `m` does not
+// qualify (mesh_adapter.h).
+std::vector<int> WeldableCornerAttributes(const scene::Mesh& m) {
+  std::vector<int> out;
+  if (m.kind != scene::PrimitiveKind::kPolygons || m.position_attribute() < 0) return {};
+  for (size_t i = 0; i < m.attributes.size(); ++i) {
+    const Attribute& a = m.attributes[i];
+    if (a.binding == AttributeBinding::kPerVertex) continue;
+    if (a.binding != AttributeBinding::kPerCorner || a.is_int) return {};
+    out.push_back(static_cast<int>(i));
+  }
+  size_t c = 0;
+  for (uint32_t s : m.face_sizes) {
+    if (c + s > m.corner_indices.size()) return {};
+    for (uint32_t i = 0; i < s; ++i) {
+      for (uint32_t j = i + 1; j < s; ++j) {
+        if (m.corner_indices[c + i] == m.corner_indices[c + j]) return {};
+      }
+    }
+    c += s;
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& m, bool weld) {
+  if (weld) {
+    std::vector<int> corner = WeldableCornerAttributes(m);
+    if (!corner.empty()) {
+      const size_t corners = m.corner_indices.size();
+      for (int ai : corner) {
+        const Attribute& a = m.attributes[static_cast<size_t>(ai)];
+        const std::string name = scene::AttributeSemanticName(a.semantic);
+        if (a.components < 1 || a.components > 16) {
+          return UnsupportedError(name + " with " + std::to_string(a.components) + " components");
+        }
+        if (a.indices.empty() ? a.count() < corners : a.indices.size() != corners) {
+          return CorruptDataError(name + " has too few values or indices for " +
+                                  std::to_string(corners) + " corners");
+        }
+        for (int32_t x : a.indices) {
+          if (x < 0 || static_cast<size_t>(x) >= a.count()) {
+            return CorruptDataError(name + " index " + std::to_string(x) + " outside 0.." +
+                                    std::to_string(a.count()));
+          }
+        }
+      }
+      P25_ASSIGN_OR_RETURN(AdaptedMesh out, MeshToArrays(WithoutAttributes(m, corner), false));
+      out.welded = true;
+      out.corner_attributes = std::move(corner);
+      return out;
+    }
+  }
   if (m.kind != scene::PrimitiveKind::kPolygons) {
     return UnsupportedError("SC3DMC codes polygon meshes only (this mesh has lines or points)");
   }

@@ -34,11 +34,22 @@ struct AdaptedMesh {
   std::vector<uint32_t> face_sizes;
   bool unwelded = false;        // the last int attribute is the kIndex map described above
   uint64_t dropped_values = 0;  // unreferenced per-corner/per-face values that were not coded
+  // Welded (P25M version 3): `arrays` hold one vertex per position and the per-vertex attributes
+  // only; the attributes listed here (descriptor indices, ascending: per-corner float
+  // attributes) travel as corner-attribute blocks (part25/corner_attributes.h).
+  bool welded = false;
+  std::vector<int> corner_attributes;
 };
 
 // Fails (kUnsupported) for line and point meshes, faces of fewer than 3 corners, and attributes
 // whose component count the codec cannot carry; kCorruptData for out-of-range indices.
-StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& mesh);
+// With `weld`, a mesh whose only non-per-vertex attributes are per-corner float attributes and
+// none of whose faces repeats a position is adapted welded (AdaptedMesh::welded); any other mesh
+// as without it.
+StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& mesh, bool weld = false);
+
+// A copy of `mesh` without the attributes at the descriptor indices `remove` (ascending).
+scene::Mesh WithoutAttributes(const scene::Mesh& mesh, const std::vector<int>& remove);
 
 // The inverse. `descriptor` is the scene's mesh with its attribute descriptors (semantic, set,
 // components, binding, whether indexed) — the arrays themselves are taken from `arrays`.

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 
 #include "codec/bitio/byte_reader.h"
 #include "codec/bitio/byte_writer.h"
 #include "codec/sc3dmc_decoder.h"
 #include "codec/sc3dmc_header.h"
+#include "part25/corner_attributes.h"
 #include "part25/mesh_adapter.h"
 #include "part25/unweld_map.h"
 
@@ -14,10 +16,14 @@ namespace p25::part25 {
 namespace {
 
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
-constexpr uint8_t kVersion = 2;
+// Version 2 is written for every sample that does not need version 3 (so that their bytes stay
+// those of the golden streams); version 3 only for welded samples.
+constexpr uint8_t kVersion = 3;
+constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
 constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in the side info
+constexpr uint8_t kFlagWelded = 1 << 3;    // version 3: corner-attribute blocks follow
 constexpr uint32_t kMaxNameLength = 1024;
 
 }  // namespace
@@ -38,11 +44,15 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info version", &version));
   if (version < 1 || version > kVersion) {
     return UnsupportedError("p25 mesh side info version " + std::to_string(version) +
-                            " (this p25 reads 1 and 2)");
+                            " (this p25 reads 1 to 3)");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
-  const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0);
+  const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0) |
+                        (version >= 3 ? kFlagWelded : 0);
   if (flags & ~known) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
+  if ((flags & kFlagWelded) && (flags & kFlagUnwelded)) {
+    return r.Corrupt("p25 mesh side info flags", "a mesh both welded and unwelded");
+  }
   if ((flags & kFlagCodedMap) && !(flags & kFlagUnwelded)) {
     return r.Corrupt("p25 mesh side info flags",
                      "a coded unweld map on a mesh that is not unwelded");
@@ -116,8 +126,66 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     map.values = std::move(values);
     arrays.int_attributes.push_back(std::move(map));
   }
+  if (!(flags & kFlagWelded)) {
+    if (r.remaining() != 0) {
+      return r.Corrupt("p25 mesh sample", "trailing bytes after the side info");
+    }
+    return ArraysToMesh(std::move(arrays), face_sizes, flags & kFlagUnwelded, descriptor);
+  }
+  // Welded: the listed per-corner attributes follow as blocks coded against the decoded mesh.
+  uint8_t blocks = 0;
+  P25_RETURN_IF_ERROR(r.ReadUChar("corner attribute count", &blocks));
+  std::vector<int> slots(blocks);
+  for (int& slot : slots) {
+    uint8_t x = 0;
+    P25_RETURN_IF_ERROR(r.ReadUChar("corner attribute descriptor", &x));
+    slot = x;
+    if (x >= descriptor.attributes.size() || (&slot != slots.data() && slot <= (&slot)[-1])) {
+      return r.Corrupt("corner attribute descriptor", "not an ascending attribute index");
+    }
+    const scene::Attribute& a = descriptor.attributes[x];
+    if (a.binding != scene::AttributeBinding::kPerCorner || a.is_int) {
+      return r.Corrupt("corner attribute descriptor", "not a per-corner float attribute");
+    }
+  }
+  if (slots.empty()) return r.Corrupt("corner attribute count", "a welded mesh without any");
+  P25_ASSIGN_OR_RETURN(scene::Mesh mesh, ArraysToMesh(std::move(arrays), face_sizes, false,
+                                                      WithoutAttributes(descriptor, slots)));
+  const int pa = mesh.position_attribute();
+  CornerLayout layout;
+  layout.face_sizes = &mesh.face_sizes;
+  layout.corner_positions = &mesh.corner_indices;
+  layout.positions = pa < 0 ? 0 : mesh.attributes[static_cast<size_t>(pa)].count();
+  std::vector<scene::Attribute> attributes;
+  size_t next = 0;
+  for (size_t i = 0; i < descriptor.attributes.size(); ++i) {
+    if (next < slots.size() && slots[next] == static_cast<int>(i)) {
+      ++next;
+      scene::Attribute a = descriptor.attributes[i];
+      P25_ASSIGN_OR_RETURN(
+          CornerAttribute block,
+          DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r));
+      a.floats = std::move(block.values);
+      a.ints.clear();
+      a.indices = std::move(block.corner_values);
+      if (descriptor.attributes[i].indices.empty()) {
+        // The file gave one value per corner: first-use order over the corners is the identity
+        // (every corner new) when it held no repeats; otherwise it keeps the index array.
+        bool identity = a.indices.size() * static_cast<size_t>(a.components) == a.floats.size();
+        for (size_t c = 0; identity && c < a.indices.size(); ++c) {
+          identity = a.indices[c] == static_cast<int32_t>(c);
+        }
+        if (identity) a.indices.clear();
+      }
+      attributes.push_back(std::move(a));
+    } else {
+      const size_t j = i - next;  // its place among the attributes ArraysToMesh kept
+      attributes.push_back(std::move(mesh.attributes[j]));
+    }
+  }
+  mesh.attributes = std::move(attributes);
   if (r.remaining() != 0) return r.Corrupt("p25 mesh sample", "trailing bytes after the side info");
-  return ArraysToMesh(std::move(arrays), face_sizes, flags & kFlagUnwelded, descriptor);
+  return mesh;
 }
 
 }  // namespace
@@ -137,10 +205,46 @@ StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size,
   return MeshFromDecodedArrays(std::move(arrays), data, size, sc3dmc_bytes, limits);
 }
 
-StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
-                                                codec::EncodeSettings settings,
-                                                MeshSampleInfo* info) {
-  P25_ASSIGN_OR_RETURN(AdaptedMesh adapted, MeshToArrays(mesh));
+namespace {
+
+// Magic, version, flags, the attribute descriptors and the face-size runs.
+void WriteSideInfoHeader(uint8_t version, uint8_t flags, const scene::Mesh& mesh,
+                         const std::vector<uint32_t>& face_sizes, codec::ByteWriter* w) {
+  w->WriteBytes(kMagic, 4);
+  w->WriteUChar(version);
+  w->WriteUChar(flags);
+  w->WriteUInt32(static_cast<uint32_t>(mesh.attributes.size()));
+  for (const scene::Attribute& a : mesh.attributes) {
+    w->WriteUChar(static_cast<uint8_t>(a.semantic));
+    w->WriteUChar(static_cast<uint8_t>(a.set));
+    w->WriteUChar(static_cast<uint8_t>(a.components));
+    w->WriteUChar(static_cast<uint8_t>(a.binding));
+    w->WriteUChar(static_cast<uint8_t>((a.is_int ? 1 : 0) | (a.indices.empty() ? 0 : 2)));
+    size_t n = std::min<size_t>(a.name.size(), kMaxNameLength);
+    w->WriteUInt32(static_cast<uint32_t>(n));
+    w->WriteBytes(reinterpret_cast<const uint8_t*>(a.name.data()), n);
+  }
+  if (!face_sizes.empty()) {
+    std::vector<std::pair<uint32_t, uint32_t>> runs;
+    for (uint32_t s : face_sizes) {
+      if (!runs.empty() && runs.back().first == s && runs.back().second < UINT32_MAX) {
+        ++runs.back().second;
+      } else {
+        runs.push_back({s, 1});
+      }
+    }
+    w->WriteUInt32(static_cast<uint32_t>(runs.size()));
+    for (auto& r : runs) {
+      w->WriteUInt32(r.first);
+      w->WriteUInt32(r.second);
+    }
+  }
+}
+
+// Version 1/2 samples: every attribute in the SC3DMC stream, unwelded meshes with their map.
+StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMesh adapted,
+                                              codec::EncodeSettings settings,
+                                              MeshSampleInfo* info) {
   if (!adapted.face_sizes.empty()) settings.keep_triangle_order = true;
   // Unless the input vertex order is kept (which gives the file's own indices back through the
   // map as an SC3DMC int attribute), the map leaves the SC3DMC stream and is coded in the side
@@ -179,37 +283,11 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
     P25_ASSIGN_OR_RETURN(map_block, EncodeUnweldMap(decoded, map.dim, rows));
   }
   codec::ByteWriter w;
-  w.WriteBytes(kMagic, 4);
-  w.WriteUChar(kVersion);
-  w.WriteUChar(static_cast<uint8_t>((adapted.unwelded ? kFlagUnwelded : 0) |
-                                    (adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) |
-                                    (coded_map ? kFlagCodedMap : 0)));
-  w.WriteUInt32(static_cast<uint32_t>(mesh.attributes.size()));
-  for (const scene::Attribute& a : mesh.attributes) {
-    w.WriteUChar(static_cast<uint8_t>(a.semantic));
-    w.WriteUChar(static_cast<uint8_t>(a.set));
-    w.WriteUChar(static_cast<uint8_t>(a.components));
-    w.WriteUChar(static_cast<uint8_t>(a.binding));
-    w.WriteUChar(static_cast<uint8_t>((a.is_int ? 1 : 0) | (a.indices.empty() ? 0 : 2)));
-    size_t n = std::min<size_t>(a.name.size(), kMaxNameLength);
-    w.WriteUInt32(static_cast<uint32_t>(n));
-    w.WriteBytes(reinterpret_cast<const uint8_t*>(a.name.data()), n);
-  }
-  if (!adapted.face_sizes.empty()) {
-    std::vector<std::pair<uint32_t, uint32_t>> runs;
-    for (uint32_t s : adapted.face_sizes) {
-      if (!runs.empty() && runs.back().first == s && runs.back().second < UINT32_MAX) {
-        ++runs.back().second;
-      } else {
-        runs.push_back({s, 1});
-      }
-    }
-    w.WriteUInt32(static_cast<uint32_t>(runs.size()));
-    for (auto& r : runs) {
-      w.WriteUInt32(r.first);
-      w.WriteUInt32(r.second);
-    }
-  }
+  WriteSideInfoHeader(kVersionUnwelded,
+                      static_cast<uint8_t>((adapted.unwelded ? kFlagUnwelded : 0) |
+                                           (adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) |
+                                           (coded_map ? kFlagCodedMap : 0)),
+                      mesh, adapted.face_sizes, &w);
   if (coded_map) {
     w.WriteUChar(static_cast<uint8_t>(map.dim));
     w.WriteUInt32(static_cast<uint32_t>(map_block.size()));
@@ -228,6 +306,204 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
     info->dropped_values = adapted.dropped_values;
   }
   return bytes;
+}
+
+// The quantization bits of attribute `ai` of `mesh` under `settings` (which list one entry per
+// float attribute of the unwelded adaptation, part25/mesh_adapter.h, and the normals' own).
+uint32_t AttributeBits(const scene::Mesh& mesh, int ai, const codec::EncodeSettings& settings) {
+  const int pos = mesh.position_attribute();
+  int normal = -1;
+  size_t k = 0;
+  for (size_t i = 0; i < mesh.attributes.size(); ++i) {
+    const scene::Attribute& a = mesh.attributes[i];
+    if (static_cast<int>(i) == pos) continue;
+    if (normal < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int &&
+        a.components == 3) {
+      normal = static_cast<int>(i);
+      if (normal == ai) return settings.normal_bits;
+      continue;
+    }
+    if (a.is_int) continue;
+    if (static_cast<int>(i) == ai) {
+      if (k < settings.float_attributes.size()) return settings.float_attributes[k].quant_bits;
+      return a.semantic == scene::AttributeSemantic::kTexCoord ? 10
+             : a.semantic == scene::AttributeSemantic::kColor  ? 8
+                                                               : 12;
+    }
+    ++k;
+  }
+  return 12;
+}
+
+// The same settings for the welded arrays, which lack the corner attributes.
+codec::EncodeSettings WeldedSettings(const scene::Mesh& mesh, const std::vector<int>& corner,
+                                     codec::EncodeSettings settings) {
+  const int pos = mesh.position_attribute();
+  int normal = -1;
+  size_t k = 0;
+  std::vector<codec::AttributeSettings> kept;
+  for (size_t i = 0; i < mesh.attributes.size(); ++i) {
+    const scene::Attribute& a = mesh.attributes[i];
+    const bool removed = std::binary_search(corner.begin(), corner.end(), static_cast<int>(i));
+    if (static_cast<int>(i) == pos) continue;
+    if (normal < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int &&
+        a.components == 3) {
+      normal = static_cast<int>(i);
+      continue;
+    }
+    if (a.is_int) continue;
+    if (!removed && k < settings.float_attributes.size()) {
+      kept.push_back(settings.float_attributes[k]);
+    }
+    ++k;
+  }
+  settings.float_attributes = std::move(kept);
+  settings.float_binarizations.clear();
+  return settings;
+}
+
+// Version 3: one SC3DMC vertex per position; the per-corner attributes as corner blocks.
+StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh adapted,
+                                            const codec::EncodeSettings& input_settings,
+                                            MeshSampleInfo* info) {
+  codec::EncodeSettings settings = WeldedSettings(mesh, adapted.corner_attributes, input_settings);
+  if (!adapted.face_sizes.empty()) settings.keep_triangle_order = true;
+  codec::EncodeInfo encode_info;
+  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
+                       codec::EncodeSc3dmc(adapted.arrays, settings, &encode_info));
+  const size_t sc3dmc_bytes = bytes.size();
+  P25_ASSIGN_OR_RETURN(codec::MeshArrays decoded_arrays,
+                       codec::DecodeSc3dmc(bytes.data(), bytes.size(), DecodeLimits()));
+  const scene::Mesh stripped = WithoutAttributes(mesh, adapted.corner_attributes);
+  P25_ASSIGN_OR_RETURN(scene::Mesh decoded, ArraysToMesh(std::move(decoded_arrays),
+                                                         adapted.face_sizes, false, stripped));
+  // Each decoded face and corner is an input face and corner: in order when the triangle order
+  // is kept, else found by the input positions of its corners (faces repeat no position, so the
+  // rotation is unique; equal faces are taken in order).
+  const std::vector<uint32_t>& to_input = encode_info.decoded_to_input_vertex;
+  std::vector<size_t> input_start(mesh.face_sizes.size() + 1, 0);
+  for (size_t f = 0; f < mesh.face_sizes.size(); ++f) {
+    input_start[f + 1] = input_start[f] + mesh.face_sizes[f];
+  }
+  if (decoded.face_sizes.size() != mesh.face_sizes.size() ||
+      decoded.corner_indices.size() != mesh.corner_indices.size()) {
+    return InvalidArgumentError("p25 mesh sample: the welded decode has other faces");
+  }
+  std::map<std::vector<int32_t>, std::vector<size_t>> faces_by_positions;
+  std::map<std::vector<int32_t>, size_t> taken;
+  if (!settings.keep_triangle_order) {
+    for (size_t f = mesh.face_sizes.size(); f-- > 0;) {
+      std::vector<int32_t> key(mesh.corner_indices.begin() + input_start[f],
+                               mesh.corner_indices.begin() + input_start[f + 1]);
+      std::sort(key.begin(), key.end());
+      faces_by_positions[key].push_back(f);  // reversed: pop_back gives file order
+    }
+  }
+  std::vector<size_t> input_corner(decoded.corner_indices.size());
+  size_t c = 0;
+  for (size_t f = 0; f < decoded.face_sizes.size(); ++f) {
+    const uint32_t n = decoded.face_sizes[f];
+    std::vector<int32_t> pos(n);
+    for (uint32_t k = 0; k < n; ++k) {
+      const int32_t d = decoded.corner_indices[c + k];
+      if (d < 0 || static_cast<size_t>(d) >= to_input.size()) {
+        return InvalidArgumentError("p25 mesh sample: decoded corner out of range");
+      }
+      pos[k] = static_cast<int32_t>(to_input[static_cast<size_t>(d)]);
+    }
+    size_t g = f;
+    if (!settings.keep_triangle_order) {
+      std::vector<int32_t> key = pos;
+      std::sort(key.begin(), key.end());
+      auto it = faces_by_positions.find(key);
+      if (it == faces_by_positions.end() || it->second.empty()) {
+        return InvalidArgumentError("p25 mesh sample: a decoded face is not an input face");
+      }
+      g = it->second.back();
+      it->second.pop_back();
+    }
+    if (mesh.face_sizes[g] != n) {
+      return InvalidArgumentError("p25 mesh sample: decoded face size differs");
+    }
+    uint32_t rot = n;
+    for (uint32_t r = 0; r < n && rot == n; ++r) {
+      bool ok = true;
+      for (uint32_t k = 0; k < n && ok; ++k) {
+        ok = mesh.corner_indices[input_start[g] + (k + r) % n] == pos[k];
+      }
+      if (ok) rot = r;
+    }
+    if (rot == n) return InvalidArgumentError("p25 mesh sample: decoded face corners differ");
+    for (uint32_t k = 0; k < n; ++k) input_corner[c + k] = input_start[g] + (k + rot) % n;
+    c += n;
+  }
+  CornerLayout layout;
+  layout.face_sizes = &decoded.face_sizes;
+  layout.corner_positions = &decoded.corner_indices;
+  layout.positions = to_input.size();
+  codec::ByteWriter w;
+  WriteSideInfoHeader(
+      kVersion,
+      static_cast<uint8_t>((adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) | kFlagWelded), mesh,
+      adapted.face_sizes, &w);
+  w.WriteUChar(static_cast<uint8_t>(adapted.corner_attributes.size()));
+  for (int ai : adapted.corner_attributes) w.WriteUChar(static_cast<uint8_t>(ai));
+  for (int ai : adapted.corner_attributes) {
+    const scene::Attribute& a = mesh.attributes[static_cast<size_t>(ai)];
+    CornerAttribute block;
+    block.dim = static_cast<uint32_t>(a.components);
+    block.values = a.floats;
+    block.corner_values.resize(input_corner.size());
+    for (size_t k = 0; k < input_corner.size(); ++k) {
+      block.corner_values[k] =
+          a.indices.empty() ? static_cast<int32_t>(input_corner[k]) : a.indices[input_corner[k]];
+    }
+    P25_RETURN_IF_ERROR(
+        EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings), &block, &w));
+  }
+  const std::vector<uint8_t>& side = w.bytes();
+  bytes.insert(bytes.end(), side.begin(), side.end());
+  if (info && info->decoded) {
+    P25_ASSIGN_OR_RETURN(*info->decoded, DecodeMeshSample(bytes.data(), bytes.size(), {}));
+  }
+  if (info) {
+    info->sc3dmc_bytes = sc3dmc_bytes;
+    info->side_info_bytes = side.size();
+    info->dropped_values = 0;
+  }
+  return bytes;
+}
+
+}  // namespace
+
+StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
+                                                codec::EncodeSettings settings,
+                                                MeshSampleInfo* info, SampleForm form) {
+  // Welding needs the stream to renumber (no vertex order kept) and TFAN's entropy coding.
+  const bool weld = form != SampleForm::kUnwelded && !settings.keep_vertex_order &&
+                    settings.mode == codec::EncodingMode::kTfan &&
+                    settings.flavour == codec::StreamFlavour::kBinary;
+  P25_ASSIGN_OR_RETURN(AdaptedMesh welded, MeshToArrays(mesh, weld));
+  if (!welded.welded) return EncodeUnwelded(mesh, std::move(welded), settings, info);
+  if (form == SampleForm::kWelded) return EncodeWelded(mesh, std::move(welded), settings, info);
+  // Both forms; the smaller is kept (welding wins when corners repeat their positions' values
+  // rarely, e.g. flat or seamed meshes; unwelding when nearly every position has one tuple).
+  scene::Mesh* want = info ? info->decoded : nullptr;
+  MeshSampleInfo welded_info, unwelded_info;
+  scene::Mesh welded_mesh, unwelded_mesh;
+  welded_info.decoded = want ? &welded_mesh : nullptr;
+  unwelded_info.decoded = want ? &unwelded_mesh : nullptr;
+  auto a = EncodeWelded(mesh, std::move(welded), settings, &welded_info);
+  P25_ASSIGN_OR_RETURN(AdaptedMesh unwelded, MeshToArrays(mesh, false));
+  auto b = EncodeUnwelded(mesh, std::move(unwelded), settings, &unwelded_info);
+  if (!b.ok()) return b.status();
+  const bool use_welded = a.ok() && a->size() < b->size();
+  if (info) {
+    *info = use_welded ? welded_info : unwelded_info;
+    info->decoded = want;
+    if (want) *want = use_welded ? std::move(welded_mesh) : std::move(unwelded_mesh);
+  }
+  return use_welded ? std::move(a).value() : std::move(b).value();
 }
 
 }  // namespace p25::part25

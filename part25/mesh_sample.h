@@ -46,9 +46,15 @@ struct MeshSampleInfo {
 // come back with the file's own values (the map travels as an SC3DMC int attribute), without it
 // positions and indexed values come back renumbered in first-use order (the map is coded in the
 // side info, much smaller).
+// Which form EncodeMeshSample writes for a mesh with per-corner attributes (docs/bitstream.md
+// §2.1, §2.3): the smaller of the two, or one of them (the welded one only when the mesh
+// qualifies, else the unwelded one).
+enum class SampleForm { kSmallest, kUnwelded, kWelded };
+
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
                                                 codec::EncodeSettings settings,
-                                                MeshSampleInfo* info = nullptr);
+                                                MeshSampleInfo* info = nullptr,
+                                                SampleForm form = SampleForm::kSmallest);
 
 // Decodes a sample into a mesh with its attributes, faces and corner indices (metadata such as
 // id, name and material come from the scene description). Safe for untrusted input: every count

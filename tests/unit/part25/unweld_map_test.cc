@@ -174,7 +174,7 @@ TEST(UnweldMapSample, ComesBackRenumberedAndSmaller) {
   scene::Mesh m = ObjCube();
   codec::EncodeSettings st;
   MeshSampleInfo v2, v1;
-  auto coded = EncodeMeshSample(m, st, &v2);
+  auto coded = EncodeMeshSample(m, st, &v2, SampleForm::kUnwelded);
   ASSERT_TRUE(coded.ok()) << coded.status().ToString();
   codec::EncodeSettings keep = st;
   keep.keep_vertex_order = keep.keep_triangle_order = true;
@@ -245,7 +245,7 @@ TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->corner_indices, m.corner_indices);
   // Version 1 does not know bit2.
-  auto coded = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  auto coded = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kUnwelded);
   ASSERT_TRUE(coded.ok());
   std::vector<uint8_t> bad = *coded;
   bad[info.sc3dmc_bytes + 4] = 1;
@@ -256,7 +256,7 @@ TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
 TEST(UnweldMapSample, HostileSideInfoFailsCleanly) {
   scene::Mesh m = ObjCube();
   MeshSampleInfo info;
-  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kUnwelded);
   ASSERT_TRUE(bytes.ok());
   const std::vector<uint8_t>& b = *bytes;
   ASSERT_TRUE(DecodeMeshSample(b.data(), b.size(), DecodeLimits()).ok());
@@ -275,7 +275,7 @@ TEST(UnweldMapSample, HostileSideInfoFailsCleanly) {
   longer.push_back(0);
   EXPECT_EQ(DecodeMeshSample(longer.data(), longer.size(), DecodeLimits()).status().code(),
             StatusCode::kCorruptData);
-  EXPECT_EQ(with(side + 4, 3).code(), StatusCode::kUnsupported);
+  EXPECT_EQ(with(side + 4, 4).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 4, 0).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 5, b[side + 5] | 8).code(), StatusCode::kCorruptData);
   Status no_unweld = with(side + 5, b[side + 5] & ~1);

@@ -1,0 +1,345 @@
+#include "part25/corner_attributes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "codec/attributes/attribute_encoder.h"
+#include "codec/attributes/attribute_shared.h"
+#include "codec/entropy/arithmetic_decoder.h"
+#include "codec/entropy/arithmetic_encoder.h"
+
+namespace p25::part25 {
+namespace {
+
+using codec::AdaptiveBitModel;
+using codec::AdaptiveDataModel;
+
+constexpr uint32_t kSymbolNew = 0;  // a new value predicted from the position first
+constexpr uint32_t kSymbolFar = kCornerCandidates + 1;
+constexpr uint32_t kSymbolNewFace = kCornerCandidates + 2;  // ... from the face first
+constexpr uint32_t kChoiceSymbols = kCornerCandidates + 3;
+constexpr uint32_t kResidualEscape = 32;  // AC/EGC threshold of the residual models
+constexpr uint32_t kMaxDim = 16;
+
+uint64_t ZigZag(int64_t v) { return v >= 0 ? uint64_t(v) << 1 : ((uint64_t(-(v + 1)) << 1) | 1); }
+int64_t UnZigZag(uint64_t u) { return (u & 1) ? -int64_t(u >> 1) - 1 : int64_t(u >> 1); }
+
+// The per-position history (latest first, at most kCornerCandidates distinct values) and the
+// candidate list of a corner; identical on both sides.
+class History {
+ public:
+  explicit History(size_t positions) : slots_(positions * kCornerCandidates, -1) {}
+
+  // Candidates of a corner at `position` whose face's earlier corners used `face_values`.
+  void Candidates(const int32_t* face_values, size_t face_count, int32_t position,
+                  std::vector<int32_t>* out) const {
+    out->clear();
+    auto add = [&](int32_t v) {
+      if (v < 0 || out->size() >= kCornerCandidates) return;
+      if (std::find(out->begin(), out->end(), v) == out->end()) out->push_back(v);
+    };
+    for (size_t i = face_count; i-- > 0;) add(face_values[i]);
+    const int32_t* s = &slots_[size_t(position) * kCornerCandidates];
+    for (uint32_t i = 0; i < kCornerCandidates; ++i) add(s[i]);
+  }
+  int32_t Latest(int32_t position) const { return slots_[size_t(position) * kCornerCandidates]; }
+  void Use(int32_t position, int32_t value) {
+    int32_t* s = &slots_[size_t(position) * kCornerCandidates];
+    uint32_t at = kCornerCandidates - 1;
+    for (uint32_t i = 0; i < kCornerCandidates; ++i) {
+      if (s[i] == value) {
+        at = i;
+        break;
+      }
+    }
+    for (uint32_t i = at; i > 0; --i) s[i] = s[i - 1];
+    s[0] = value;
+  }
+
+ private:
+  std::vector<int32_t> slots_;
+};
+
+struct Models {
+  explicit Models(uint32_t dim)
+      : choice(kChoiceSymbols), residual(dim, AdaptiveDataModel(kResidualEscape + 2)), unary(dim) {}
+  AdaptiveDataModel choice;
+  AdaptiveBitModel far_unary;
+  std::vector<AdaptiveDataModel> residual;
+  std::vector<AdaptiveBitModel> unary;
+};
+
+// The two predictions of a new value (-1: none, predict 0). Position first: the latest value
+// at the position, else the latest of the face, else the previous new value. Face first: the
+// latest of the face, else the latest at the position, else the previous new value.
+int32_t Predictor(bool face_first, const int32_t* face_values, size_t face_count, const History& h,
+                  int32_t position, int32_t previous_new) {
+  const int32_t face = face_count > 0 ? face_values[face_count - 1] : -1;
+  const int32_t at = h.Latest(position);
+  const int32_t a = face_first ? face : at, b = face_first ? at : face;
+  return a >= 0 ? a : b >= 0 ? b : previous_new;
+}
+
+}  // namespace
+
+Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAttribute* a,
+                             codec::ByteWriter* w) {
+  const uint32_t dim = a->dim;
+  if (dim < 1 || dim > kMaxDim || bits > 31 || a->values.size() % dim != 0 ||
+      a->corner_values.size() != layout.corner_positions->size()) {
+    return InvalidArgumentError("corner attribute: inconsistent input");
+  }
+  const size_t count = a->values.size() / dim;
+  // First-use order.
+  std::vector<int32_t> new_id(count, -1), order;
+  order.reserve(count);
+  for (int32_t v : a->corner_values) {
+    if (v < 0 || size_t(v) >= count) return InvalidArgumentError("corner attribute: bad index");
+    if (new_id[size_t(v)] < 0) {
+      new_id[size_t(v)] = int32_t(order.size());
+      order.push_back(v);
+    }
+  }
+  const size_t used = order.size();
+  for (size_t v = 0; v < count; ++v) {
+    if (new_id[v] < 0) {
+      new_id[v] = int32_t(order.size());
+      order.push_back(int32_t(v));
+    }
+  }
+  std::vector<float> values(a->values.size());
+  for (size_t i = 0; i < count; ++i) {
+    std::copy_n(&a->values[size_t(order[i]) * dim], dim, &values[i * dim]);
+  }
+  std::vector<float> mn(dim, 0.0f), mx(dim, 0.0f);
+  for (uint32_t d = 0; d < dim && count > 0; ++d) {
+    mn[d] = mx[d] = values[d];
+    for (size_t i = 1; i < count; ++i) {
+      mn[d] = std::min(mn[d], values[i * dim + d]);
+      mx[d] = std::max(mx[d], values[i * dim + d]);
+    }
+  }
+  std::vector<int64_t> q;
+  codec::QuantizeFloats(values.data(), nullptr, uint32_t(count), dim, mn.data(), mx.data(), bits,
+                        &q);
+  if (bits > 0) {
+    const int64_t top = int64_t((uint64_t{1} << bits) - 1);
+    for (int64_t& x : q) x = std::clamp<int64_t>(x, 0, top);
+  }
+
+  w->WriteUInt32(uint32_t(count));
+  w->WriteUChar(uint8_t(bits));
+  if (bits > 0) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      w->WriteFloat32(mn[d]);
+      w->WriteFloat32(mx[d]);
+    }
+  }
+  codec::ArithmeticEncoder ac;
+  Models m(dim);
+  History h(layout.positions);
+  std::vector<int32_t> candidates, face_values;
+  int32_t next_new = 0;
+  auto code_value = [&](int32_t id, int32_t pred) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
+      codec::EncodeUIntAcEgc(ac, m.residual[d], m.unary[d], kResidualEscape,
+                             ZigZag(q[size_t(id) * dim + d] - p));
+    }
+  };
+  size_t corner = 0;
+  for (uint32_t s : *layout.face_sizes) {
+    face_values.clear();
+    for (uint32_t k = 0; k < s; ++k, ++corner) {
+      const int32_t pos = (*layout.corner_positions)[corner];
+      const int32_t id = new_id[size_t(a->corner_values[corner])];
+      if (id == next_new) {
+        // The prediction with the smaller residuals; ties (and equal predictions) take the
+        // position's.
+        const int32_t pp =
+            Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
+        const int32_t pf =
+            Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
+        auto cost = [&](int32_t pred) {
+          uint64_t c = 0;
+          for (uint32_t d = 0; d < dim; ++d) {
+            const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
+            c += ZigZag(q[size_t(id) * dim + d] - p);
+          }
+          return c;
+        };
+        const bool face_first = pf != pp && cost(pf) < cost(pp);
+        ac.EncodeSymbol(face_first ? kSymbolNewFace : kSymbolNew, m.choice);
+        code_value(id, face_first ? pf : pp);
+        ++next_new;
+      } else {
+        h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+        auto it = std::find(candidates.begin(), candidates.end(), id);
+        if (it != candidates.end()) {
+          ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, m.choice);
+        } else {
+          ac.EncodeSymbol(kSymbolFar, m.choice);
+          ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
+        }
+      }
+      h.Use(pos, id);
+      face_values.push_back(id);
+    }
+  }
+  // Values no corner uses, each predicted by the previous one.
+  for (size_t i = used; i < count; ++i) code_value(int32_t(i), int32_t(i) - 1);
+  const std::vector<uint8_t> payload = ac.Finish();
+  w->WriteUInt32(uint32_t(payload.size()));
+  w->WriteBytes(payload.data(), payload.size());
+
+  // What the decoder gives.
+  for (size_t i = 0; i < count; ++i) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      const int64_t x = q[i * dim + d];
+      float out = 0;
+      if (bits == 0) {
+        codec::OrderedIntToFloat(x, &out);
+      } else {
+        out = float(x) * codec::DequantStep(mn[d], mx[d], bits) + mn[d];
+      }
+      values[i * dim + d] = out;
+    }
+  }
+  a->values = std::move(values);
+  for (int32_t& v : a->corner_values) v = new_id[size_t(v)];
+  return Status::Ok();
+}
+
+StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
+                                                const DecodeLimits& limits, codec::ByteReader* r) {
+  if (dim < 1 || dim > kMaxDim) return r->Corrupt("corner attribute", "bad component count");
+  uint32_t count = 0;
+  uint8_t bits = 0;
+  P25_RETURN_IF_ERROR(r->ReadUInt32("corner attribute value count", &count));
+  uint64_t elements = 0;
+  if (!CheckedMul(count, dim, &elements)) return r->Corrupt("corner attribute", "size overflows");
+  P25_RETURN_IF_ERROR(CheckLimit(elements, limits.max_array_elements, "corner attribute values"));
+  P25_RETURN_IF_ERROR(CheckLimit(elements * 12, limits.max_bytes, "corner attribute bytes"));
+  P25_RETURN_IF_ERROR(r->ReadUChar("corner attribute quantization bits", &bits));
+  if (bits > 31) return r->Corrupt("corner attribute quantization bits", "above 31");
+  std::vector<float> mn(dim, 0.0f), mx(dim, 0.0f);
+  if (bits > 0) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      P25_RETURN_IF_ERROR(r->ReadFloat32("corner attribute min", &mn[d]));
+      P25_RETURN_IF_ERROR(r->ReadFloat32("corner attribute max", &mx[d]));
+      if (!std::isfinite(mn[d]) || !std::isfinite(mx[d]) || mx[d] < mn[d]) {
+        return r->Corrupt("corner attribute range", "not a finite range");
+      }
+    }
+  }
+  uint32_t payload_size = 0;
+  P25_RETURN_IF_ERROR(r->ReadUInt32("corner attribute payload size", &payload_size));
+  const uint8_t* payload = nullptr;
+  P25_RETURN_IF_ERROR(r->ReadSpan(payload_size, "corner attribute payload", &payload));
+  const size_t corners = layout.corner_positions->size();
+  if (count == 0 && corners > 0) {
+    return r->Corrupt("corner attribute value count",
+                      "0 values for " + std::to_string(corners) + " corners");
+  }
+
+  CornerAttribute a;
+  a.dim = dim;
+  a.corner_values.resize(corners);
+  // Values are decoded in id order and appended: a count that the payload cannot back fails at
+  // the next overrun check instead of allocating up front.
+  std::vector<int64_t> q;
+  q.reserve(std::min<uint64_t>(elements, uint64_t(corners) * dim + 1024));
+  codec::ArithmeticDecoder ac(payload, payload_size);
+  Models m(dim);
+  History h(layout.positions);
+  std::vector<int32_t> candidates, face_values;
+  int64_t next_new = 0;
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  auto read_value = [&](int64_t id, int32_t pred) -> bool {
+    if (q.size() != size_t(id) * dim) return false;
+    for (uint32_t d = 0; d < dim; ++d) {
+      uint64_t u = 0;
+      if (!codec::DecodeUIntAcEgc(ac, m.residual[d], m.unary[d], 0, kResidualEscape, &u)) {
+        return false;
+      }
+      const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
+      if (u > (uint64_t{1} << 34)) return false;
+      const int64_t x = p + UnZigZag(u);
+      if (x < 0 || x > top) return false;
+      q.push_back(x);
+    }
+    return q.size() == size_t(id + 1) * dim;
+  };
+  size_t corner = 0;
+  for (uint32_t s : *layout.face_sizes) {
+    face_values.clear();
+    for (uint32_t k = 0; k < s; ++k, ++corner) {
+      if (corner >= corners) return r->Corrupt("corner attribute", "more corners than the mesh");
+      const int32_t pos = (*layout.corner_positions)[corner];
+      if (pos < 0 || size_t(pos) >= layout.positions) {
+        return r->Corrupt("corner attribute", "corner position out of range");
+      }
+      const uint32_t sym = ac.DecodeSymbol(m.choice);
+      int64_t id = -1;
+      if (sym == kSymbolNew || sym == kSymbolNewFace) {
+        if (next_new >= int64_t(count)) {
+          return r->Corrupt("corner attribute", "more new values than the value count");
+        }
+        id = next_new++;
+        if (!read_value(id, Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(),
+                                      h, pos, int32_t(id) - 1))) {
+          return r->Corrupt("corner attribute",
+                            "value out of range at corner " + std::to_string(corner));
+        }
+      } else if (sym == kSymbolFar) {
+        uint64_t back = 0;
+        if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
+          return r->Corrupt("corner attribute", "reference to a value not yet decoded");
+        }
+        id = next_new - 1 - int64_t(back);
+      } else {
+        h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+        if (sym - 1 >= candidates.size()) {
+          return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
+                                                    std::to_string(candidates.size()));
+        }
+        id = candidates[sym - 1];
+      }
+      h.Use(pos, int32_t(id));
+      face_values.push_back(int32_t(id));
+      a.corner_values[corner] = int32_t(id);
+      if ((corner & 4095) == 0 && ac.overran()) {
+        return TruncatedError("p25 corner attribute: payload ends early");
+      }
+    }
+  }
+  if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
+  for (int64_t i = next_new; i < int64_t(count); ++i) {
+    if (!read_value(i, int32_t(i) - 1)) {
+      return r->Corrupt("corner attribute", "unused value out of range");
+    }
+    if ((i & 4095) == 0 && ac.overran()) {
+      return TruncatedError("p25 corner attribute: payload ends early");
+    }
+  }
+  if (ac.overran()) return TruncatedError("p25 corner attribute: payload ends early");
+  a.values.resize(q.size());
+  for (size_t i = 0; i < size_t(count); ++i) {
+    for (uint32_t d = 0; d < dim; ++d) {
+      const int64_t x = q[i * dim + d];
+      float out = 0;
+      if (bits == 0) {
+        if (!codec::OrderedIntToFloat(x, &out) || !std::isfinite(out)) {
+          return r->Corrupt("corner attribute", "value is not a finite float");
+        }
+      } else {
+        out = float(x) * codec::DequantStep(mn[d], mx[d], bits) + mn[d];
+      }
+      a.values[i * dim + d] = out;
+    }
+  }
+  return a;
+}
+
+}  // namespace p25::part25

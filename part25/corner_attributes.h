@@ -1,0 +1,62 @@
+// Per-corner attributes of a welded p25 mesh sample (P25M version 3, flag bit3; docs/bitstream.md
+// §2.3 "Corner attributes").
+//
+// A welded sample codes one SC3DMC vertex per position and takes the per-corner attributes
+// (normals, texture coordinates, colours with their own index arrays: OBJ v/vt/vn, COLLADA
+// inputs, X3D normalIndex/texCoordIndex) out of the SC3DMC stream: each is a block of its own in
+// the side info, coded against what the decoder already has -- the decoded mesh's corners in
+// order (face by face) and the decoded position of each corner.
+//
+// Values are numbered in order of first use over the corners, then the values no corner uses,
+// in their file order. Per corner one symbol says which value it uses:
+//   0          a new value (the next in first-use order; its components follow),
+//   1..K       candidate s-1 of a short list both sides build: the values of the earlier corners
+//              of the same face (latest first), then the values used at the same position
+//              (latest first), without repeats, at most K = kCornerCandidates,
+//   K+1        any other earlier value, sent as its distance below the newest (Exp-Golomb).
+// New values are quantized per component over their range (bits 0: float32 kept exactly) and
+// predicted by the latest value of the same face, else the latest value at the same position,
+// else the previous new value; the residuals are coded AC/EGC. All integer arithmetic: the
+// prediction needs no float computation, so every decoder gets the same values.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "base/limits.h"
+#include "base/status.h"
+#include "codec/bitio/byte_reader.h"
+#include "codec/bitio/byte_writer.h"
+
+namespace p25::part25 {
+
+inline constexpr uint32_t kCornerCandidates = 8;
+
+// What the block is coded against: the decoded mesh's faces, and per corner its position id.
+struct CornerLayout {
+  const std::vector<uint32_t>* face_sizes = nullptr;       // corners per face
+  const std::vector<int32_t>* corner_positions = nullptr;  // one per corner, in [0, positions)
+  size_t positions = 0;
+};
+
+// One per-corner attribute: `values` (count x dim floats) and per corner the value it uses.
+struct CornerAttribute {
+  uint32_t dim = 0;
+  std::vector<float> values;
+  std::vector<int32_t> corner_values;
+};
+
+// Writes the block of `attribute` (any value order; trusted input: indices in range, values
+// finite) quantized with `bits` (0..31). On return attribute.values / corner_values are what the
+// decoder will give: values renumbered in first-use order, quantized and dequantized.
+Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAttribute* attribute,
+                             codec::ByteWriter* w);
+
+// Reads one block written by EncodeCornerAttribute for an attribute of `dim` components. Safe for
+// untrusted input: counts are checked against `limits` before allocating, every symbol against
+// what has been decoded, the arithmetic-coded payload must not overrun its length.
+StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
+                                                const DecodeLimits& limits, codec::ByteReader* r);
+
+}  // namespace p25::part25

@@ -1,0 +1,243 @@
+// Corner-attribute blocks (part25/corner_attributes.h) and welded mesh samples (P25M version 3):
+// per-corner normals and texture coordinates come back with the same sharing of values between
+// corners, within half a quantization step, and hostile blocks fail cleanly.
+#include "part25/corner_attributes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "part25/mesh_adapter.h"
+#include "part25/mesh_sample.h"
+#include "scene/compare.h"
+
+namespace p25::part25 {
+namespace {
+
+// A strip of quads as triangles with per-corner values: every corner of a face shares one value
+// (flat shading), plus one value no corner uses.
+struct Fixture {
+  std::vector<uint32_t> face_sizes;
+  std::vector<int32_t> positions;  // per corner
+  size_t position_count = 0;
+  CornerAttribute attr;
+};
+
+Fixture FlatStrip(int quads) {
+  Fixture f;
+  f.position_count = size_t(2 * (quads + 1));
+  f.attr.dim = 3;
+  for (int q = 0; q < quads; ++q) {
+    const int a = 2 * q, b = a + 1, c = a + 2, d = a + 3;
+    const int tris[2][3] = {{a, b, c}, {b, d, c}};
+    for (const auto& t : tris) {
+      f.face_sizes.push_back(3);
+      const int32_t value = int32_t(f.attr.values.size() / 3);
+      f.attr.values.insert(f.attr.values.end(),
+                           {std::cos(0.1f * value), std::sin(0.1f * value), 0.5f});
+      for (int k = 0; k < 3; ++k) {
+        f.positions.push_back(t[k]);
+        f.attr.corner_values.push_back(value);
+      }
+    }
+  }
+  f.attr.values.insert(f.attr.values.end(), {9.0f, -9.0f, 1.0f});  // used by no corner
+  return f;
+}
+
+CornerLayout Layout(const Fixture& f) {
+  CornerLayout l;
+  l.face_sizes = &f.face_sizes;
+  l.corner_positions = &f.positions;
+  l.positions = f.position_count;
+  return l;
+}
+
+TEST(CornerAttributes, RoundTripKeepsSharingAndPrecision) {
+  for (uint32_t bits : {0u, 8u, 12u, 31u}) {
+    Fixture f = FlatStrip(50);
+    CornerAttribute coded = f.attr;
+    codec::ByteWriter w;
+    ASSERT_TRUE(EncodeCornerAttribute(Layout(f), bits, &coded, &w).ok());
+    codec::ByteReader r(w.bytes().data(), w.size());
+    auto back = DecodeCornerAttribute(Layout(f), 3, DecodeLimits(), &r);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(r.remaining(), 0u);
+    // What the encoder said the decoder gives, it gives.
+    EXPECT_EQ(back->values, coded.values);
+    EXPECT_EQ(back->corner_values, coded.corner_values);
+    ASSERT_EQ(back->values.size(), f.attr.values.size());
+    // Same values per corner as the input (within half a step), and the unused value kept.
+    for (size_t c = 0; c < f.positions.size(); ++c) {
+      for (int d = 0; d < 3; ++d) {
+        const float want = f.attr.values[size_t(f.attr.corner_values[c]) * 3 + d];
+        const float got = back->values[size_t(back->corner_values[c]) * 3 + d];
+        const double step = bits == 0 ? 0.0 : 18.0 / double((1u << std::min(bits, 30u)) - 1);
+        EXPECT_LE(std::fabs(double(want) - got), step / 2 + 1e-6) << bits << " " << c;
+      }
+    }
+    // The value no corner uses comes last.
+    const float* last = &back->values[back->values.size() - 3];
+    EXPECT_NEAR(last[0], 9.0, bits == 0 ? 0 : 0.05);
+    EXPECT_NEAR(last[1], -9.0, bits == 0 ? 0 : 0.05);
+    // Corners sharing a value in the input share one in the output, and only those.
+    for (size_t c = 1; c < f.positions.size(); ++c) {
+      EXPECT_EQ(f.attr.corner_values[c] == f.attr.corner_values[c - 1],
+                back->corner_values[c] == back->corner_values[c - 1]);
+    }
+  }
+}
+
+TEST(CornerAttributes, FlatSharingIsCheap) {
+  // 10,000 flat triangles: three corners share a value; the block must cost far less than the
+  // raw indices (4 bytes a corner) and values (12 bytes a face).
+  Fixture f = FlatStrip(5000);
+  CornerAttribute coded = f.attr;
+  codec::ByteWriter w;
+  ASSERT_TRUE(EncodeCornerAttribute(Layout(f), 10, &coded, &w).ok());
+  EXPECT_LT(w.size(), f.face_sizes.size() * 2);  // under 2 bytes a face
+}
+
+TEST(CornerAttributes, HostileBlocksFailCleanly) {
+  Fixture f = FlatStrip(20);
+  CornerAttribute coded = f.attr;
+  codec::ByteWriter w;
+  ASSERT_TRUE(EncodeCornerAttribute(Layout(f), 10, &coded, &w).ok());
+  const std::vector<uint8_t> good = w.bytes();
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    if (trial % 3 == 0) {
+      bad.resize(rng() % bad.size());
+    } else {
+      for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
+    }
+    codec::ByteReader r(bad.data(), bad.size());
+    auto back = DecodeCornerAttribute(Layout(f), 3, DecodeLimits(), &r);
+    if (back.ok()) {
+      // Whatever decodes is self-consistent.
+      ASSERT_EQ(back->corner_values.size(), f.positions.size());
+      for (int32_t v : back->corner_values) {
+        ASSERT_GE(v, 0);
+        ASSERT_LT(size_t(v) * 3, back->values.size());
+      }
+      for (float x : back->values) ASSERT_TRUE(std::isfinite(x));
+    }
+  }
+  // A value count the limits refuse is refused before allocating.
+  std::vector<uint8_t> huge = good;
+  huge[0] = huge[1] = huge[2] = 0xff;
+  huge[3] = 0x7f;
+  codec::ByteReader r(huge.data(), huge.size());
+  DecodeLimits tight;
+  tight.max_array_elements = 1 << 20;
+  EXPECT_EQ(DecodeCornerAttribute(Layout(f), 3, tight, &r).status().code(),
+            StatusCode::kResourceLimit);
+}
+
+// A flat-shaded cube as OBJ gives it: 8 positions, 6 normals, per-corner normal indices.
+scene::Mesh FlatCube() {
+  scene::Mesh m;
+  m.kind = scene::PrimitiveKind::kPolygons;
+  const float p[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+  const int32_t quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                               {2, 3, 7, 6}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+  scene::Attribute pos;
+  pos.semantic = scene::AttributeSemantic::kPosition;
+  pos.components = 3;
+  pos.floats.assign(p, p + 24);
+  scene::Attribute nrm;
+  nrm.semantic = scene::AttributeSemantic::kNormal;
+  nrm.components = 3;
+  nrm.binding = scene::AttributeBinding::kPerCorner;
+  nrm.floats = {0, 0, -1, 0, 0, 1, 0, -1, 0, 0, 1, 0, -1, 0, 0, 1, 0, 0};
+  for (int f = 0; f < 6; ++f) {
+    m.face_sizes.push_back(4);
+    for (int k = 0; k < 4; ++k) {
+      m.corner_indices.push_back(quads[f][k]);
+      nrm.indices.push_back(f);
+    }
+  }
+  m.attributes = {pos, nrm};
+  return m;
+}
+
+TEST(WeldedSample, FlatCubeComesBackWeldedAndSmaller) {
+  scene::Mesh m = FlatCube();
+  auto adapted = MeshToArrays(m, true);
+  ASSERT_TRUE(adapted.ok());
+  EXPECT_TRUE(adapted->welded);
+  EXPECT_EQ(adapted->arrays.num_vertices(), 8u);  // one coded vertex per position
+  auto unwelded = MeshToArrays(m, false);
+  ASSERT_TRUE(unwelded.ok());
+  EXPECT_EQ(unwelded->arrays.num_vertices(), 24u);
+  scene::Mesh mine;
+  MeshSampleInfo info;
+  info.decoded = &mine;
+  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(mine.corner_indices, back->corner_indices);
+  scene::CompareOptions o;
+  o.allow_face_rotation = true;
+  o.renumbered_connectivity = true;
+  o.compare_names = false;
+  o.position_tolerance = 0.01;
+  o.normal_tolerance = 0.02;
+  std::vector<std::string> diff;
+  scene::CompareMeshes(m, *back, o, "cube", &diff);
+  EXPECT_TRUE(diff.empty()) << diff[0];
+  ASSERT_EQ(back->attributes.size(), 2u);
+  EXPECT_EQ(back->attributes[1].binding, scene::AttributeBinding::kPerCorner);
+  EXPECT_EQ(back->attributes[1].count(), 6u);  // six normals, shared by their face's corners
+  // The comparison can fail: swap two faces' normals.
+  scene::Mesh wrong = *back;
+  std::swap(wrong.attributes[1].indices[0], wrong.attributes[1].indices[4]);
+  diff.clear();
+  scene::CompareMeshes(m, wrong, o, "cube", &diff);
+  EXPECT_FALSE(diff.empty());
+}
+
+TEST(WeldedSample, HostileSideInfoFailsCleanly) {
+  scene::Mesh m = FlatCube();
+  MeshSampleInfo info;
+  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kWelded);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  const std::vector<uint8_t>& b = *bytes;
+  ASSERT_TRUE(DecodeMeshSample(b.data(), b.size(), DecodeLimits()).ok());
+  const size_t side = info.sc3dmc_bytes;
+  ASSERT_EQ(b[side + 4], 3);      // version 3
+  ASSERT_EQ(b[side + 5] & 8, 8);  // welded
+  for (size_t n = 0; n < b.size(); ++n) {
+    EXPECT_FALSE(DecodeMeshSample(b.data(), n, DecodeLimits()).ok()) << n;
+  }
+  auto with = [&](size_t at, uint8_t value) {
+    std::vector<uint8_t> x = b;
+    x[at] = value;
+    return DecodeMeshSample(x.data(), x.size(), DecodeLimits()).status();
+  };
+  // Version 2 does not know bit3; welded and unwelded together; flip every byte of the side info.
+  EXPECT_EQ(with(side + 4, 2).code(), StatusCode::kCorruptData);
+  EXPECT_EQ(with(side + 5, b[side + 5] | 1).code(), StatusCode::kCorruptData);
+  for (size_t at = side; at < b.size(); ++at) {
+    for (uint8_t flip : {0x01, 0x80, 0xff}) {
+      auto st = with(at, uint8_t(b[at] ^ flip));
+      if (st.ok()) continue;  // a value change the syntax cannot see (a quantized value)
+      EXPECT_FALSE(st.message().empty());
+    }
+  }
+  // The block list names the normal (attribute 1); naming the positions is refused.
+  size_t list_at = 0;
+  for (size_t at = side; at + 1 < b.size(); ++at) {
+    if (b[at] == 1 && b[at + 1] == 1) list_at = at;  // count 1, attribute 1
+  }
+  ASSERT_GT(list_at, side);
+  Status st = with(list_at + 1, 0);
+  EXPECT_EQ(st.code(), StatusCode::kCorruptData);
+  EXPECT_NE(st.message().find("per-corner"), std::string::npos) << st.ToString();
+}
+
+}  // namespace
+}  // namespace p25::part25
