@@ -25,6 +25,10 @@ constexpr uint8_t kFlagFaceSizes = 1 << 1;
 constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in the side info
 constexpr uint8_t kFlagWelded = 1 << 3;    // version 3: corner-attribute blocks follow
 constexpr uint32_t kMaxNameLength = 1024;
+// Coded vertices per position of the unwelded form below which welding is not tried for a mesh
+// of more than kWeldAlwaysTryPositions positions.
+constexpr double kWeldMinTuplesPerPosition = 1.1;
+constexpr size_t kWeldAlwaysTryPositions = 4096;
 
 }  // namespace
 
@@ -486,6 +490,15 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
   P25_ASSIGN_OR_RETURN(AdaptedMesh welded, MeshToArrays(mesh, weld));
   if (!welded.welded) return EncodeUnwelded(mesh, std::move(welded), settings, info);
   if (form == SampleForm::kWelded) return EncodeWelded(mesh, std::move(welded), settings, info);
+  P25_ASSIGN_OR_RETURN(AdaptedMesh unwelded, MeshToArrays(mesh, false));
+  // Welding pays when positions repeat in many corner tuples. A large mesh below
+  // kWeldMinTuplesPerPosition takes the unwelded form without trying (on the corpus welding won
+  // such meshes only when they were tiny, by a few bytes), which saves the second encode.
+  const size_t positions = welded.arrays.num_vertices();
+  if (positions > kWeldAlwaysTryPositions &&
+      double(unwelded.arrays.num_vertices()) < kWeldMinTuplesPerPosition * double(positions)) {
+    return EncodeUnwelded(mesh, std::move(unwelded), settings, info);
+  }
   // Both forms; the smaller is kept (welding wins when corners repeat their positions' values
   // rarely, e.g. flat or seamed meshes; unwelding when nearly every position has one tuple).
   scene::Mesh* want = info ? info->decoded : nullptr;
@@ -494,7 +507,6 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
   welded_info.decoded = want ? &welded_mesh : nullptr;
   unwelded_info.decoded = want ? &unwelded_mesh : nullptr;
   auto a = EncodeWelded(mesh, std::move(welded), settings, &welded_info);
-  P25_ASSIGN_OR_RETURN(AdaptedMesh unwelded, MeshToArrays(mesh, false));
   auto b = EncodeUnwelded(mesh, std::move(unwelded), settings, &unwelded_info);
   if (!b.ok()) return b.status();
   const bool use_welded = a.ok() && a->size() < b->size();
