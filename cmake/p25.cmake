@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# No fused multiply-add contraction: decoders compute predictions and dequantized values in
+# floating point, and every platform must get the same bits (conformance MD5s; x86-64 without
+# -march has no FMA, so this changes nothing there).
+add_compile_options(-ffp-contract=off)
 # One section per function and datum, so that a binary linked with --gc-sections keeps only what
 # is reachable from main (p25play uses this to show that no XML writer is reachable from the MP4
 # path, docs/player.md).

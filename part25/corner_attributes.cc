@@ -17,8 +17,9 @@ using codec::AdaptiveDataModel;
 
 constexpr uint32_t kSymbolNew = 0;  // a new value predicted from the position first
 constexpr uint32_t kSymbolFar = kCornerCandidates + 1;
-constexpr uint32_t kSymbolNewFace = kCornerCandidates + 2;  // ... from the face first
-constexpr uint32_t kChoiceSymbols = kCornerCandidates + 3;
+constexpr uint32_t kSymbolNewFace = kCornerCandidates + 2;       // ... from the face first
+constexpr uint32_t kSymbolNewGeometric = kCornerCandidates + 3;  // ... from the face's normal
+constexpr uint32_t kChoiceSymbols = kCornerCandidates + 4;
 constexpr uint32_t kResidualEscape = 32;  // AC/EGC threshold of the residual models
 constexpr uint32_t kMaxDim = 16;
 
@@ -81,6 +82,41 @@ int32_t Predictor(bool face_first, const int32_t* face_values, size_t face_count
   return a >= 0 ? a : b >= 0 ? b : previous_new;
 }
 
+// The unit normal of the face whose corners are corner_positions[first .. first + n) (Newell's
+// method over the decoded positions, in double; p25 builds with -ffp-contract=off so every
+// platform computes the same), quantized like the block's values into `out` (3 entries). False
+// when the block is not 3-component, the layout has no positions, or the face is degenerate.
+bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint32_t dim,
+                     uint32_t bits, const float* mn, const float* mx, int64_t* out) {
+  if (dim != 3 || layout.position_xyz == nullptr) return false;
+  const std::vector<float>& p = *layout.position_xyz;
+  double nx = 0, ny = 0, nz = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    const size_t a = size_t((*layout.corner_positions)[first + k]) * 3;
+    const size_t b = size_t((*layout.corner_positions)[first + (k + 1) % n]) * 3;
+    if (b + 2 >= p.size() || a + 2 >= p.size()) return false;
+    const double ya = p[a + 1], yb = p[b + 1], za = p[a + 2], zb = p[b + 2], xa = p[a], xb = p[b];
+    nx += (ya - yb) * (za + zb);
+    ny += (za - zb) * (xa + xb);
+    nz += (xa - xb) * (ya + yb);
+  }
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(len > 0) || !std::isfinite(len)) return false;
+  const float v[3] = {float(nx / len), float(ny / len), float(nz / len)};
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  for (int d = 0; d < 3; ++d) {
+    int64_t q = 0;
+    if (bits == 0) {
+      q = codec::FloatToOrderedInt(v[d]);
+    } else {
+      const float x = (v[d] - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
+      q = x <= 0 ? 0 : int64_t(x);
+    }
+    out[d] = std::clamp<int64_t>(q, 0, top);
+  }
+  return true;
+}
+
 }  // namespace
 
 Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAttribute* a,
@@ -141,37 +177,51 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   History h(layout.positions);
   std::vector<int32_t> candidates, face_values;
   int32_t next_new = 0;
-  auto code_value = [&](int32_t id, int32_t pred) {
+  // Residuals of value `id` against `pred` (dim quantized components; null: 0).
+  auto code_value = [&](int32_t id, const int64_t* pred) {
     for (uint32_t d = 0; d < dim; ++d) {
-      const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
       codec::EncodeUIntAcEgc(ac, m.residual[d], m.unary[d], kResidualEscape,
-                             ZigZag(q[size_t(id) * dim + d] - p));
+                             ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0)));
     }
   };
+  auto value_of = [&](int32_t id) { return id >= 0 ? &q[size_t(id) * dim] : nullptr; };
   size_t corner = 0;
+  int64_t geometric[3];
   for (uint32_t s : *layout.face_sizes) {
     face_values.clear();
+    const size_t face_first = corner;
+    const bool have_geometric =
+        GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
     for (uint32_t k = 0; k < s; ++k, ++corner) {
       const int32_t pos = (*layout.corner_positions)[corner];
       const int32_t id = new_id[size_t(a->corner_values[corner])];
       if (id == next_new) {
-        // The prediction with the smaller residuals; ties (and equal predictions) take the
-        // position's.
+        // The prediction with the smallest residuals; ties take the position's, then the face's.
         const int32_t pp =
             Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
         const int32_t pf =
             Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
-        auto cost = [&](int32_t pred) {
+        auto cost = [&](const int64_t* pred) {
           uint64_t c = 0;
           for (uint32_t d = 0; d < dim; ++d) {
-            const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
-            c += ZigZag(q[size_t(id) * dim + d] - p);
+            c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
           }
           return c;
         };
-        const bool face_first = pf != pp && cost(pf) < cost(pp);
-        ac.EncodeSymbol(face_first ? kSymbolNewFace : kSymbolNew, m.choice);
-        code_value(id, face_first ? pf : pp);
+        uint32_t symbol = kSymbolNew;
+        const int64_t* pred = value_of(pp);
+        uint64_t best = cost(pred);
+        if (pf != pp && cost(value_of(pf)) < best) {
+          symbol = kSymbolNewFace;
+          pred = value_of(pf);
+          best = cost(pred);
+        }
+        if (have_geometric && cost(geometric) < best) {
+          symbol = kSymbolNewGeometric;
+          pred = geometric;
+        }
+        ac.EncodeSymbol(symbol, m.choice);
+        code_value(id, pred);
         ++next_new;
       } else {
         h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
@@ -188,7 +238,7 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     }
   }
   // Values no corner uses, each predicted by the previous one.
-  for (size_t i = used; i < count; ++i) code_value(int32_t(i), int32_t(i) - 1);
+  for (size_t i = used; i < count; ++i) code_value(int32_t(i), value_of(int32_t(i) - 1));
   const std::vector<uint8_t> payload = ac.Finish();
   w->WriteUInt32(uint32_t(payload.size()));
   w->WriteBytes(payload.data(), payload.size());
@@ -256,14 +306,16 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   std::vector<int32_t> candidates, face_values;
   int64_t next_new = 0;
   const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
-  auto read_value = [&](int64_t id, int32_t pred) -> bool {
+  // Appends value `id` from its residuals against `pred`: a value id (-1: 0) or, when `fixed`
+  // is set, those components.
+  auto read_value = [&](int64_t id, int32_t pred, const int64_t* fixed) -> bool {
     if (q.size() != size_t(id) * dim) return false;
     for (uint32_t d = 0; d < dim; ++d) {
       uint64_t u = 0;
       if (!codec::DecodeUIntAcEgc(ac, m.residual[d], m.unary[d], 0, kResidualEscape, &u)) {
         return false;
       }
-      const int64_t p = pred >= 0 ? q[size_t(pred) * dim + d] : 0;
+      const int64_t p = fixed ? fixed[d] : pred >= 0 ? q[size_t(pred) * dim + d] : 0;
       if (u > (uint64_t{1} << 34)) return false;
       const int64_t x = p + UnZigZag(u);
       if (x < 0 || x > top) return false;
@@ -271,24 +323,43 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     }
     return q.size() == size_t(id + 1) * dim;
   };
+  int64_t geometric[3];
   size_t corner = 0;
   for (uint32_t s : *layout.face_sizes) {
     face_values.clear();
+    if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
+    bool geometric_known = false, have_geometric = false;
+    const size_t face_first = corner;
     for (uint32_t k = 0; k < s; ++k, ++corner) {
-      if (corner >= corners) return r->Corrupt("corner attribute", "more corners than the mesh");
       const int32_t pos = (*layout.corner_positions)[corner];
       if (pos < 0 || size_t(pos) >= layout.positions) {
         return r->Corrupt("corner attribute", "corner position out of range");
       }
       const uint32_t sym = ac.DecodeSymbol(m.choice);
       int64_t id = -1;
-      if (sym == kSymbolNew || sym == kSymbolNewFace) {
+      if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
         if (next_new >= int64_t(count)) {
           return r->Corrupt("corner attribute", "more new values than the value count");
         }
+        const int64_t* fixed = nullptr;
+        if (sym == kSymbolNewGeometric) {
+          if (!geometric_known) {
+            // Every corner of the face is in range: checked above for this one, and the face's
+            // positions come from the decoded mesh.
+            have_geometric =
+                GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
+            geometric_known = true;
+          }
+          if (!have_geometric) {
+            return r->Corrupt("corner attribute", "a face-normal prediction where there is none");
+          }
+          fixed = geometric;
+        }
         id = next_new++;
-        if (!read_value(id, Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(),
-                                      h, pos, int32_t(id) - 1))) {
+        if (!read_value(id,
+                        Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(), h,
+                                  pos, int32_t(id) - 1),
+                        fixed)) {
           return r->Corrupt("corner attribute",
                             "value out of range at corner " + std::to_string(corner));
         }
@@ -316,7 +387,7 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   }
   if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
   for (int64_t i = next_new; i < int64_t(count); ++i) {
-    if (!read_value(i, int32_t(i) - 1)) {
+    if (!read_value(i, int32_t(i) - 1, nullptr)) {
       return r->Corrupt("corner attribute", "unused value out of range");
     }
     if ((i & 4095) == 0 && ac.overran()) {

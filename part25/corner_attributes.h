@@ -15,9 +15,10 @@
 //              (latest first), without repeats, at most K = kCornerCandidates,
 //   K+1        any other earlier value, sent as its distance below the newest (Exp-Golomb).
 // New values are quantized per component over their range (bits 0: float32 kept exactly) and
-// predicted by the latest value of the same face, else the latest value at the same position,
-// else the previous new value; the residuals are coded AC/EGC. All integer arithmetic: the
-// prediction needs no float computation, so every decoder gets the same values.
+// predicted, as the encoder chooses per value, by the latest value at the same position, the
+// latest of the same face, or (3-component attributes) the face's geometric normal; the residuals
+// are coded AC/EGC. Only the face normal involves floating point (IEEE double, no contraction:
+// every platform computes the same).
 #pragma once
 
 #include <cstddef>
@@ -38,6 +39,9 @@ struct CornerLayout {
   const std::vector<uint32_t>* face_sizes = nullptr;       // corners per face
   const std::vector<int32_t>* corner_positions = nullptr;  // one per corner, in [0, positions)
   size_t positions = 0;
+  // The decoded positions (xyz per position id), for the face-normal prediction of 3-component
+  // attributes; null: none.
+  const std::vector<float>* position_xyz = nullptr;
 };
 
 // One per-corner attribute: `values` (count x dim floats) and per corner the value it uses.

@@ -160,15 +160,22 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   layout.face_sizes = &mesh.face_sizes;
   layout.corner_positions = &mesh.corner_indices;
   layout.positions = pa < 0 ? 0 : mesh.attributes[static_cast<size_t>(pa)].count();
+  if (pa >= 0) layout.position_xyz = &mesh.attributes[static_cast<size_t>(pa)].floats;
+  // The blocks first (they read the mesh's positions), then the attributes in descriptor order.
+  std::vector<CornerAttribute> blocks_read;
+  for (int slot : slots) {
+    const scene::Attribute& a = descriptor.attributes[static_cast<size_t>(slot)];
+    P25_ASSIGN_OR_RETURN(
+        CornerAttribute block,
+        DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r));
+    blocks_read.push_back(std::move(block));
+  }
   std::vector<scene::Attribute> attributes;
   size_t next = 0;
   for (size_t i = 0; i < descriptor.attributes.size(); ++i) {
     if (next < slots.size() && slots[next] == static_cast<int>(i)) {
-      ++next;
       scene::Attribute a = descriptor.attributes[i];
-      P25_ASSIGN_OR_RETURN(
-          CornerAttribute block,
-          DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r));
+      CornerAttribute& block = blocks_read[next++];
       a.floats = std::move(block.values);
       a.ints.clear();
       a.indices = std::move(block.corner_values);
@@ -445,6 +452,10 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   layout.face_sizes = &decoded.face_sizes;
   layout.corner_positions = &decoded.corner_indices;
   layout.positions = to_input.size();
+  const int decoded_pa = decoded.position_attribute();
+  if (decoded_pa >= 0) {
+    layout.position_xyz = &decoded.attributes[static_cast<size_t>(decoded_pa)].floats;
+  }
   codec::ByteWriter w;
   WriteSideInfoHeader(
       kVersion,
