@@ -39,3 +39,24 @@ p25_library(p25_capture
 # PCL's and Eigen's headers are not -Wall -Wextra clean: include them as system headers.
 target_include_directories(p25_capture SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(p25_capture PRIVATE ${PCL_DEFINITIONS})
+
+# Optional: OpenCV's Haar face detector (libopencv-objdetect-dev, libopencv-imgproc-dev; the
+# cascades come from opencv-data). Looked up by header and library, since the split Debian -dev
+# packages ship no CMake or pkg-config file. Without it the face finder uses depth only.
+option(P25_CAPTURE_OPENCV "Use OpenCV's Haar cascade in capture/face when present" ON)
+if(P25_CAPTURE_OPENCV)
+  find_path(P25_OPENCV_INCLUDE opencv2/objdetect.hpp PATH_SUFFIXES opencv4)
+  find_library(P25_OPENCV_CORE opencv_core)
+  find_library(P25_OPENCV_IMGPROC opencv_imgproc)
+  find_library(P25_OPENCV_OBJDETECT opencv_objdetect)
+endif()
+if(P25_CAPTURE_OPENCV AND P25_OPENCV_INCLUDE AND P25_OPENCV_CORE AND P25_OPENCV_IMGPROC
+   AND P25_OPENCV_OBJDETECT)
+  message(STATUS "p25: capture/face uses OpenCV's Haar cascade (${P25_OPENCV_OBJDETECT})")
+  target_include_directories(p25_capture SYSTEM PRIVATE ${P25_OPENCV_INCLUDE})
+  target_link_libraries(p25_capture PRIVATE ${P25_OPENCV_OBJDETECT} ${P25_OPENCV_IMGPROC}
+                        ${P25_OPENCV_CORE})
+  target_compile_definitions(p25_capture PRIVATE P25_CAPTURE_HAVE_OPENCV=1)
+else()
+  message(STATUS "p25: capture/face without OpenCV (libopencv-objdetect-dev): depth head finder only")
+endif()
