@@ -1,0 +1,241 @@
+// The face mesh on the synthetic Kinect v1 sequence ../shared/corpus/rgbd/synthetic/face_igea
+// (5 frames of a still head at 0.9 m, exact ground truth in gt/): surface error against the true
+// mesh, area covered, and how well the textured mesh reproduces the RGB frame. Definitions of
+// the three measures are in docs/capture/face.md.
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "capture/face/face_mesh.h"
+#include "capture/face/mesh_raster.h"
+#include "metrics/mesh_distance.h"
+#include "parsers/scene_io.h"
+#include "tests/testing/shared_data.h"
+
+namespace p25::capture {
+namespace {
+
+const char kDir[] = "corpus/rgbd/synthetic/face_igea";
+
+// Test-only PNG loader (8-bit RGB or grey, 16-bit grey) for the corpus files.
+struct Png {
+  int width = 0, height = 0, channels = 0, bit_depth = 0;
+  std::vector<uint16_t> values;  // one per sample
+};
+bool LoadPng(const std::string& path, Png* out) {
+  FILE* fp = std::fopen(path.c_str(), "rb");
+  if (!fp) return false;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(fp);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_read_info(png, info);
+  out->width = int(png_get_image_width(png, info));
+  out->height = int(png_get_image_height(png, info));
+  out->bit_depth = png_get_bit_depth(png, info);
+  out->channels = png_get_channels(png, info);
+  if (out->bit_depth == 16) png_set_swap(png);
+  png_read_update_info(png, info);
+  const size_t rowbytes = png_get_rowbytes(png, info);
+  std::vector<uint8_t> buf(rowbytes * out->height);
+  std::vector<png_bytep> rows(out->height);
+  for (int y = 0; y < out->height; ++y) rows[y] = buf.data() + rowbytes * y;
+  png_read_image(png, rows.data());
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(fp);
+  const size_t n = size_t(out->width) * out->height * out->channels;
+  out->values.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    out->values[i] =
+        out->bit_depth == 16 ? reinterpret_cast<const uint16_t*>(buf.data())[i] : buf[i];
+  }
+  return true;
+}
+
+Frame LoadFrame(int i) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.png", i);
+  Frame f;
+  f.index = i;
+  f.timestamp = i / 30.0;
+  f.intrinsics = KinectV1Intrinsics();
+  Png d, c;
+  EXPECT_TRUE(LoadPng(testing::SharedPath(std::string(kDir) + "/depth/" + name), &d));
+  EXPECT_TRUE(LoadPng(testing::SharedPath(std::string(kDir) + "/rgb/" + name), &c));
+  f.depth.resize(d.values.size());
+  for (size_t p = 0; p < d.values.size(); ++p) f.depth[p] = d.values[p] / 1000.0f;
+  f.rgb.assign(c.values.begin(), c.values.end());
+  return f;
+}
+
+std::vector<int> JsonInts(const std::string& text, const std::string& key) {
+  std::vector<int> out;
+  size_t p = text.find("\"" + key + "\"");
+  if (p == std::string::npos) return out;
+  p = text.find('[', p);
+  const size_t e = text.find(']', p);
+  std::stringstream ss(text.substr(p + 1, e - p - 1));
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stoi(item));
+  return out;
+}
+
+struct Corpus {
+  std::vector<Frame> frames;
+  Box head_box;
+  Png band, clean;
+  metrics::TriangleMesh truth;
+};
+
+const Corpus& GetCorpus() {
+  static Corpus* c = [] {
+    auto* c = new Corpus;
+    for (int i = 0; i < 5; ++i) c->frames.push_back(LoadFrame(i));
+    std::ifstream js(testing::SharedPath(std::string(kDir) + "/gt/face.json"));
+    std::stringstream ss;
+    ss << js.rdbuf();
+    const std::vector<int> b = JsonInts(ss.str(), "head_bbox_xyxy");
+    if (b.size() == 4) c->head_box = Box{b[0], b[1], b[2], b[3]};
+    LoadPng(testing::SharedPath(std::string(kDir) + "/gt/head_band_mask.png"), &c->band);
+    LoadPng(testing::SharedPath(std::string(kDir) + "/gt/depth_clean.png"), &c->clean);
+    auto gt = parsers::ReadScene(testing::SharedPath(std::string(kDir) + "/gt/head_mesh_cam.ply"),
+                                 parsers::ReadOptions(), nullptr);
+    if (gt.ok()) c->truth = metrics::FlattenScene(*gt, true);
+    return c;
+  }();
+  return *c;
+}
+
+struct Measures {
+  double rms_mm = 0, mean_mm = 0, max_mm = 0;
+  double coverage = 0;  // covered / band pixels with a true depth
+  double psnr_db = 0;   // over the covered band pixels, against frame 0
+  int64_t band_pixels = 0;
+};
+
+Measures Measure(const FaceResult& r, const Corpus& c) {
+  Measures m;
+  const scene::Mesh& mesh = r.scene.geometries[0].primitives[0];
+  metrics::DistanceOptions dopt;
+  dopt.samples = 200000;
+  auto d = metrics::OneSidedDistance(metrics::FlattenScene(r.scene, true), c.truth, dopt);
+  EXPECT_TRUE(d.ok()) << d.status().ToString();
+  if (d.ok()) {
+    m.rms_mm = d->rms * 1000;
+    m.mean_mm = d->mean * 1000;
+    m.max_mm = d->max * 1000;
+  }
+  const Intrinsics k = c.frames[0].intrinsics;
+  auto img = RasterizeMesh(mesh, k, RgbImage{r.texture.width, r.texture.height, r.texture.rgb});
+  EXPECT_TRUE(img.ok()) << img.status().ToString();
+  if (!img.ok()) return m;
+  int64_t covered = 0;
+  double se = 0;
+  for (size_t p = 0; p < img->depth.size(); ++p) {
+    if (c.band.values[p * c.band.channels] == 0 || c.clean.values[p] == 0) continue;
+    ++m.band_pixels;
+    if (img->depth[p] == 0) continue;
+    ++covered;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double e = double(img->rgb[3 * p + ch]) - c.frames[0].rgb[3 * p + ch];
+      se += e * e;
+    }
+  }
+  m.coverage = m.band_pixels ? double(covered) / m.band_pixels : 0;
+  const double mse = covered ? se / (3.0 * covered) : 1e9;
+  m.psnr_db = 10 * std::log10(255.0 * 255.0 / std::max(mse, 1e-12));
+  return m;
+}
+
+class FaceIgeaTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    P25_REQUIRE_SHARED();
+    const Corpus& c = GetCorpus();
+    ASSERT_EQ(c.frames.size(), 5u);
+    ASSERT_FALSE(c.truth.triangles.empty()) << "gt/head_mesh_cam.ply did not load";
+    ASSERT_EQ(c.band.values.size() / std::max(1, c.band.channels), c.frames[0].pixels());
+    ASSERT_EQ(c.clean.values.size(), c.frames[0].pixels());
+  }
+};
+
+TEST_F(FaceIgeaTest, DepthHeadFinderGivesTheTrueHeadBox) {
+  const Corpus& c = GetCorpus();
+  auto head = FindHeadFromDepth(c.frames.back(), HeadFinderOptions());
+  ASSERT_TRUE(head.ok()) << head.status().ToString();
+  const double iou = BoxIou(head->box, c.head_box);
+  std::printf("head box %d %d %d %d, truth %d %d %d %d, IoU %.3f\n", head->box.x0, head->box.y0,
+              head->box.x1, head->box.y1, c.head_box.x0, c.head_box.y0, c.head_box.x1,
+              c.head_box.y1, iou);
+  EXPECT_GT(iou, 0.85);
+}
+
+TEST_F(FaceIgeaTest, GridMeshMeetsTheAccuracyCoverageAndTextureTargets) {
+  const Corpus& c = GetCorpus();
+  auto r = ReconstructFace(c.frames, FaceOptions());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->region_source, "depth-head");  // the checkerboard head defeats the Haar cascade
+  const Measures m = Measure(*r, c);
+  std::printf(
+      "grid: %lld vertices, %lld triangles, %lld holes closed; RMS %.3f mm (mean %.3f, "
+      "max %.2f); coverage %.4f of %lld band pixels; PSNR %.2f dB; %.1f ms\n",
+      (long long)r->stats.vertices, (long long)r->stats.triangles, (long long)r->stats.holes_closed,
+      m.rms_mm, m.mean_mm, m.max_mm, m.coverage, (long long)m.band_pixels, m.psnr_db,
+      r->stats.ms_total);
+  EXPECT_LE(m.rms_mm, 1.5);
+  EXPECT_GE(m.coverage, 0.90);
+  EXPECT_GE(m.psnr_db, 25.0);
+}
+
+TEST_F(FaceIgeaTest, Gp3MeshMeetsTheAccuracyTarget) {
+  const Corpus& c = GetCorpus();
+  FaceOptions o;
+  o.triangulation = Triangulation::kGreedyProjection;
+  auto r = ReconstructFace(c.frames, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const Measures m = Measure(*r, c);
+  std::printf(
+      "gp3: %lld vertices, %lld triangles, %lld holes closed; RMS %.3f mm (mean %.3f, "
+      "max %.2f); coverage %.4f; PSNR %.2f dB; %.1f ms\n",
+      (long long)r->stats.vertices, (long long)r->stats.triangles, (long long)r->stats.holes_closed,
+      m.rms_mm, m.mean_mm, m.max_mm, m.coverage, m.psnr_db, r->stats.ms_total);
+  EXPECT_LE(m.rms_mm, 1.5);
+  EXPECT_GE(m.psnr_db, 25.0);
+}
+
+TEST_F(FaceIgeaTest, TheWritersTakeTheFaceScene) {
+  const Corpus& c = GetCorpus();
+  auto r = ReconstructFace(c.frames, FaceOptions());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const size_t triangles = r->scene.geometries[0].primitives[0].TriangleCount();
+  const std::string dir = testing::TempDir("capture_face_writers");
+  for (const char* ext : {"x3d", "dae", "gltf", "ply"}) {
+    const std::string path = dir + "/face." + ext;
+    Status st = parsers::WriteScene(r->scene, path, parsers::WriteOptions());
+    ASSERT_TRUE(st.ok()) << ext << ": " << st.ToString();
+    auto back = parsers::ReadScene(path, parsers::ReadOptions(), nullptr);
+    ASSERT_TRUE(back.ok()) << ext << ": " << back.status().ToString();
+    size_t t = 0;
+    for (const scene::Geometry& g : back->geometries) {
+      for (const scene::Mesh& m : g.primitives) t += m.TriangleCount();
+    }
+    EXPECT_EQ(t, triangles) << ext;
+    if (std::string(ext) != "ply") {
+      ASSERT_FALSE(back->textures.empty()) << ext;
+      EXPECT_EQ(back->textures[0].bytes, r->scene.textures[0].bytes) << ext;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace p25::capture
