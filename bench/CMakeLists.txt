@@ -20,3 +20,10 @@ else()
   message(STATUS "p25: Draco or meshoptimizer not found; bench/codec_bench skipped "
                  "(apt-get install libdraco-dev libmeshoptimizer-dev)")
 endif()
+
+# capture/face: ReconstructFace speed per step (needs capture/ and the frame-folder source).
+if(TARGET p25_capture)
+  add_executable(capture_face_bench capture_face_bench.cc)
+  target_link_libraries(capture_face_bench PRIVATE p25_capture)
+  target_compile_definitions(capture_face_bench PRIVATE P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

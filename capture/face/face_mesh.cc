@@ -270,6 +270,13 @@ FilterPipelineOptions DefaultFaceFilters() {
   o.range.min_m = 0.4f;
   o.range.max_m = 2.0f;
   o.temporal.min_valid = 1;
+  // After averaging five frames the noise is about 0.5 mm: a light bilateral keeps the nose and
+  // lips (wider kernels flatten them, measured in docs/capture/face.md), and a looser outlier
+  // threshold keeps the steep cheeks and the hairline.
+  o.outliers.std_mul = 3.0f;
+  o.bilateral.radius_px = 2;
+  o.bilateral.sigma_space_px = 1.0f;
+  o.bilateral.sigma_depth_m = 0.003f;
   return o;
 }
 

@@ -60,8 +60,9 @@ struct MeshHoleOptions {
                             // the mesh's outer border, never is)
 };
 
-// The filter settings tuned for a face at 0.5-1.5 m: range 0.4-2.0 m, every reading of the 5
-// frames used (temporal min_valid 1).
+// The filter settings tuned for a face at 0.5-1.5 m (on face_igea): range 0.4-2.0 m, every
+// reading of the 5 frames used (temporal min_valid 1), outliers std_mul 3, bilateral radius 2 px
+// with sigma_space 1 px and sigma_depth 3 mm; the rest as in depth_filters.h.
 FilterPipelineOptions DefaultFaceFilters();
 
 struct FaceOptions {

@@ -4,6 +4,9 @@
 #include <cmath>
 
 #ifdef P25_CAPTURE_HAVE_OPENCV
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 #endif
@@ -87,11 +90,22 @@ StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions
     return InvalidArgumentError(
         "face detection: need scale_factor > 1, min_neighbors >= 0, min_size_px >= 1");
   }
-  cv::CascadeClassifier cascade;
+  // Parsing a cascade takes tens of milliseconds: each file is loaded once per process, and the
+  // classifiers are used under one lock (detectMultiScale is not documented as thread-safe).
+  static std::mutex mu;
+  static std::map<std::string, std::unique_ptr<cv::CascadeClassifier>> cache;
+  std::lock_guard<std::mutex> lock(mu);
   try {
-    if (!cascade.load(options.cascade_path)) {
-      return IoError("face detection: cannot load the cascade " + options.cascade_path);
+    std::unique_ptr<cv::CascadeClassifier>& slot = cache[options.cascade_path];
+    if (!slot) {
+      auto loaded = std::make_unique<cv::CascadeClassifier>();
+      if (!loaded->load(options.cascade_path)) {
+        cache.erase(options.cascade_path);
+        return IoError("face detection: cannot load the cascade " + options.cascade_path);
+      }
+      slot = std::move(loaded);
     }
+    cv::CascadeClassifier& cascade = *slot;
     cv::Mat rgb(frame.height(), frame.width(), CV_8UC3, const_cast<uint8_t*>(frame.rgb.data()));
     cv::Mat gray;
     cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);

@@ -213,6 +213,20 @@ TEST_F(FaceIgeaTest, Gp3MeshMeetsTheAccuracyTarget) {
   EXPECT_GE(m.psnr_db, 25.0);
 }
 
+TEST_F(FaceIgeaTest, FiveFramesBeatOne) {
+  const Corpus& c = GetCorpus();
+  auto five = ReconstructFace(c.frames, FaceOptions());
+  auto one = ReconstructFace({c.frames.back()}, FaceOptions());
+  ASSERT_TRUE(five.ok() && one.ok());
+  const Measures m5 = Measure(*five, c), m1 = Measure(*one, c);
+  std::printf(
+      "five frames: RMS %.3f mm, coverage %.4f; newest frame only: RMS %.3f mm, "
+      "coverage %.4f\n",
+      m5.rms_mm, m5.coverage, m1.rms_mm, m1.coverage);
+  EXPECT_LT(m5.rms_mm, 0.9 * m1.rms_mm);
+  EXPECT_GT(m5.coverage, m1.coverage);
+}
+
 TEST_F(FaceIgeaTest, TheWritersTakeTheFaceScene) {
   const Corpus& c = GetCorpus();
   auto r = ReconstructFace(c.frames, FaceOptions());
