@@ -4,7 +4,6 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/gp3.h>
-#include <png.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -12,6 +11,8 @@
 #include <cmath>
 #include <map>
 #include <unordered_map>
+
+#include "capture/image/png_io.h"
 
 namespace p25::capture {
 namespace {
@@ -254,11 +255,6 @@ int64_t CloseHoles(const MeshHoleOptions& o, Work* work) {
   return closed;
 }
 
-void WriteToBuffer(png_structp png, png_bytep data, png_size_t length) {
-  auto* out = static_cast<std::vector<uint8_t>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + length);
-}
-
 }  // namespace
 
 const char* TriangulationName(Triangulation t) {
@@ -304,38 +300,6 @@ Frame CropFrame(const Frame& frame, const Box& box) {
                   out.rgb.begin() + size_t(v) * b.width() * 3);
     }
   }
-  return out;
-}
-
-StatusOr<std::vector<uint8_t>> EncodeRgbPng(int width, int height,
-                                            const std::vector<uint8_t>& rgb) {
-  if (width < 1 || height < 1 || width > kMaxFrameSide || height > kMaxFrameSide ||
-      rgb.size() != size_t(width) * size_t(height) * 3) {
-    return InvalidArgumentError("png: image size does not match its RGB bytes");
-  }
-  std::vector<uint8_t> out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  if (!png) return IoError("png: cannot create the libpng writer");
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    return IoError("png: cannot create the libpng info");
-  }
-  std::vector<png_bytep> rows(height);
-  for (int y = 0; y < height; ++y) {
-    rows[y] = const_cast<png_bytep>(rgb.data() + size_t(y) * width * 3);
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    return IoError("png: libpng failed to encode the texture");
-  }
-  png_set_write_fn(png, &out, WriteToBuffer, nullptr);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  png_write_image(png, rows.data());
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
   return out;
 }
 
@@ -432,7 +396,12 @@ StatusOr<FaceResult> ReconstructFace(const std::vector<Frame>& frames, const Fac
     std::copy_n(newest.rgb.begin() + (size_t(y + tb.y0) * newest.width() + tb.x0) * 3,
                 size_t(tex.width) * 3, tex.rgb.begin() + size_t(y) * tex.width * 3);
   }
-  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> png, EncodeRgbPng(tex.width, tex.height, tex.rgb));
+  Image image;
+  image.width = tex.width;
+  image.height = tex.height;
+  image.channels = 3;
+  image.u8 = tex.rgb;
+  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> png, EncodePng(image));
   const Intrinsics& full = newest.intrinsics;
   std::vector<float> uv(work.pos.size() * 2);
   for (size_t i = 0; i < work.pos.size(); ++i) {

@@ -111,7 +111,4 @@ StatusOr<FaceResult> ReconstructFace(const std::vector<Frame>& frames, const Fac
 // principal point moves with the crop so back-projection is unchanged.
 Frame CropFrame(const Frame& frame, const Box& box);
 
-// Encodes 8-bit RGB as PNG (libpng).
-StatusOr<std::vector<uint8_t>> EncodeRgbPng(int width, int height, const std::vector<uint8_t>& rgb);
-
 }  // namespace p25::capture

@@ -3,7 +3,6 @@
 // mesh, area covered, and how well the textured mesh reproduces the RGB frame. Definitions of
 // the three measures are in docs/capture/face.md.
 #include <gtest/gtest.h>
-#include <png.h>
 
 #include <cmath>
 #include <cstdio>
@@ -14,6 +13,7 @@
 
 #include "capture/face/face_mesh.h"
 #include "capture/face/mesh_raster.h"
+#include "capture/image/png_io.h"
 #include "metrics/mesh_distance.h"
 #include "parsers/scene_io.h"
 #include "tests/testing/shared_data.h"
@@ -23,59 +23,20 @@ namespace {
 
 const char kDir[] = "corpus/rgbd/synthetic/face_igea";
 
-// Test-only PNG loader (8-bit RGB or grey, 16-bit grey) for the corpus files.
-struct Png {
-  int width = 0, height = 0, channels = 0, bit_depth = 0;
-  std::vector<uint16_t> values;  // one per sample
-};
-bool LoadPng(const std::string& path, Png* out) {
-  FILE* fp = std::fopen(path.c_str(), "rb");
-  if (!fp) return false;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png_create_info_struct(png);
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    std::fclose(fp);
-    return false;
+// The five frames through the frames:DIR source, as p25capture reads them.
+std::vector<Frame> LoadFrames() {
+  std::vector<Frame> frames;
+  auto source = OpenSource("frames:" + testing::SharedPath(kDir), SourceOptions());
+  EXPECT_TRUE(source.ok()) << source.status().ToString();
+  if (!source.ok()) return frames;
+  for (;;) {
+    Frame f;
+    auto more = (*source)->Next(&f);
+    EXPECT_TRUE(more.ok()) << more.status().ToString();
+    if (!more.ok() || !*more) break;
+    frames.push_back(std::move(f));
   }
-  png_init_io(png, fp);
-  png_read_info(png, info);
-  out->width = int(png_get_image_width(png, info));
-  out->height = int(png_get_image_height(png, info));
-  out->bit_depth = png_get_bit_depth(png, info);
-  out->channels = png_get_channels(png, info);
-  if (out->bit_depth == 16) png_set_swap(png);
-  png_read_update_info(png, info);
-  const size_t rowbytes = png_get_rowbytes(png, info);
-  std::vector<uint8_t> buf(rowbytes * out->height);
-  std::vector<png_bytep> rows(out->height);
-  for (int y = 0; y < out->height; ++y) rows[y] = buf.data() + rowbytes * y;
-  png_read_image(png, rows.data());
-  png_destroy_read_struct(&png, &info, nullptr);
-  std::fclose(fp);
-  const size_t n = size_t(out->width) * out->height * out->channels;
-  out->values.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    out->values[i] =
-        out->bit_depth == 16 ? reinterpret_cast<const uint16_t*>(buf.data())[i] : buf[i];
-  }
-  return true;
-}
-
-Frame LoadFrame(int i) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06d.png", i);
-  Frame f;
-  f.index = i;
-  f.timestamp = i / 30.0;
-  f.intrinsics = KinectV1Intrinsics();
-  Png d, c;
-  EXPECT_TRUE(LoadPng(testing::SharedPath(std::string(kDir) + "/depth/" + name), &d));
-  EXPECT_TRUE(LoadPng(testing::SharedPath(std::string(kDir) + "/rgb/" + name), &c));
-  f.depth.resize(d.values.size());
-  for (size_t p = 0; p < d.values.size(); ++p) f.depth[p] = d.values[p] / 1000.0f;
-  f.rgb.assign(c.values.begin(), c.values.end());
-  return f;
+  return frames;
 }
 
 std::vector<int> JsonInts(const std::string& text, const std::string& key) {
@@ -93,21 +54,25 @@ std::vector<int> JsonInts(const std::string& text, const std::string& key) {
 struct Corpus {
   std::vector<Frame> frames;
   Box head_box;
-  Png band, clean;
+  Image band, clean;  // gt/head_band_mask.png (8-bit), gt/depth_clean.png (16-bit mm)
   metrics::TriangleMesh truth;
 };
 
 const Corpus& GetCorpus() {
   static Corpus* c = [] {
     auto* c = new Corpus;
-    for (int i = 0; i < 5; ++i) c->frames.push_back(LoadFrame(i));
+    c->frames = LoadFrames();
     std::ifstream js(testing::SharedPath(std::string(kDir) + "/gt/face.json"));
     std::stringstream ss;
     ss << js.rdbuf();
     const std::vector<int> b = JsonInts(ss.str(), "head_bbox_xyxy");
     if (b.size() == 4) c->head_box = Box{b[0], b[1], b[2], b[3]};
-    LoadPng(testing::SharedPath(std::string(kDir) + "/gt/head_band_mask.png"), &c->band);
-    LoadPng(testing::SharedPath(std::string(kDir) + "/gt/depth_clean.png"), &c->clean);
+    auto band =
+        ReadPng(testing::SharedPath(std::string(kDir) + "/gt/head_band_mask.png"), DecodeLimits());
+    auto clean =
+        ReadPng(testing::SharedPath(std::string(kDir) + "/gt/depth_clean.png"), DecodeLimits());
+    if (band.ok()) c->band = std::move(*band);
+    if (clean.ok()) c->clean = std::move(*clean);
     auto gt = parsers::ReadScene(testing::SharedPath(std::string(kDir) + "/gt/head_mesh_cam.ply"),
                                  parsers::ReadOptions(), nullptr);
     if (gt.ok()) c->truth = metrics::FlattenScene(*gt, true);
@@ -142,7 +107,7 @@ Measures Measure(const FaceResult& r, const Corpus& c) {
   int64_t covered = 0;
   double se = 0;
   for (size_t p = 0; p < img->depth.size(); ++p) {
-    if (c.band.values[p * c.band.channels] == 0 || c.clean.values[p] == 0) continue;
+    if (c.band.u8[p * c.band.channels] == 0 || c.clean.u16[p] == 0) continue;
     ++m.band_pixels;
     if (img->depth[p] == 0) continue;
     ++covered;
@@ -164,8 +129,10 @@ class FaceIgeaTest : public ::testing::Test {
     const Corpus& c = GetCorpus();
     ASSERT_EQ(c.frames.size(), 5u);
     ASSERT_FALSE(c.truth.triangles.empty()) << "gt/head_mesh_cam.ply did not load";
-    ASSERT_EQ(c.band.values.size() / std::max(1, c.band.channels), c.frames[0].pixels());
-    ASSERT_EQ(c.clean.values.size(), c.frames[0].pixels());
+    ASSERT_EQ(c.band.bit_depth, 8);
+    ASSERT_EQ(c.band.u8.size(), c.frames[0].pixels() * c.band.channels);
+    ASSERT_EQ(c.clean.bit_depth, 16);
+    ASSERT_EQ(c.clean.u16.size(), c.frames[0].pixels());
   }
 };
 
@@ -231,6 +198,14 @@ TEST_F(FaceIgeaTest, TheWritersTakeTheFaceScene) {
   const Corpus& c = GetCorpus();
   auto r = ReconstructFace(c.frames, FaceOptions());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // The texture's PNG bytes decode to the texture image.
+  const std::vector<uint8_t>& png = r->scene.textures[0].bytes;
+  auto decoded = DecodePng(png.data(), png.size(), "face texture", DecodeLimits());
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(decoded->width, r->texture.width);
+  EXPECT_EQ(decoded->height, r->texture.height);
+  EXPECT_EQ(decoded->channels, 3);
+  EXPECT_EQ(decoded->u8, r->texture.rgb);
   const size_t triangles = r->scene.geometries[0].primitives[0].TriangleCount();
   const std::string dir = testing::TempDir("capture_face_writers");
   for (const char* ext : {"x3d", "dae", "gltf", "ply"}) {
