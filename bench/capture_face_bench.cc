@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ using p25::capture::FaceOptions;
 using p25::capture::FaceStats;
 using p25::capture::Frame;
 
+// The machine is shared: the minimum over the runs is the figure least disturbed by other
+// processes (the median is printed beside the total).
+double Min(const std::vector<double>& v) {
+  return v.empty() ? 0 : *std::min_element(v.begin(), v.end());
+}
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -26,11 +32,13 @@ double Median(std::vector<double> v) {
 
 void Run(const char* label, const std::vector<Frame>& frames, const FaceOptions& options,
          int runs) {
-  std::vector<double> total, region, range, temporal, outliers, holes_d, bilateral, normals, tri,
-      holes_m, texture;
+  std::vector<double> cpu, total, region, range, temporal, outliers, holes_d, bilateral, normals,
+      tri, holes_m, texture;
   FaceStats last;
   for (int i = 0; i < runs; ++i) {
+    const std::clock_t c0 = std::clock();
     auto r = p25::capture::ReconstructFace(frames, options);
+    cpu.push_back(1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC);
     if (!r.ok()) {
       std::fprintf(stderr, "%s: %s\n", label, r.status().ToString().c_str());
       std::exit(2);
@@ -50,12 +58,13 @@ void Run(const char* label, const std::vector<Frame>& frames, const FaceOptions&
     last = s;
   }
   std::printf(
-      "%-22s total %7.1f ms | region %6.1f | filters: range %5.2f temporal %5.2f "
-      "outliers %5.2f holes %5.2f bilateral %5.2f | normals %5.1f | triangulation %6.1f "
-      "| mesh holes %5.1f | texture %5.1f | %lld vertices %lld triangles\n",
-      label, Median(total), Median(region), Median(range), Median(temporal), Median(outliers),
-      Median(holes_d), Median(bilateral), Median(normals), Median(tri), Median(holes_m),
-      Median(texture), (long long)last.vertices, (long long)last.triangles);
+      "%-22s total %6.1f ms (median %6.1f, CPU %6.1f) | region %5.1f | filters: range %4.2f "
+      "temporal %4.2f outliers %5.2f holes %4.2f bilateral %5.2f | normals %5.1f | "
+      "triangulation %6.1f | mesh holes %5.1f | texture %5.1f | %lld vertices %lld "
+      "triangles\n",
+      label, Min(total), Median(total), Min(cpu), Min(region), Min(range), Min(temporal),
+      Min(outliers), Min(holes_d), Min(bilateral), Min(normals), Min(tri), Min(holes_m),
+      Min(texture), (long long)last.vertices, (long long)last.triangles);
 }
 
 }  // namespace
@@ -86,7 +95,7 @@ int main(int argc, char** argv) {
     if (!*more) break;
     frames.push_back(std::move(f));
   }
-  std::printf("%s: %zu frames, %d runs each, median ms (Haar compiled in: %s)\n",
+  std::printf("%s: %zu frames, %d runs each, minimum ms (Haar compiled in: %s)\n",
               (*source)->Describe().c_str(), frames.size(), runs,
               p25::capture::HaarAvailable() ? "yes" : "no");
   FaceOptions grid;

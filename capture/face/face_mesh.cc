@@ -9,8 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
-#include <unordered_map>
 
 #include "capture/image/png_io.h"
 
@@ -75,7 +73,8 @@ void OrganizedNormals(const Frame& f, const std::vector<int>& vid, const NormalO
       if (n < 3) continue;
       mean /= n;
       cov = cov / n - mean * mean.transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(cov);  // closed form for 3x3, several times faster than the iterative solver
       Eigen::Vector3d nn = es.eigenvectors().col(0);
       const V3& p = work->pos[id];
       if (nn.x() * p.x + nn.y() * p.y + nn.z() * p.z > 0) nn = -nn;
@@ -175,34 +174,37 @@ Status Gp3Triangulate(const Gp3Options& o, Work* work) {
 int64_t CloseHoles(const MeshHoleOptions& o, Work* work) {
   if (!o.enabled) return 0;
   auto key = [](int a, int b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
-  std::unordered_map<uint64_t, int> half;
-  half.reserve(work->tri.size() * 2);
+  std::vector<uint64_t> half;
+  half.reserve(work->tri.size());
   for (size_t t = 0; t < work->tri.size(); t += 3) {
-    for (int e = 0; e < 3; ++e) half[key(work->tri[t + e], work->tri[t + (e + 1) % 3])]++;
+    for (int e = 0; e < 3; ++e) half.push_back(key(work->tri[t + e], work->tri[t + (e + 1) % 3]));
   }
-  std::unordered_map<int, std::vector<int>> out;  // boundary half-edges by start vertex
-  for (const auto& [k, count] : half) {
+  std::sort(half.begin(), half.end());
+  // next[a]: the end of the one boundary half-edge leaving a; -1 none, -2 several (non-manifold).
+  const int nv = int(work->pos.size());
+  std::vector<int> next(nv, -1);
+  for (uint64_t k : half) {
     const int a = int(k >> 32), b = int(k & 0xffffffffu);
-    if (half.count(key(b, a)) == 0) out[a].push_back(b);
+    if (std::binary_search(half.begin(), half.end(), key(b, a))) continue;
+    next[a] = next[a] == -1 ? b : -2;
   }
   std::vector<std::vector<int>> loops;
-  std::unordered_map<int, bool> used;
-  for (const auto& [start, ends] : out) {
-    if (used[start] || ends.size() != 1) continue;
+  std::vector<uint8_t> used(nv, 0);
+  for (int start = 0; start < nv; ++start) {
+    if (used[start] || next[start] < 0) continue;
     std::vector<int> loop{start};
-    used[start] = true;
-    int cur = ends[0];
+    used[start] = 1;
+    int cur = next[start];
     bool closed = false;
-    while (int(loop.size()) <= 100000) {
+    while (true) {
       if (cur == start) {
         closed = true;
         break;
       }
-      auto it = out.find(cur);
-      if (it == out.end() || it->second.size() != 1 || used[cur]) break;
-      used[cur] = true;
+      if (next[cur] < 0 || used[cur]) break;
+      used[cur] = 1;
       loop.push_back(cur);
-      cur = it->second[0];
+      cur = next[cur];
     }
     if (closed && loop.size() >= 3) loops.push_back(std::move(loop));
   }

@@ -77,10 +77,12 @@ bool HaarAvailable() {
 #endif
 }
 
-StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions& options) {
+StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions& options,
+                                           const Box& roi) {
 #ifndef P25_CAPTURE_HAVE_OPENCV
   (void)frame;
   (void)options;
+  (void)roi;
   return UnsupportedError("face detection: this build has no OpenCV (libopencv-objdetect-dev)");
 #else
   P25_RETURN_IF_ERROR(frame.Validate("face detection"));
@@ -106,9 +108,13 @@ StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions
       slot = std::move(loaded);
     }
     cv::CascadeClassifier& cascade = *slot;
+    const Box area = roi.empty() ? Box{0, 0, frame.width() - 1, frame.height() - 1}
+                                 : PadBox(roi, 0, frame.width(), frame.height());
+    if (area.empty()) return std::vector<Box>();
     cv::Mat rgb(frame.height(), frame.width(), CV_8UC3, const_cast<uint8_t*>(frame.rgb.data()));
     cv::Mat gray;
-    cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+    cv::cvtColor(rgb(cv::Rect(area.x0, area.y0, area.width(), area.height())), gray,
+                 cv::COLOR_RGB2GRAY);
     cv::equalizeHist(gray, gray);
     std::vector<cv::Rect> found;
     cascade.detectMultiScale(gray, found, options.scale_factor, options.min_neighbors, 0,
@@ -117,7 +123,8 @@ StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions
               [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
     std::vector<Box> out;
     for (const cv::Rect& r : found) {
-      const double cx = r.x + 0.5 * r.width, cy = r.y + 0.5 * r.height - 0.1 * r.height;
+      const double cx = area.x0 + r.x + 0.5 * r.width,
+                   cy = area.y0 + r.y + 0.5 * r.height - 0.1 * r.height;
       const double hw = 0.5 * r.width * options.box_scale, hh = 0.5 * r.height * options.box_scale;
       Box b{int(std::floor(cx - hw)), int(std::floor(cy - hh)), int(std::ceil(cx + hw)),
             int(std::ceil(cy + hh))};
@@ -231,12 +238,18 @@ std::vector<uint8_t> RegionMaskInBox(const Frame& frame, const Box& box,
 }
 
 StatusOr<FaceRegion> FindFaceRegion(const Frame& frame, const FaceRegionOptions& options) {
+  StatusOr<HeadRegion> head = FindHeadFromDepth(frame, options.head);
   if (options.haar.enabled && HaarAvailable() && frame.has_rgb()) {
-    auto faces = DetectFacesHaar(frame, options.haar);
+    Box roi;  // empty: the whole frame
+    if (options.haar.search_near_head && head.ok()) {
+      roi = PadBox(head->box, std::max(head->box.width(), head->box.height()) / 2, frame.width(),
+                   frame.height());
+    }
+    auto faces = DetectFacesHaar(frame, options.haar, roi);
     if (faces.ok() && !faces->empty()) return FaceRegion{faces->front(), "haar"};
   }
-  P25_ASSIGN_OR_RETURN(HeadRegion head, FindHeadFromDepth(frame, options.head));
-  return FaceRegion{head.box, "depth-head"};
+  if (!head.ok()) return head.status();
+  return FaceRegion{head->box, "depth-head"};
 }
 
 }  // namespace p25::capture

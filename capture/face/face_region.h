@@ -37,13 +37,19 @@ struct HaarOptions {
   // The cascade's box covers brows to mouth; it is scaled about its centre by this factor (and
   // moved up by 10 % of its height) to take the whole face.
   double box_scale = 1.4;
+  // FindFaceRegion: search only the depth head box grown by half its size on every side (when the
+  // head finder found one): about 20x less work than the whole frame, and no false faces on the
+  // background.
+  bool search_near_head = true;
 };
 
 // True when this build has the OpenCV detector.
 bool HaarAvailable();
-// Faces found in frame.rgb (largest first). kUnsupported without OpenCV, kIo when the cascade file
-// cannot be loaded, kInvalidArgument when the frame has no RGB.
-StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions& options);
+// Faces found in frame.rgb inside `roi` (an empty box: the whole frame), largest first, in frame
+// pixels. kUnsupported without OpenCV, kIo when the cascade file cannot be loaded,
+// kInvalidArgument when the frame has no RGB.
+StatusOr<std::vector<Box>> DetectFacesHaar(const Frame& frame, const HaarOptions& options,
+                                           const Box& roi = Box());
 
 struct HeadFinderOptions {
   float max_depth_m = 3.0f;  // readings farther away are background
@@ -75,6 +81,9 @@ struct FaceRegion {
   Box box;
   std::string source;  // "haar" or "depth-head"
 };
+// The depth head finder first; then, with OpenCV, the cascade near the head (see
+// HaarOptions::search_near_head) or over the frame. A cascade face wins ("haar"), else the head
+// box ("depth-head"); the head finder's error when neither finds anything.
 StatusOr<FaceRegion> FindFaceRegion(const Frame& frame, const FaceRegionOptions& options);
 
 }  // namespace p25::capture

@@ -131,6 +131,10 @@ TEST(FaceDetectorTest, HaarIsOptionalAndFindsNoFaceOnACheckerboard) {
   }
   ASSERT_TRUE(faces.ok()) << faces.status().ToString();
   EXPECT_TRUE(faces->empty());
+  // A search box partly outside the frame is clipped to it.
+  auto clipped = DetectFacesHaar(f, HaarOptions(), Box{600, 400, 700, 500});
+  ASSERT_TRUE(clipped.ok()) << clipped.status().ToString();
+  EXPECT_TRUE(clipped->empty());
   HaarOptions missing;
   missing.cascade_path = "/nonexistent/cascade.xml";
   auto err = DetectFacesHaar(f, missing);
