@@ -278,8 +278,19 @@ FilterPipelineOptions DefaultFaceFilters() {
   return o;
 }
 
+Box CropBox(const Intrinsics& k, const Box& box) {
+  Box b = PadBox(box, 0, k.width, k.height);
+  if (b.empty()) return b;
+  // Each step widens the crop by one pixel, so this ends by the image size at the latest.
+  while (k.cx - b.x0 < -b.width() && b.x0 > 0) --b.x0;
+  while (k.cx - b.x0 > 2.0 * b.width() && b.x1 < k.width - 1) ++b.x1;
+  while (k.cy - b.y0 < -b.height() && b.y0 > 0) --b.y0;
+  while (k.cy - b.y0 > 2.0 * b.height() && b.y1 < k.height - 1) ++b.y1;
+  return b;
+}
+
 Frame CropFrame(const Frame& frame, const Box& box) {
-  const Box b = PadBox(box, 0, frame.width(), frame.height());
+  const Box b = CropBox(frame.intrinsics, box);
   Frame out;
   out.index = frame.index;
   out.timestamp = frame.timestamp;
@@ -338,7 +349,8 @@ StatusOr<FaceResult> ReconstructFace(const std::vector<Frame>& frames, const Fac
 
   // 2. Filters on a crop around the face.
   t0 = Clock::now();
-  const Box crop = PadBox(region.box, options.crop_margin_px, newest.width(), newest.height());
+  const Box crop = CropBox(newest.intrinsics, PadBox(region.box, options.crop_margin_px,
+                                                     newest.width(), newest.height()));
   std::vector<Frame> crops;
   crops.reserve(frames.size());
   for (const Frame& f : frames) crops.push_back(CropFrame(f, crop));

@@ -107,7 +107,11 @@ struct FaceResult {
 // of different sizes, bad options, no face region or too few points (< 100) for a mesh.
 StatusOr<FaceResult> ReconstructFace(const std::vector<Frame>& frames, const FaceOptions& options);
 
-// The frame's pixels inside `box` (clipped to the frame) as a frame of their own; the intrinsics'
+// `box` clipped to the image and, where needed, grown towards the principal point until the crop
+// passes Intrinsics::Validate (which wants the principal point within one image size of the
+// image): a small crop far off the optical centre would otherwise be refused by every filter.
+Box CropBox(const Intrinsics& intrinsics, const Box& box);
+// The frame's pixels inside CropBox(frame.intrinsics, box) as a frame of their own; the
 // principal point moves with the crop so back-projection is unchanged.
 Frame CropFrame(const Frame& frame, const Box& box);
 

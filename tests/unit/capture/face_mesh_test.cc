@@ -155,6 +155,17 @@ TEST(CropFrameTest, KeepsBackProjection) {
   EXPECT_EQ(c.depth_at(5, 7), f.depth_at(305, 207));
   EXPECT_EQ(c.rgb[(7 * 40 + 5) * 3 + 2], f.rgb[(207 * 640 + 305) * 3 + 2]);
   EXPECT_DOUBLE_EQ(c.intrinsics.cx + 300, f.intrinsics.cx);
+  // A small crop in a corner, far from the principal point, grows until its intrinsics are
+  // valid and still holds the box.
+  const Frame corner = CropFrame(f, Box{600, 10, 629, 39});
+  ASSERT_TRUE(corner.Validate("corner crop").ok()) << corner.Validate("corner crop").ToString();
+  const Box cb = CropBox(f.intrinsics, Box{600, 10, 629, 39});
+  EXPECT_LE(cb.x0, 600);
+  EXPECT_EQ(cb.x1, 629);
+  EXPECT_EQ(cb.y0, 10);
+  EXPECT_GE(cb.y1, 39);
+  EXPECT_EQ(corner.width(), cb.width());
+  EXPECT_EQ(corner.depth_at(629 - cb.x0, 0), f.depth_at(629, 10));
 }
 
 struct MeshView {
