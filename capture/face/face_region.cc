@@ -215,7 +215,7 @@ StatusOr<HeadRegion> FindHeadFromDepth(const Frame& frame, const HeadFinderOptio
 std::vector<uint8_t> RegionMaskInBox(const Frame& frame, const Box& box,
                                      const HeadFinderOptions& options) {
   std::vector<uint8_t> mask(frame.pixels(), 0);
-  if (frame.Validate("region mask").ok() == false || box.empty()) return mask;
+  if (!frame.Validate("region mask").ok() || box.empty()) return mask;
   std::vector<int> labels;
   const int n = LabelRegions(frame, options, &labels);
   std::vector<int64_t> inside(n, 0);
