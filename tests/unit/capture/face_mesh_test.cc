@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -298,6 +299,10 @@ TEST(FaceMeshTest, RejectsBadInput) {
   EXPECT_FALSE(ReconstructFace(frames, FaceOptions()).ok());
   frames = SceneFrames(0.001f);
   frames[0] = CropFrame(frames[0], Box{0, 0, 99, 99});
+  EXPECT_FALSE(ReconstructFace(frames, FaceOptions()).ok());
+  // No depth at all: no region.
+  frames = SceneFrames(0.001f);
+  for (Frame& f : frames) std::fill(f.depth.begin(), f.depth.end(), 0.0f);
   EXPECT_FALSE(ReconstructFace(frames, FaceOptions()).ok());
   frames = SceneFrames(0.001f);
   FaceOptions bad;
