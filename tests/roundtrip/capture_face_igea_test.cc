@@ -15,7 +15,9 @@
 #include "capture/face/mesh_raster.h"
 #include "capture/image/png_io.h"
 #include "metrics/mesh_distance.h"
+#include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
+#include "part25/scene_codec.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25::capture {
@@ -224,6 +226,36 @@ TEST_F(FaceIgeaTest, TheWritersTakeTheFaceScene) {
       EXPECT_EQ(back->textures[0].bytes, r->scene.textures[0].bytes) << ext;
     }
   }
+}
+
+TEST_F(FaceIgeaTest, TheMp4PathTakesTheFaceScene) {
+  // What p25enc does with a scene: Part 25 encode (SC3DMC mesh, PNG texture track, X3D
+  // description), mux, demux, decode; the face comes back within the quantization.
+  const Corpus& c = GetCorpus();
+  auto r = ReconstructFace(c.frames, FaceOptions());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  part25::SceneEncodeReport report;
+  auto file = part25::EncodeScene(r->scene, part25::SceneEncodeSettings(), &report);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  auto bytes = mp4::WritePart25File(*file);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  auto read = mp4::ReadPart25File(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  auto back = part25::DecodeScene(*read, DecodeLimits());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->textures.size(), 1u);
+  EXPECT_EQ(back->textures[0].bytes, r->scene.textures[0].bytes);
+  const metrics::TriangleMesh a = metrics::FlattenScene(r->scene, true);
+  const metrics::TriangleMesh b = metrics::FlattenScene(*back, true);
+  EXPECT_EQ(a.triangles.size(), b.triangles.size());
+  metrics::DistanceOptions dopt;
+  dopt.samples = 50000;
+  auto d = metrics::MeshDistance(a, b, dopt);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  std::printf("mp4: %zu bytes; decoded face within %.4f mm RMS (Hausdorff %.4f mm)\n",
+              bytes->size(), d->symmetric_rms() * 1000, d->symmetric_hausdorff() * 1000);
+  // Default 12-bit positions over the face's ~0.25 m box: a step of about 0.06 mm.
+  EXPECT_LT(d->symmetric_rms() * 1000, 0.1);
 }
 
 }  // namespace
