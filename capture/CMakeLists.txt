@@ -39,6 +39,14 @@ p25_library(p25_capture
 # PCL's and Eigen's headers are not -Wall -Wextra clean: include them as system headers.
 target_include_directories(p25_capture SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(p25_capture PRIVATE ${PCL_DEFINITIONS})
+# Eigen decides whether malloc is 16-byte aligned at compile time and says "no" under
+# -fsanitize=address (__SANITIZE_ADDRESS__), while Debian's PCL was built saying "yes": Eigen
+# containers that PCL's library fills and our code frees (GreedyProjectionTriangulation's
+# members) then go through two different allocators. Keep PCL's answer (glibc x86-64 malloc,
+# and ASan's, align to 16).
+if(P25_SANITIZE MATCHES "address")
+  target_compile_definitions(p25_capture PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 
 # Optional: OpenCV's Haar face detector (libopencv-objdetect-dev, libopencv-imgproc-dev; the
 # cascades come from opencv-data). Looked up by header and library, since the split Debian -dev
