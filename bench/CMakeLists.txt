@@ -32,4 +32,8 @@ if(TARGET p25_capture)
     target_include_directories(capture_sources_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_link_libraries(capture_sources_bench PRIVATE ${PCL_LIBRARIES})
   endif()
+  # capture/face: ReconstructFace speed per step (frames through capture::OpenSource).
+  add_executable(capture_face_bench capture_face_bench.cc)
+  target_link_libraries(capture_face_bench PRIVATE p25_capture)
+  target_compile_definitions(capture_face_bench PRIVATE P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
