@@ -48,7 +48,8 @@ constexpr double kNeckToPelvis = 0.197;     // Neck -> Pelvis, vertical
 constexpr double kTorsoDepthOffset = 0.07;  // torso surface -> its axis
 constexpr double kFootLen = 0.10;           // ankle -> toe tip capsule
 constexpr double kHandLen = 0.06;           // wrist -> hand capsule end
-constexpr double kRadTorso = 0.13;          // torso capsule radius at 1.75 m
+constexpr double kRadTorso = 0.10;          // radius of each of the two torso capsules at 1.75 m
+constexpr double kTorsoHalfGap = 0.03;      // their axes' distance from the body's centre line
 constexpr double kRadHead = 0.09;
 constexpr double kUpperBackFrac = 0.47;  // UpperBack between Pelvis and Neck
 // Fraction of a cylinder's radius by which its visible half's centroid lies in front of its axis
@@ -587,10 +588,11 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
                               {{kRightUpperArm, kRightElbow, kUpperArm * H, kRadUpperArm},
                                {kRightElbow, kRightHand, kForearm * H, kRadForearm},
                                {kRightHand, -1, kHandLen * H, kRadHand}}}};
-    // Three starts per chain: the previous frame's pose (relative to the chain's root), this
-    // frame's heuristic joints, and the limb hanging straight down; each is fitted and the chain
-    // keeps the best-scoring one.
-    constexpr int kStarts = 3;
+    // Four starts per chain: the previous frame's pose (relative to the chain's root), this
+    // frame's heuristic joints, the limb hanging straight down, and the upper bone down with the
+    // lower one towards the camera (arms only: forearms raised in front of the body); each is
+    // fitted and the chain keeps the best-scoring one.
+    constexpr int kStarts = 4;
     std::array<std::array<V3, kJointCount>, kStarts> Js;
     std::array<std::array<V3, 4>, kStarts> ends_s;
     Js.fill(J);
@@ -603,7 +605,8 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
         for (int k = 0; k < 2; ++k) {
           const Bone& bn = ch.bones[k];
           V3 d = from_last ? Sub(last_.cam[bn.to], last_.cam[bn.from]) : Sub(J[bn.to], J[bn.from]);
-          if (start == 2 || Norm(d) < 1e-6) d = Mul(up, -1);
+          if (start == 2 || (start == 3 && k == 0) || Norm(d) < 1e-6) d = Mul(up, -1);
+          if (start == 3 && k == 1 && c >= 2) d = Add(Mul(Unit(J[ch.root]), -1.0), Mul(up, -0.3));
           dirs[k] = Unit(d);
         }
         // Feet point down and towards the camera, hands continue the forearm.
@@ -625,19 +628,28 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
       return Norm(Sub(p, Add(a, Mul(ab, t))));
     };
     std::vector<int> owner(g.pts.size());
+    std::vector<float> resid(g.pts.size());
     // Fits all chains from J / end_dir; score[c] = points explained by chain c minus a penalty
     // per axis sample that projects off the person or in front of nothing (free space).
     auto fit = [&](std::array<V3, kJointCount>& J, std::array<V3, 4>& end_dir,
                    std::array<double, 4>* score) {
-      for (int it = 0; it < opt_.fit_iterations; ++it) {
+      std::array<double, 4> gain{};
+      // The last pass only scores.
+      for (int it = 0; it <= opt_.fit_iterations; ++it) {
+        const bool scoring = it == opt_.fit_iterations;
         const double assign_tol =
             it == 0 ? opt_.fit_first_assign_distance : opt_.fit_assign_distance;
         // Capsules: 0 torso, 1 head, 2 + 3c + k bone k of chain c.
-        V3 ends[14][2];
-        double rad[14];
-        ends[0][0] = J[kPelvis];
-        ends[0][1] = J[kNeck];
-        rad[0] = kRadTorso * H / 1.75;
+        // 14: the torso's second capsule; the torso is two parallel capsules side by side, as
+        // wide as the body and about as deep as a limb is long.
+        V3 ends[15][2];
+        double rad[15];
+        const V3 toff = Mul(lateral, kTorsoHalfGap * H);
+        ends[0][0] = Add(J[kPelvis], toff);
+        ends[0][1] = Add(J[kNeck], toff);
+        ends[14][0] = Sub(J[kPelvis], toff);
+        ends[14][1] = Sub(J[kNeck], toff);
+        rad[0] = rad[14] = kRadTorso * H / 1.75;
         ends[1][0] = J[kHead];
         ends[1][1] = head_centre_ok ? head_centre : J[kHead];
         rad[1] = kRadHead;
@@ -653,15 +665,33 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
         for (size_t i = 0; i < g.pts.size(); ++i) {
           int best = -1;
           double bd = assign_tol;
-          for (int k = 0; k < 14; ++k) {
+          double dk[15];
+          for (int k = 0; k < 15; ++k) {
             const double d = seg_dist(g.pts[i], ends[k][0], ends[k][1]) - rad[k];
+            dk[k] = d;
             if (d < bd) {
               bd = d;
               best = k;
             }
           }
           owner[i] = best;
+          resid[i] = float(std::max(0.0, bd));
+          if (scoring) {
+            // What chain c adds: how much closer it brings the point than every other capsule.
+            for (int c = 0; c < 4; ++c) {
+              double dc_min = 1e30, do_min = assign_tol;
+              for (int k = 0; k < 15; ++k) {
+                if (k >= 2 + 3 * c && k < 5 + 3 * c) {
+                  dc_min = std::min(dc_min, dk[k]);
+                } else {
+                  do_min = std::min(do_min, dk[k]);
+                }
+              }
+              gain[c] += std::max(0.0, do_min - std::max(0.0, dc_min)) / assign_tol;
+            }
+          }
         }
+        if (scoring) break;
         for (int c = 0; c < 4; ++c) {
           for (int k = 0; k < 3; ++k) {
             const Bone& bn = chains[c].bones[k];
@@ -711,9 +741,7 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
         }
       }
       for (int c = 0; c < 4; ++c) {
-        double sc = 0;
-        for (size_t i = 0; i < g.pts.size(); ++i)
-          sc += owner[i] >= 2 + 3 * c && owner[i] < 5 + 3 * c;
+        double sc = gain[c];
         for (int k = 0; k < 3; ++k) {
           const Bone& bn = chains[c].bones[k];
           const V3 A = J[bn.from];
@@ -736,6 +764,8 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
             // surface seen behind the bone's front.
             if ((!mask[px] && zo > 0) || (mask[px] && zo > q[2] + bn.radius + 0.05)) {
               sc -= opt_.fit_free_space_penalty;
+            } else if (mask[px] && zo > 0 && zo < q[2] - opt_.fit_hidden_depth) {
+              sc -= opt_.fit_hidden_penalty;  // hidden behind the person: possible, less likely
             }
           }
         }
@@ -761,7 +791,9 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
   J[kUpperBack] = Add(J[kPelvis], Mul(Sub(J[kNeck], J[kPelvis]), kUpperBackFrac));
   conf[kUpperBack] = std::min(conf[kPelvis], conf[kNeck]);
 
-  // One-euro filter.
+  // One-euro filter on the output only: the tracker's own state (the next frame's start) stays
+  // unfiltered, so that the filter's lag does not feed back into the fit.
+  std::array<V3, kJointCount> F = J;
   if (opt_.euro_min_cutoff > 0 && have_last_) {
     auto alpha = [&](double cutoff) {
       const double tau = 1.0 / (2 * M_PI * cutoff);
@@ -774,7 +806,7 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
         euro_dx_[j][c] = euro_dx_[j][c] + ad * (dx - euro_dx_[j][c]);
         const double cutoff = opt_.euro_min_cutoff + opt_.euro_beta * std::fabs(euro_dx_[j][c]);
         euro_x_[j][c] = euro_x_[j][c] + alpha(cutoff) * (J[j][c] - euro_x_[j][c]);
-        J[j][c] = euro_x_[j][c];
+        F[j][c] = euro_x_[j][c];
       }
     }
   } else {
@@ -804,6 +836,7 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
   out.person_found = true;
   last_ = out;
   have_last_ = true;
+  out.cam = F;
   return out;
 }
 

@@ -84,20 +84,22 @@ struct SkeletonOptions {
   // Extremity matching gate (m): an extremity farther than this from every prediction is new.
   double match_gate = 0.45;
   // One-euro filter (Casiez et al. 2012) per joint coordinate; min_cutoff <= 0 turns it off.
-  double euro_min_cutoff = 2.0;  // Hz
-  double euro_beta = 1.0;        // 1/m
-  double euro_d_cutoff = 1.0;    // Hz
+  double euro_min_cutoff = 0;  // Hz
+  double euro_beta = 1.0;      // 1/m
+  double euro_d_cutoff = 1.0;  // Hz
   // Pelvis from the torso below the head (else from the legs' hip estimates).
   bool pelvis_from_torso = true;
   // Articulated capsule fit of the limbs: iterations (0: heuristic joints only), the distance
   // beyond a capsule's surface up to which a point is assigned to it (m), and the fewest points
   // that move a bone.
   int fit_iterations = 3;
-  double fit_assign_distance = 0.05;
+  double fit_assign_distance = 0.08;
   double fit_first_assign_distance = 0.10;  // first iteration
   double fit_max_turn_deg = 25;             // largest turn of a bone per iteration
-  bool fit_mean_direction = true;           // mean of the points (else principal axis)
+  bool fit_mean_direction = false;          // mean of the points (else principal axis)
   double fit_free_space_penalty = 20;       // score per bone sample off the person
+  double fit_hidden_penalty = 10;           // per sample this far behind the person's surface
+  double fit_hidden_depth = 0.15;
   int fit_min_points = 8;
 };
 
