@@ -85,8 +85,17 @@ double PlaneSupport(const Frame& frame, const Plane& plane, const PeopleOptions&
   return valid ? double(on) / double(valid) : 0.0;
 }
 
+namespace {
+std::vector<Plane> FindPlanesImpl(const Frame& frame, const PeopleOptions& o);
+}  // namespace
+
 StatusOr<std::vector<Plane>> FindPlanes(const Frame& frame, const PeopleOptions& o) {
   P25_RETURN_IF_ERROR(frame.Validate("skeleton: FindPlanes"));
+  return FindPlanesImpl(frame, o);
+}
+
+namespace {
+std::vector<Plane> FindPlanesImpl(const Frame& frame, const PeopleOptions& o) {
   const int step = std::max(1, o.plane_sample_step);
   std::vector<P3> pts;
   for (int v = 0; v < frame.height(); v += step) {
@@ -150,10 +159,16 @@ StatusOr<std::vector<Plane>> FindPlanes(const Frame& frame, const PeopleOptions&
   }
   return planes;
 }
+}  // namespace
 
 StatusOr<PeopleResult> FindPeopleGivenPlanes(const Frame& frame, const std::vector<Plane>& planes,
                                              const PeopleOptions& o) {
   P25_RETURN_IF_ERROR(frame.Validate("skeleton: FindPeople"));
+  return FindPeopleInValidFrame(frame, planes, o);
+}
+
+StatusOr<PeopleResult> FindPeopleInValidFrame(const Frame& frame, const std::vector<Plane>& planes,
+                                              const PeopleOptions& o) {
   PeopleResult res;
   res.planes = planes;
   const double cos_tilt = std::cos(o.floor_max_tilt_deg * M_PI / 180.0);
@@ -272,8 +287,8 @@ StatusOr<PeopleResult> FindPeopleGivenPlanes(const Frame& frame, const std::vect
 }
 
 StatusOr<PeopleResult> FindPeople(const Frame& frame, const PeopleOptions& options) {
-  P25_ASSIGN_OR_RETURN(std::vector<Plane> planes, FindPlanes(frame, options));
-  return FindPeopleGivenPlanes(frame, planes, options);
+  P25_RETURN_IF_ERROR(frame.Validate("skeleton: FindPeople"));
+  return FindPeopleInValidFrame(frame, FindPlanesImpl(frame, options), options);
 }
 
 }  // namespace p25::capture

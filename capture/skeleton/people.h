@@ -75,6 +75,10 @@ StatusOr<std::vector<Plane>> FindPlanes(const Frame& frame, const PeopleOptions&
 StatusOr<PeopleResult> FindPeopleGivenPlanes(const Frame& frame, const std::vector<Plane>& planes,
                                              const PeopleOptions& options);
 
+// The same for a frame the caller has already validated (Frame::Validate).
+StatusOr<PeopleResult> FindPeopleInValidFrame(const Frame& frame, const std::vector<Plane>& planes,
+                                              const PeopleOptions& options);
+
 // FindPlanes + FindPeopleGivenPlanes. kInvalidArgument for a frame that fails Validate().
 StatusOr<PeopleResult> FindPeople(const Frame& frame, const PeopleOptions& options);
 

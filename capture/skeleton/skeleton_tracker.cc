@@ -254,10 +254,10 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
     }
   }
   if (replan) {
-    P25_ASSIGN_OR_RETURN(planes_, FindPlanes(frame, opt_.people));
+    P25_ASSIGN_OR_RETURN(planes_, FindPlanes(frame, opt_.people));  // validates again; rare
     planes_known_ = true;
   }
-  P25_ASSIGN_OR_RETURN(people_, FindPeopleGivenPlanes(frame, planes_, opt_.people));
+  P25_ASSIGN_OR_RETURN(people_, FindPeopleInValidFrame(frame, planes_, opt_.people));
   ++frames_;
   last_time_ = frame.timestamp;
 
@@ -662,12 +662,28 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
             rad[2 + 3 * c + k] = bn.radius;
           }
         }
+        // Boxes around the capsules (plus the assignment distance): a point outside one is
+        // farther than assign_tol from it.
+        double box[15][6];
+        for (int k = 0; k < 15; ++k) {
+          for (int a = 0; a < 3; ++a) {
+            const double m = rad[k] + assign_tol;
+            box[k][2 * a] = std::min(ends[k][0][a], ends[k][1][a]) - m;
+            box[k][2 * a + 1] = std::max(ends[k][0][a], ends[k][1][a]) + m;
+          }
+        }
         for (size_t i = 0; i < g.pts.size(); ++i) {
           int best = -1;
           double bd = assign_tol;
           double dk[15];
+          const V3& pt = g.pts[i];
           for (int k = 0; k < 15; ++k) {
-            const double d = seg_dist(g.pts[i], ends[k][0], ends[k][1]) - rad[k];
+            if (pt[0] < box[k][0] || pt[0] > box[k][1] || pt[1] < box[k][2] || pt[1] > box[k][3] ||
+                pt[2] < box[k][4] || pt[2] > box[k][5]) {
+              dk[k] = 1e30;
+              continue;
+            }
+            const double d = seg_dist(pt, ends[k][0], ends[k][1]) - rad[k];
             dk[k] = d;
             if (d < bd) {
               bd = d;
