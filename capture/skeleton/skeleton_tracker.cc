@@ -764,6 +764,21 @@ StatusOr<Joints16> SkeletonTracker::Process(const Frame& frame) {
           const V3 B = bn.to >= 0 ? J[bn.to] : Add(A, Mul(end_dir[c], bn.length));
           for (int t = 1; t <= 4; ++t) {
             const V3 q = Add(A, Mul(Sub(B, A), t / 4.0));
+            // Two limbs cannot share the same space: a sample inside another chain's capsule
+            // (the back leg fitted onto the front one) costs the same as free space.
+            for (int c2 = 0; c2 < 4; ++c2) {
+              if (c2 == c) continue;
+              bool inside = false;
+              for (int k2 = 0; k2 < 3 && !inside; ++k2) {
+                const Bone& b2 = chains[c2].bones[k2];
+                const V3 A2 = J[b2.from];
+                const V3 B2 = b2.to >= 0 ? J[b2.to] : Add(A2, Mul(end_dir[c2], b2.length));
+                inside =
+                    seg_dist(q, A2, B2) < opt_.fit_collision_fraction * (bn.radius + b2.radius);
+              }
+              if (inside && !(k == 0 && t == 1 && c2 / 2 == c / 2))
+                sc -= opt_.fit_free_space_penalty;
+            }
             if (q[2] <= 0.1) {
               sc -= opt_.fit_free_space_penalty;
               continue;

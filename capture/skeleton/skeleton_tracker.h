@@ -100,6 +100,9 @@ struct SkeletonOptions {
   double fit_free_space_penalty = 20;       // score per bone sample off the person
   double fit_hidden_penalty = 10;           // per sample this far behind the person's surface
   double fit_hidden_depth = 0.15;
+  // A bone sample closer to another limb's axis than this fraction of their radii' sum
+  // collides (costs fit_free_space_penalty).
+  double fit_collision_fraction = 1.2;
   int fit_min_points = 8;
 };
 
