@@ -48,6 +48,32 @@ inline bool ReadDepthPng(const std::string& path, Frame* f) {
   return ok;
 }
 
+// 8-bit grey PNG (gt/labels) -> bytes, row-major. False on any error.
+inline bool ReadGrayPng(const std::string& path, int* w, int* h, std::vector<uint8_t>* out) {
+  FILE* fp = std::fopen(path.c_str(), "rb");
+  if (!fp) return false;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(fp);
+    return false;
+  }
+  png_init_io(png, fp);
+  png_read_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
+  *w = int(png_get_image_width(png, info));
+  *h = int(png_get_image_height(png, info));
+  const bool ok = png_get_bit_depth(png, info) == 8 && png_get_channels(png, info) == 1;
+  if (ok) {
+    png_bytepp rows = png_get_rows(png, info);
+    out->resize(size_t(*w) * *h);
+    for (int v = 0; v < *h; ++v) std::copy(rows[v], rows[v] + *w, out->begin() + size_t(v) * *w);
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(fp);
+  return ok;
+}
+
 struct Sequence {
   std::vector<Frame> frames;
   std::vector<std::array<std::array<double, 3>, kJointCount>> gt;

@@ -1,0 +1,103 @@
+// capture/skeleton: plane removal and person segmentation (people.h) on the synthetic body
+// frames, checked against the noiseless part labels (gt/labels, used only to evaluate), and on
+// degenerate frames.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "capture/skeleton/people.h"
+#include "tests/testing/shared_data.h"
+#include "tests/unit/capture/skeleton_test_util.h"
+
+namespace p25::capture {
+namespace {
+
+TEST(SkeletonPeople, FindsFloorWallAndTheOnePerson) {
+  P25_REQUIRE_SHARED();
+  for (const char* name : {"body_cmu_01_01", "body_bandai_walk"}) {
+    const std::string dir = p25::testing::SharedPath(std::string("corpus/rgbd/synthetic/") + name);
+    testing::Sequence seq;
+    ASSERT_TRUE(testing::ReadSequence(dir, &seq, 12));
+    for (size_t f = 0; f < seq.frames.size(); f += 5) {
+      auto r = FindPeople(seq.frames[f], PeopleOptions{});
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      // gt/joints.json: floor n = (0, -1, 0) at y = 1 m, wall n = (0, 0, -1) at z = 4.2 m.
+      ASSERT_GE(r->floor, 0) << name;
+      const Plane& fl = r->planes[r->floor];
+      EXPECT_GT(-fl.n[1], 0.999);
+      EXPECT_NEAR(fl.d, 1.0, 0.02);
+      bool wall = false;
+      for (const Plane& p : r->planes) wall |= -p.n[2] > 0.999 && std::fabs(p.d - 4.2) < 0.05;
+      EXPECT_TRUE(wall) << name;
+      ASSERT_EQ(r->people.size(), 1u) << name << " frame " << f;
+      const PersonBlob& b = r->people[0];
+      EXPECT_GT(b.height, 1.3);
+      EXPECT_LT(b.height, 2.0);
+      // Overlap with the body silhouette (labels 1-14).
+      char label[64];
+      std::snprintf(label, sizeof label, "/gt/labels/%06zu.png", f);
+      int w = 0, h = 0;
+      std::vector<uint8_t> lab;
+      ASSERT_TRUE(testing::ReadGrayPng(dir + label, &w, &h, &lab));
+      ASSERT_EQ(size_t(w) * h, seq.frames[f].pixels());
+      size_t inter = 0, body_with_depth = 0;
+      for (int32_t a : b.pixels) inter += lab[a] >= 1 && lab[a] <= 14;
+      for (size_t i = 0; i < lab.size(); ++i) {
+        body_with_depth += lab[i] >= 1 && lab[i] <= 14 && seq.frames[f].depth[i] > 0;
+      }
+      const double precision = double(inter) / b.pixels.size();
+      const double recall = double(inter) / body_with_depth;
+      std::printf("%s frame %zu: %zu px, precision %.3f, recall %.3f, height %.3f m\n", name, f,
+                  b.pixels.size(), precision, recall, b.height);
+      EXPECT_GT(precision, 0.98);
+      EXPECT_GT(recall, 0.93);
+    }
+  }
+}
+
+TEST(SkeletonPeople, EmptyAndFlatFramesHaveNoPeople) {
+  Frame f;
+  f.intrinsics = KinectV1Intrinsics();
+  f.depth.assign(f.pixels(), 0.f);
+  auto r = FindPeople(f, PeopleOptions{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->people.empty());
+  EXPECT_TRUE(r->planes.empty());
+  // A single wall at 3 m.
+  f.depth.assign(f.pixels(), 3.f);
+  r = FindPeople(f, PeopleOptions{});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->people.empty());
+  ASSERT_EQ(r->planes.size(), 1u);
+  EXPECT_NEAR(r->planes[0].d, 3.0, 1e-6);
+}
+
+TEST(SkeletonPeople, RejectsAnInvalidFrame) {
+  Frame f;
+  f.intrinsics = KinectV1Intrinsics();
+  f.depth.assign(10, 1.f);  // wrong size
+  EXPECT_FALSE(FindPeople(f, PeopleOptions{}).ok());
+  f.depth.assign(f.pixels(), -1.f);  // negative depth
+  EXPECT_FALSE(FindPeople(f, PeopleOptions{}).ok());
+}
+
+TEST(SkeletonPeople, TrackerReportsNoPersonAndKeepsSize) {
+  Frame f;
+  f.intrinsics = KinectV1Intrinsics();
+  f.depth.assign(f.pixels(), 0.f);
+  SkeletonTracker t{SkeletonOptions{}};
+  auto r = t.Process(f);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->person_found);
+  Frame g;
+  g.intrinsics = KinectV1Intrinsics();
+  g.intrinsics.width = 320;
+  g.intrinsics.height = 240;
+  g.intrinsics.cx = 159.5;
+  g.intrinsics.cy = 119.5;
+  g.depth.assign(g.pixels(), 0.f);
+  EXPECT_FALSE(t.Process(g).ok());
+}
+
+}  // namespace
+}  // namespace p25::capture
