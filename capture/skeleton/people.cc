@@ -105,6 +105,7 @@ std::vector<Plane> FindPlanesImpl(const Frame& frame, const PeopleOptions& o) {
     }
   }
   const size_t total = pts.size();
+  const std::vector<P3> all = pts;
   std::vector<Plane> planes;
   std::mt19937 rng(o.seed);
   for (int k = 0; k < o.max_planes && pts.size() >= 3; ++k) {
@@ -112,9 +113,17 @@ std::vector<Plane> FindPlanesImpl(const Frame& frame, const PeopleOptions& o) {
     Plane best;
     size_t best_count = 0;
     for (int it = 0; it < o.ransac_iterations; ++it) {
-      const P3& a = pts[pick(rng)];
-      const P3& b = pts[pick(rng)];
-      const P3& c = pts[pick(rng)];
+      // Local triples (the points are in raster order: neighbours in the list are neighbours
+      // in the image) lie on one surface far more often than three points drawn from the whole
+      // frame, so a plane covering a tenth of the view is still found in a few hundred draws.
+      const size_t ia = pick(rng);
+      const long span = long(o.ransac_local_span);
+      std::uniform_int_distribution<long> off(-span, span);
+      const long ib = long(ia) + off(rng), ic = long(ia) + off(rng);
+      if (ib < 0 || ic < 0 || ib >= long(pts.size()) || ic >= long(pts.size())) continue;
+      const P3& a = pts[ia];
+      const P3& b = pts[size_t(ib)];
+      const P3& c = pts[size_t(ic)];
       const P3 ab{b[0] - a[0], b[1] - a[1], b[2] - a[2]};
       const P3 ac{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
       P3 n{ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
@@ -124,9 +133,19 @@ std::vector<Plane> FindPlanesImpl(const Frame& frame, const PeopleOptions& o) {
       Plane pl;
       pl.n = {n[0] / len, n[1] / len, n[2] / len};
       pl.d = -(pl.n[0] * a[0] + pl.n[1] * a[1] + pl.n[2] * a[2]);
+      Orient(&pl);
       size_t count = 0;
       for (const P3& p : pts) count += std::fabs(PlaneDist(pl, p)) < Tol(o, p[2]);
-      if (count > best_count) {
+      if (count <= best_count) continue;
+      // A floor or wall cannot be seen through: a plane with many points behind it (a row of
+      // people, a table top) is not one. Counted over every 4th of all points, including
+      // earlier planes'.
+      size_t behind = 0;
+      for (size_t i = 0; i < all.size(); i += 4) {
+        behind += PlaneDist(pl, all[i]) < -Tol(o, all[i][2]);
+      }
+      if (double(behind) > o.max_behind_fraction * double((all.size() + 3) / 4)) continue;
+      {
         best_count = count;
         best = pl;
       }
@@ -232,53 +251,119 @@ StatusOr<PeopleResult> FindPeopleInValidFrame(const Frame& frame, const std::vec
     comps[comp_of[r]].push_back(int32_t(a));
   }
   const Plane* floor = res.floor >= 0 ? &planes[res.floor] : nullptr;
-  for (auto& pix : comps) {
-    if (int64_t(pix.size()) < o.min_pixels) continue;
-    PersonBlob b;
-    b.x0 = w;
-    b.y0 = h;
-    b.x1 = -1;
-    b.y1 = -1;
-    double hmin = 1e30, hmax = -1e30;
-    // Horizontal extent: along the camera x axis projected off `up`.
-    P3 side{1, 0, 0};
-    {
-      const double dd = side[0] * res.up[0] + side[1] * res.up[1] + side[2] * res.up[2];
-      for (int i = 0; i < 3; ++i) side[i] -= dd * res.up[i];
-      const double n = std::sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]);
-      for (double& c : side) c /= n;
-    }
+  // Horizontal axis: the camera's x made perpendicular to `up`.
+  P3 side{1, 0, 0};
+  {
+    const double dd = side[0] * res.up[0] + side[1] * res.up[1] + side[2] * res.up[2];
+    for (int i = 0; i < 3; ++i) side[i] -= dd * res.up[i];
+    const double n = std::sqrt(side[0] * side[0] + side[1] * side[1] + side[2] * side[2]);
+    for (double& c : side) c /= n;
+  }
+  auto height_of = [&](const P3& p) {
+    return floor ? PlaneDist(*floor, p) : p[0] * res.up[0] + p[1] * res.up[1] + p[2] * res.up[2];
+  };
+  auto lateral_of = [&](const P3& p) { return p[0] * side[0] + p[1] * side[1] + p[2] * side[2]; };
+  auto point_of = [&](int32_t a) { return BackProject(k, a % w, a / w, frame.depth[a]); };
+
+  // People side by side touching each other form one component: split a component whose top
+  // profile (highest point per lateral bin) has several head peaks, at the lowest point of the
+  // profile between neighbouring peaks.
+  auto split = [&](std::vector<int32_t> pix) {
+    std::vector<std::vector<int32_t>> parts;
     double smin = 1e30, smax = -1e30;
-    P3 sum{0, 0, 0};
-    b.points.reserve(pix.size());
     for (int32_t a : pix) {
-      const int u = a % w, v = a / w;
-      const P3 p = BackProject(k, u, v, frame.depth[a]);
-      b.points.push_back({float(p[0]), float(p[1]), float(p[2])});
-      for (int i = 0; i < 3; ++i) sum[i] += p[i];
-      b.x0 = std::min(b.x0, u);
-      b.x1 = std::max(b.x1, u);
-      b.y0 = std::min(b.y0, v);
-      b.y1 = std::max(b.y1, v);
-      const double hh =
-          floor ? PlaneDist(*floor, p) : p[0] * res.up[0] + p[1] * res.up[1] + p[2] * res.up[2];
-      if (hh > hmax) {
-        hmax = hh;
-        b.head_top = p;
-      }
-      hmin = std::min(hmin, hh);
-      const double s = p[0] * side[0] + p[1] * side[1] + p[2] * side[2];
+      const double s = lateral_of(point_of(a));
       smin = std::min(smin, s);
       smax = std::max(smax, s);
     }
-    for (int i = 0; i < 3; ++i) b.centroid[i] = sum[i] / double(pix.size());
-    b.height = floor ? hmax : hmax - hmin;
-    // A person stands on the floor: the lowest point must be near it.
-    if (floor && hmin > 0.35) continue;
-    if (b.height < o.min_height || b.height > o.max_height) continue;
-    if (smax - smin > o.max_width) continue;
-    b.pixels = std::move(pix);
-    res.people.push_back(std::move(b));
+    const double bin = 0.02;
+    const int nb = int((smax - smin) / bin) + 1;
+    if (smax - smin < o.split_min_width || nb > 4096) {
+      parts.push_back(std::move(pix));
+      return parts;
+    }
+    std::vector<double> top(nb, -1e30);
+    for (int32_t a : pix) {
+      const P3 p = point_of(a);
+      const int bi = std::clamp(int((lateral_of(p) - smin) / bin), 0, nb - 1);
+      top[bi] = std::max(top[bi], height_of(p));
+    }
+    for (int i = 1; i < nb; ++i) top[i] = std::max(top[i], std::min(top[i - 1], top[i]));
+    // Peaks: bins highest within +-0.15 m, at least `split_prominence` above the lowest point
+    // between them and the neighbouring peak.
+    std::vector<int> peaks;
+    const int rad = int(0.15 / bin);
+    for (int i = 0; i < nb; ++i) {
+      bool is_max = top[i] > -1e29;
+      for (int j = std::max(0, i - rad); j <= std::min(nb - 1, i + rad) && is_max; ++j) {
+        is_max = top[j] < top[i] || (top[j] == top[i] && j >= i);
+      }
+      if (is_max) peaks.push_back(i);
+    }
+    std::vector<double> cuts;
+    for (size_t q = 1; q < peaks.size(); ++q) {
+      int lo = peaks[q - 1];
+      for (int j = peaks[q - 1]; j <= peaks[q]; ++j) {
+        if (top[j] < top[lo]) lo = j;
+      }
+      const double prom = std::min(top[peaks[q - 1]], top[peaks[q]]) - top[lo];
+      if (prom >= o.split_prominence) cuts.push_back(smin + (lo + 0.5) * bin);
+    }
+    if (cuts.empty()) {
+      parts.push_back(std::move(pix));
+      return parts;
+    }
+    parts.resize(cuts.size() + 1);
+    for (int32_t a : pix) {
+      const double s = lateral_of(point_of(a));
+      size_t part = 0;
+      while (part < cuts.size() && s > cuts[part]) ++part;
+      parts[part].push_back(a);
+    }
+    return parts;
+  };
+
+  for (auto& comp : comps) {
+    if (int64_t(comp.size()) < o.min_pixels) continue;
+    for (auto& pix : split(std::move(comp))) {
+      if (int64_t(pix.size()) < o.min_pixels) continue;
+      PersonBlob b;
+      b.x0 = w;
+      b.y0 = h;
+      b.x1 = -1;
+      b.y1 = -1;
+      double hmin = 1e30, hmax = -1e30, smin = 1e30, smax = -1e30;
+      P3 sum{0, 0, 0};
+      b.points.reserve(pix.size());
+      for (int32_t a : pix) {
+        const int u = a % w, v = a / w;
+        const P3 p = point_of(a);
+        b.points.push_back({float(p[0]), float(p[1]), float(p[2])});
+        for (int i = 0; i < 3; ++i) sum[i] += p[i];
+        b.x0 = std::min(b.x0, u);
+        b.x1 = std::max(b.x1, u);
+        b.y0 = std::min(b.y0, v);
+        b.y1 = std::max(b.y1, v);
+        const double hh = height_of(p);
+        if (hh > hmax) {
+          hmax = hh;
+          b.head_top = p;
+        }
+        hmin = std::min(hmin, hh);
+        const double s = lateral_of(p);
+        smin = std::min(smin, s);
+        smax = std::max(smax, s);
+      }
+      for (int i = 0; i < 3; ++i) b.centroid[i] = sum[i] / double(pix.size());
+      b.height = floor ? hmax : hmax - hmin;
+      // A person stands on the floor: the lowest point must be near it, unless the image cuts
+      // the person off at the bottom.
+      if (floor && hmin > o.max_foot_height && b.y1 < h - 1 - o.bottom_margin) continue;
+      if (b.height < o.min_height || b.height > o.max_height) continue;
+      if (smax - smin > o.max_width) continue;
+      b.pixels = std::move(pix);
+      res.people.push_back(std::move(b));
+    }
   }
   std::sort(res.people.begin(), res.people.end(), [](const PersonBlob& a, const PersonBlob& b) {
     return a.pixels.size() > b.pixels.size();

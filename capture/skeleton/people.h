@@ -18,7 +18,10 @@ namespace p25::capture {
 struct PeopleOptions {
   // Plane search (RANSAC on every `plane_sample_step`-th pixel in both directions).
   int plane_sample_step = 4;
-  int ransac_iterations = 150;
+  int ransac_iterations = 200;
+  // The second and third point of a RANSAC triple are drawn within this many sampled points of
+  // the first in raster order (about 6 image rows at the default sampling).
+  int ransac_local_span = 1000;
   // A point lies on a plane when its distance is below tol_abs + tol_z2 * z^2 (metres): the
   // Kinect's depth error grows with z^2 (3 sigma about 6 mm at 1 m).
   double plane_tol_abs = 0.01;
@@ -26,6 +29,9 @@ struct PeopleOptions {
   // A plane is kept when at least this fraction of the valid pixels lies on it.
   double min_plane_fraction = 0.08;
   int max_planes = 3;
+  // A plane with more than this fraction of the points behind it (beyond the tolerance, on the
+  // side away from the camera) is not a floor or wall and is not removed.
+  double max_behind_fraction = 0.01;
   // Floor: the plane whose normal is within this angle of the image's up direction (-y).
   double floor_max_tilt_deg = 35;
   // Depth-aware connectivity: neighbours connect when their depths differ by less than
@@ -38,6 +44,14 @@ struct PeopleOptions {
   double min_height = 1.0;
   double max_height = 2.3;
   double max_width = 1.6;
+  // With a floor, a person's lowest point is at most this high above it (unless the person
+  // reaches within bottom_margin pixels of the image's bottom edge: feet out of view).
+  double max_foot_height = 0.2;
+  int bottom_margin = 8;
+  // A component at least split_min_width wide (m) whose top profile has head peaks at least
+  // split_prominence (m) above the dip between them is split there (people side by side).
+  double split_min_width = 0.6;
+  double split_prominence = 0.15;
   // Readings outside [min_depth, max_depth] are ignored.
   double min_depth = 0.4;
   double max_depth = 8.0;

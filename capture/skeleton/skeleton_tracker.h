@@ -58,6 +58,7 @@ struct Joints16 {
 };
 
 struct SkeletonOptions {
+  SkeletonOptions() { people.max_foot_height = 0.6; }  // the tracked person may jump
   PeopleOptions people;
   // Geodesic analysis runs on every grid_step-th pixel of the person (2: 320x240 for Kinect).
   int grid_step = 2;
