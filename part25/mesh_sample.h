@@ -35,6 +35,9 @@ struct MeshSampleInfo {
   size_t sc3dmc_bytes = 0;   // size of the SC3DMC part
   size_t side_info_bytes = 0;
   uint64_t dropped_values = 0;  // unreferenced per-corner values that could not be carried
+  // When set, receives what DecodeMeshSample gives for the sample (the encoder decodes its own
+  // stream once anyway for an unwelded mesh's map, so a caller needing the decode asks here).
+  scene::Mesh* decoded = nullptr;
 };
 
 // Encodes the arrays of `mesh` (a stream-split payload mesh: faces, corners, attribute arrays
@@ -43,9 +46,15 @@ struct MeshSampleInfo {
 // come back with the file's own values (the map travels as an SC3DMC int attribute), without it
 // positions and indexed values come back renumbered in first-use order (the map is coded in the
 // side info, much smaller).
+// Which form EncodeMeshSample writes for a mesh with per-corner attributes (docs/bitstream.md
+// §2.1, §2.3): the smaller of the two, or one of them (the welded one only when the mesh
+// qualifies, else the unwelded one).
+enum class SampleForm { kSmallest, kUnwelded, kWelded };
+
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
                                                 codec::EncodeSettings settings,
-                                                MeshSampleInfo* info = nullptr);
+                                                MeshSampleInfo* info = nullptr,
+                                                SampleForm form = SampleForm::kSmallest);
 
 // Decodes a sample into a mesh with its attributes, faces and corner indices (metadata such as
 // id, name and material come from the scene description). Safe for untrusted input: every count

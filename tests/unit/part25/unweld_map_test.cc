@@ -174,7 +174,7 @@ TEST(UnweldMapSample, ComesBackRenumberedAndSmaller) {
   scene::Mesh m = ObjCube();
   codec::EncodeSettings st;
   MeshSampleInfo v2, v1;
-  auto coded = EncodeMeshSample(m, st, &v2);
+  auto coded = EncodeMeshSample(m, st, &v2, SampleForm::kUnwelded);
   ASSERT_TRUE(coded.ok()) << coded.status().ToString();
   codec::EncodeSettings keep = st;
   keep.keep_vertex_order = keep.keep_triangle_order = true;
@@ -204,6 +204,31 @@ TEST(UnweldMapSample, ComesBackRenumberedAndSmaller) {
   EXPECT_EQ(same->attributes[1].indices, m.attributes[1].indices);
 }
 
+TEST(UnweldMapSample, EncoderHandsBackExactlyWhatTheDecoderGives) {
+  // The encoder's own decode (MeshSampleInfo::decoded, used for skinned meshes' renumbering)
+  // must be the decoder's, in both vertex-order modes.
+  scene::Mesh m = ObjCube();
+  for (bool keep : {false, true}) {
+    codec::EncodeSettings st;
+    st.keep_vertex_order = st.keep_triangle_order = keep;
+    scene::Mesh mine;
+    MeshSampleInfo info;
+    info.decoded = &mine;
+    auto bytes = EncodeMeshSample(m, st, &info);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    ASSERT_FALSE(mine.corner_indices.empty());
+    EXPECT_EQ(mine.corner_indices, back->corner_indices);
+    EXPECT_EQ(mine.face_sizes, back->face_sizes);
+    ASSERT_EQ(mine.attributes.size(), back->attributes.size());
+    for (size_t a = 0; a < mine.attributes.size(); ++a) {
+      EXPECT_EQ(mine.attributes[a].floats, back->attributes[a].floats) << a;
+      EXPECT_EQ(mine.attributes[a].indices, back->attributes[a].indices) << a;
+    }
+  }
+}
+
 TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
   // A version 1 sample is a version 2 sample without flags bit2 (the map in the SC3DMC stream),
   // which is what the input vertex order writes.
@@ -220,7 +245,7 @@ TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->corner_indices, m.corner_indices);
   // Version 1 does not know bit2.
-  auto coded = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  auto coded = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kUnwelded);
   ASSERT_TRUE(coded.ok());
   std::vector<uint8_t> bad = *coded;
   bad[info.sc3dmc_bytes + 4] = 1;
@@ -231,7 +256,7 @@ TEST(UnweldMapSample, VersionOneSamplesStillDecode) {
 TEST(UnweldMapSample, HostileSideInfoFailsCleanly) {
   scene::Mesh m = ObjCube();
   MeshSampleInfo info;
-  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kUnwelded);
   ASSERT_TRUE(bytes.ok());
   const std::vector<uint8_t>& b = *bytes;
   ASSERT_TRUE(DecodeMeshSample(b.data(), b.size(), DecodeLimits()).ok());
@@ -250,7 +275,7 @@ TEST(UnweldMapSample, HostileSideInfoFailsCleanly) {
   longer.push_back(0);
   EXPECT_EQ(DecodeMeshSample(longer.data(), longer.size(), DecodeLimits()).status().code(),
             StatusCode::kCorruptData);
-  EXPECT_EQ(with(side + 4, 3).code(), StatusCode::kUnsupported);
+  EXPECT_EQ(with(side + 4, 4).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 4, 0).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 5, b[side + 5] | 8).code(), StatusCode::kCorruptData);
   Status no_unweld = with(side + 5, b[side + 5] & ~1);
