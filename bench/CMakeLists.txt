@@ -23,9 +23,7 @@ endif()
 
 # Skeleton extraction speed (capture/skeleton); needs capture/ (PCL, OpenNI2, libpng, libtiff).
 if(TARGET p25_capture)
-  find_package(PNG QUIET)
   add_executable(capture_skeleton_bench capture_skeleton_bench.cc)
-  target_link_libraries(capture_skeleton_bench PRIVATE p25_capture PNG::PNG)
-  target_include_directories(capture_skeleton_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(capture_skeleton_bench PRIVATE p25_capture)
   target_compile_definitions(capture_skeleton_bench PRIVATE P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

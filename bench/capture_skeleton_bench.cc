@@ -6,11 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "capture/skeleton/people.h"
 #include "capture/skeleton/skeleton_tracker.h"
-#include "tests/unit/capture/skeleton_test_util.h"
 
 namespace {
 
@@ -30,9 +31,26 @@ int main(int argc, char** argv) {
       dir = argv[i];
     }
   }
-  p25::capture::testing::Sequence seq;
-  if (!p25::capture::testing::ReadSequence(dir, &seq)) {
-    std::fprintf(stderr, "capture_skeleton_bench: cannot read %s\n", dir.c_str());
+  struct {
+    std::vector<p25::capture::Frame> frames;
+  } seq;
+  auto src = p25::capture::OpenSource("frames:" + dir, p25::capture::SourceOptions{});
+  if (!src.ok()) {
+    std::fprintf(stderr, "capture_skeleton_bench: %s\n", src.status().ToString().c_str());
+    return 2;
+  }
+  for (;;) {
+    p25::capture::Frame f;
+    auto more = (*src)->Next(&f);
+    if (!more.ok()) {
+      std::fprintf(stderr, "capture_skeleton_bench: %s\n", more.status().ToString().c_str());
+      return 2;
+    }
+    if (!*more) break;
+    seq.frames.push_back(std::move(f));
+  }
+  if (seq.frames.empty()) {
+    std::fprintf(stderr, "capture_skeleton_bench: no frames in %s\n", dir.c_str());
     return 2;
   }
   const auto& f0 = seq.frames[0];
