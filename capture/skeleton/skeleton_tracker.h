@@ -5,9 +5,11 @@
 // extremity are cross-sections of the limb ("contour midlines"), whose 3-D centroids pushed back
 // along the viewing ray by a part-dependent fraction of the limb radius (the surface is in front
 // of the bone) give points on the bone; joints sit at anthropometric arc lengths from the
-// extremity. Torso joints follow from hips, shoulders and head. Across frames the extremities are
-// matched to the previous ones (left/right stay consistent), missing limbs are predicted, and a
-// one-euro filter smooths every joint. docs/capture/skeleton.md describes each step.
+// extremity. Torso joints follow from the head and the torso below it. Each limb is then an
+// articulated chain of capsules fitted to the points from several starts (previous frame,
+// heuristic, rest poses), keeping the best-explaining one. Across frames the extremities are
+// matched to the previous ones (left/right stay consistent), missing limbs are predicted, and an
+// optional one-euro filter smooths the output. docs/capture/skeleton.md describes each step.
 //
 // Trusted input only (frames from a FrameSource, which validates them).
 #pragma once
