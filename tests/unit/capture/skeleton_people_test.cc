@@ -3,6 +3,7 @@
 // degenerate frames.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "capture/skeleton/people.h"
@@ -97,6 +98,44 @@ TEST(SkeletonPeople, TrackerReportsNoPersonAndKeepsSize) {
   g.intrinsics.cy = 119.5;
   g.depth.assign(g.pixels(), 0.f);
   EXPECT_FALSE(t.Process(g).ok());
+}
+
+}  // namespace
+}  // namespace p25::capture
+
+namespace p25::capture {
+namespace {
+
+// Odd input must not crash the tracker: random depth, a lone box, a frame full of holes.
+TEST(SkeletonPeople, TrackerSurvivesOddFrames) {
+  SkeletonTracker t{SkeletonOptions{}};
+  Frame f;
+  f.intrinsics = KinectV1Intrinsics();
+  uint32_t state = 12345;
+  auto rnd = [&]() {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) / double(1 << 24);
+  };
+  for (int k = 0; k < 6; ++k) {
+    f.index = k;
+    f.timestamp = k / 30.0;
+    f.depth.assign(f.pixels(), 0.f);
+    for (int v = 0; v < f.height(); ++v) {
+      for (int u = 0; u < f.width(); ++u) {
+        float z = 0;
+        if (k % 3 == 0) z = rnd() < 0.5 ? float(0.5 + 4 * rnd()) : 0.f;  // noise
+        if (k % 3 == 1) z = (v > 300 ? 1.0f / std::max(0.05f, (v - 239.5f) / 525) : 4.2f);
+        if (k % 3 == 1 && u > 280 && u < 360 && v > 100 && v < 420) z = 2.7f;  // a box
+        if (k % 3 == 2) z = ((u / 7 + v / 5) % 3 == 0) ? 2.5f : 0.f;           // holes
+        f.depth[size_t(v) * f.width() + u] = z;
+      }
+    }
+    auto r = t.Process(f);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    for (const auto& p : r->cam) {
+      for (double c : p) EXPECT_TRUE(std::isfinite(c));
+    }
+  }
 }
 
 }  // namespace
