@@ -167,6 +167,18 @@ TEST(SkeletonMotion, TrackedSequenceGivesAConsistentMotion) {
   dev /= tracked.size() * kJointCount;
   std::printf("rigid skeleton vs tracked joints: mean %.1f mm, max %.1f mm\n", dev * 1000,
               dev_max * 1000);
+  double err_t = 0, err_r = 0;
+  for (size_t f = 0; f < tracked.size(); ++f) {
+    for (int j = 0; j < kJointCount; ++j) {
+      err_t += Dist(tracked[f].cam[j], seq.gt[f][j]);
+      err_r += Dist((*rig)[f].cam[j], seq.gt[f][j]);
+    }
+  }
+  err_t /= tracked.size() * kJointCount;
+  err_r /= tracked.size() * kJointCount;
+  std::printf("mean error against gt: tracked %.1f mm, rigid %.1f mm\n", err_t * 1000,
+              err_r * 1000);
+  EXPECT_LT(err_r, 0.06);
   EXPECT_LT(dev, 0.02);
   for (int j = 1; j < kJointCount; ++j) {
     const int p = JointParents()[j];
