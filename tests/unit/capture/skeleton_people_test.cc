@@ -140,3 +140,31 @@ TEST(SkeletonPeople, TrackerSurvivesOddFrames) {
 
 }  // namespace
 }  // namespace p25::capture
+
+namespace p25::capture {
+namespace {
+
+// Real Kinect data: the five people of PCL's five_people.pcd (an organized cloud read through the
+// pcd: source), each one blob: the two shoulder-to-shoulder people in the middle must be split.
+TEST(SkeletonPeople, FivePeopleInThePclCloud) {
+  P25_REQUIRE_SHARED();
+  auto src = OpenSource("pcd:" + p25::testing::SharedPath("corpus/rgbd/pcl/five_people.pcd"), {});
+  ASSERT_TRUE(src.ok()) << src.status().ToString();
+  Frame f;
+  auto more = (*src)->Next(&f);
+  ASSERT_TRUE(more.ok() && *more) << more.status().ToString();
+  auto r = FindPeople(f, PeopleOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_GE(r->floor, 0);
+  EXPECT_EQ(r->people.size(), 5u);
+  for (const PersonBlob& b : r->people) {
+    std::printf("person: %zu px, box (%d, %d)-(%d, %d), height %.2f m, centroid z %.2f m\n",
+                b.pixels.size(), b.x0, b.y0, b.x1, b.y1, b.height, b.centroid[2]);
+    EXPECT_GT(b.height, 1.5);
+    EXPECT_LT(b.height, 2.0);
+    EXPECT_LT(b.x1 - b.x0, 200);  // one person each, not two
+  }
+}
+
+}  // namespace
+}  // namespace p25::capture
