@@ -37,3 +37,10 @@ if(TARGET p25_capture)
   target_link_libraries(capture_face_bench PRIVATE p25_capture)
   target_compile_definitions(capture_face_bench PRIVATE P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Skeleton extraction speed (capture/skeleton); needs capture/ (PCL, OpenNI2, libpng, libtiff).
+if(TARGET p25_capture)
+  add_executable(capture_skeleton_bench capture_skeleton_bench.cc)
+  target_link_libraries(capture_skeleton_bench PRIVATE p25_capture)
+  target_compile_definitions(capture_skeleton_bench PRIVATE P25_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
