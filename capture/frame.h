@@ -77,7 +77,7 @@ struct SourceOptions {
 // Opens a source from a spec:
 //   device          the first OpenNI2 device (live Kinect; depth registered to colour)
 //   device:URI      an OpenNI2 device by URI ("Dummy" is OpenNI2's software test device)
-//   oni:PATH        an OpenNI2 recording (experimental: see docs/capture.md)
+//   oni:PATH        an OpenNI2 recording (experimental: see docs/capture/sources.md)
 //   frames:DIR      a recorded frame folder (layout of ../shared/corpus/rgbd/synthetic)
 //   pcd:PATH        an organized .pcd cloud, or a folder of them (PCL grabber sequences)
 //   tiff:DIR        PCL ImageGrabber TIFF pairs (*_depth.tiff + *_rgb.tiff)

@@ -9,7 +9,10 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git xz-utils python3
   # libraries of the card
   libxml2-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenmesh-dev
-  libpcl-dev libopenni2-dev libglfw3-dev libglm-dev libgtest-dev
+  libpcl-dev libopenni2-dev libglfw3-dev libglm-dev libgtest-dev libpng-dev libtiff-dev
+  # capture/face: OpenCV's Haar face detector (optional at build time; the cascades are in
+  # opencv-data)
+  libopencv-objdetect-dev libopencv-imgproc-dev opencv-data
   libegl-dev libgl-dev libopengl-dev libosmesa6-dev
   # the player's headless path: Mesa's EGL (surfaceless platform) and llvmpipe driver
   libegl-mesa0 libgl1-mesa-dri
