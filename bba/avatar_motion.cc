@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "base/file_io.h"
+#include "bba/bvh_reader.h"
 #include "bba/scene_motion.h"
 
 namespace p25::bba {
@@ -63,6 +64,20 @@ Status DriveAvatar(const Motion& clip, const std::string& clip_name, const BoneM
   avatar->animations.push_back(std::move(anim));
   if (retargeted) *retargeted = std::move(moved);
   return Status::Ok();
+}
+
+Status DriveAvatarFromFiles(const std::string& clip_path, const std::string& map_path,
+                            scene::Scene* avatar, const DecodeLimits& limits,
+                            std::vector<std::string>* notes, Motion* retargeted) {
+  P25_ASSIGN_OR_RETURN(Motion clip, ReadBvhFile(clip_path, limits));
+  BoneMap map;
+  if (!map_path.empty()) {
+    P25_ASSIGN_OR_RETURN(map, ReadBoneMapFile(map_path, limits));
+  }
+  std::string name = clip_path.substr(clip_path.find_last_of('/') + 1);
+  name = name.substr(0, name.find_last_of('.'));
+  return DriveAvatar(clip, name, map_path.empty() ? nullptr : &map, avatar, limits, notes,
+                     retargeted);
 }
 
 }  // namespace p25::bba

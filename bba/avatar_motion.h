@@ -29,4 +29,10 @@ Status DriveAvatar(const Motion& clip, const std::string& clip_name, const BoneM
 // Reads and parses a bone-map file (ParseBoneMap), the file size bounded by limits.
 StatusOr<BoneMap> ReadBoneMapFile(const std::string& path, const DecodeLimits& limits);
 
+// DriveAvatar from files: the BVH clip at `clip_path` (its file name without the extension
+// names the animation) and the bone map at `map_path` ("": same names).
+Status DriveAvatarFromFiles(const std::string& clip_path, const std::string& map_path,
+                            scene::Scene* avatar, const DecodeLimits& limits,
+                            std::vector<std::string>* notes, Motion* retargeted);
+
 }  // namespace p25::bba

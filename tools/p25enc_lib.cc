@@ -158,16 +158,8 @@ StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimi
 Status ApplyMotion(const std::string& clip, const std::string& map_path, const DecodeLimits& limits,
                    scene::Scene* avatar, std::vector<std::string>* notes,
                    std::shared_ptr<const bba::Motion>* coded) {
-  P25_ASSIGN_OR_RETURN(bba::Motion source, bba::ReadBvhFile(clip, limits));
-  bba::BoneMap map;
-  if (!map_path.empty()) {
-    P25_ASSIGN_OR_RETURN(map, bba::ReadBoneMapFile(map_path, limits));
-  }
-  std::string name = clip.substr(clip.find_last_of('/') + 1);
-  name = name.substr(0, name.find_last_of('.'));
   bba::Motion moved;
-  P25_RETURN_IF_ERROR(bba::DriveAvatar(source, name, map_path.empty() ? nullptr : &map, avatar,
-                                       limits, notes, &moved));
+  P25_RETURN_IF_ERROR(bba::DriveAvatarFromFiles(clip, map_path, avatar, limits, notes, &moved));
   *coded = std::make_shared<const bba::Motion>(std::move(moved));
   return Status::Ok();
 }

@@ -6,7 +6,6 @@
 #include <cstdlib>
 
 #include "bba/avatar_motion.h"
-#include "bba/bvh_reader.h"
 #include "player/camera.h"
 #include "player/gl_context.h"
 #include "player/image_io.h"
@@ -232,17 +231,8 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
   if (!motion.empty()) {
     // The troll scenario: a clip retargeted onto the avatar (bba/avatar_motion.h).
     std::vector<std::string> notes;
-    Status driven = [&]() -> Status {
-      P25_ASSIGN_OR_RETURN(bba::Motion clip, bba::ReadBvhFile(motion, limits));
-      bba::BoneMap map;
-      if (!bone_map.empty()) {
-        P25_ASSIGN_OR_RETURN(map, bba::ReadBoneMapFile(bone_map, limits));
-      }
-      std::string name = motion.substr(motion.find_last_of('/') + 1);
-      name = name.substr(0, name.find_last_of('.'));
-      return bba::DriveAvatar(clip, name, bone_map.empty() ? nullptr : &map, &loaded->scene, limits,
-                              &notes, nullptr);
-    }();
+    Status driven =
+        bba::DriveAvatarFromFiles(motion, bone_map, &loaded->scene, limits, &notes, nullptr);
     if (!driven.ok()) {
       err << "p25play: " << driven.ToString() << "\n";
       return kExitError;

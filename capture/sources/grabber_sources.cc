@@ -38,72 +38,7 @@ StatusOr<std::vector<FramePaths>> PairFiles(const std::string& spec, const std::
   return out;
 }
 
-class GrabberSource : public FrameSource {
- public:
-  using Loader = StatusOr<Frame> (*)(const FramePaths&, const DecodeLimits&);
-  GrabberSource(std::string spec, std::vector<FramePaths> files, SourceOptions options,
-                Loader loader, Frame first)
-      : spec_(std::move(spec)),
-        files_(std::move(files)),
-        options_(options),
-        loader_(loader),
-        width_(first.width()),
-        height_(first.height()) {
-    std::vector<std::string> names;
-    for (const FramePaths& p : files_) names.push_back(p.depth);
-    times_ = SequenceTimestamps(names, nullptr);
-    cached_ = std::move(first);
-  }
-
-  StatusOr<bool> Next(Frame* frame) override {
-    if (next_ >= files_.size()) return false;
-    if (options_.max_frames >= 0 && int64_t(next_) >= options_.max_frames) return false;
-    Frame f;
-    if (next_ == 0 && have_cached_) {
-      f = std::move(cached_);
-      have_cached_ = false;
-    } else {
-      P25_ASSIGN_OR_RETURN(f, loader_(files_[next_], options_.limits));
-    }
-    if (f.width() != width_ || f.height() != height_) {
-      return CorruptDataError(files_[next_].depth + ": frame is " + std::to_string(f.width()) +
-                              "x" + std::to_string(f.height()) + ", the sequence's first is " +
-                              std::to_string(width_) + "x" + std::to_string(height_));
-    }
-    f.index = int64_t(next_);
-    f.timestamp = times_[next_];
-    *frame = std::move(f);
-    ++next_;
-    return true;
-  }
-
-  std::string Describe() const override {
-    return spec_ + " (" + std::to_string(files_.size()) + " frame" +
-           (files_.size() == 1 ? "" : "s") + ", " + std::to_string(width_) + "x" +
-           std::to_string(height_) + ")";
-  }
-  int64_t FrameCount() const override { return int64_t(files_.size()); }
-  Status Seek(int64_t index) override {
-    if (index < 0 || index >= int64_t(files_.size())) {
-      return InvalidArgumentError(Describe() + ": seek to frame " + std::to_string(index) +
-                                  " outside 0.." + std::to_string(files_.size()) + "-1");
-    }
-    next_ = size_t(index);
-    have_cached_ = false;
-    return Status::Ok();
-  }
-
- private:
-  std::string spec_;
-  std::vector<FramePaths> files_;
-  std::vector<double> times_;
-  SourceOptions options_;
-  Loader loader_;
-  int width_, height_;
-  Frame cached_;
-  bool have_cached_ = true;
-  size_t next_ = 0;
-};
+using Loader = StatusOr<Frame> (*)(const FramePaths&, const DecodeLimits&);
 
 Status CheckSameSize(const FramePaths& p, int dw, int dh, int cw, int ch) {
   if (dw != cw || dh != ch) {
@@ -196,14 +131,20 @@ std::string TagText(const std::string& block, const std::string& tag) {
 
 StatusOr<std::unique_ptr<FrameSource>> OpenGrabber(const std::string& spec, const std::string& dir,
                                                    const std::string& ext, bool need_xml,
-                                                   GrabberSource::Loader loader,
-                                                   const SourceOptions& options) {
+                                                   Loader loader, const SourceOptions& options) {
   P25_ASSIGN_OR_RETURN(std::vector<FramePaths> files, PairFiles(spec, dir, ext, need_xml));
   P25_RETURN_IF_ERROR(CheckLimit(files.size(), options.limits.max_frames, spec + " frames"));
   // The first frame is decoded now: it fixes the size and reports a broken sequence at open.
   P25_ASSIGN_OR_RETURN(Frame first, loader(files[0], options.limits));
-  return std::unique_ptr<FrameSource>(
-      new GrabberSource(spec, std::move(files), options, loader, std::move(first)));
+  std::vector<std::string> names;
+  for (const FramePaths& p : files) names.push_back(p.depth);
+  std::vector<double> times = SequenceTimestamps(names, nullptr);
+  const int width = first.width(), height = first.height();
+  const DecodeLimits limits = options.limits;
+  return std::unique_ptr<FrameSource>(new FileSequenceSource(
+      spec, std::move(names), std::move(times), options, width, height,
+      [files = std::move(files), loader, limits](size_t i) { return loader(files[i], limits); },
+      std::move(first)));
 }
 
 }  // namespace

@@ -589,65 +589,6 @@ StatusOr<Frame> PcdCloudToFrame(const PcdCloud& cloud, const std::string& what,
   return f;
 }
 
-namespace {
-
-class PcdSource : public FrameSource {
- public:
-  PcdSource(std::string spec_path, std::vector<std::string> files, std::vector<double> times,
-            SourceOptions options, int width, int height)
-      : spec_path_(std::move(spec_path)),
-        files_(std::move(files)),
-        times_(std::move(times)),
-        options_(options),
-        width_(width),
-        height_(height) {}
-
-  StatusOr<bool> Next(Frame* frame) override {
-    if (next_ >= files_.size()) return false;
-    if (options_.max_frames >= 0 && int64_t(next_) >= options_.max_frames) return false;
-    const std::string& path = files_[next_];
-    P25_ASSIGN_OR_RETURN(PcdCloud cloud, ReadPcd(path, options_.limits));
-    P25_ASSIGN_OR_RETURN(Frame f, PcdCloudToFrame(cloud, path));
-    if (f.width() != width_ || f.height() != height_) {
-      return CorruptDataError(path + ": frame is " + std::to_string(f.width()) + "x" +
-                              std::to_string(f.height()) + ", the sequence's first is " +
-                              std::to_string(width_) + "x" + std::to_string(height_));
-    }
-    f.index = int64_t(next_);
-    f.timestamp = times_[next_];
-    *frame = std::move(f);
-    ++next_;
-    return true;
-  }
-
-  std::string Describe() const override {
-    return "pcd:" + spec_path_ + " (" + std::to_string(files_.size()) + " frame" +
-           (files_.size() == 1 ? "" : "s") + ", " + std::to_string(width_) + "x" +
-           std::to_string(height_) + ")";
-  }
-
-  int64_t FrameCount() const override { return int64_t(files_.size()); }
-
-  Status Seek(int64_t index) override {
-    if (index < 0 || index >= int64_t(files_.size())) {
-      return InvalidArgumentError(Describe() + ": seek to frame " + std::to_string(index) +
-                                  " outside 0.." + std::to_string(files_.size()) + "-1");
-    }
-    next_ = size_t(index);
-    return Status::Ok();
-  }
-
- private:
-  std::string spec_path_;
-  std::vector<std::string> files_;
-  std::vector<double> times_;
-  SourceOptions options_;
-  int width_, height_;
-  size_t next_ = 0;
-};
-
-}  // namespace
-
 StatusOr<std::unique_ptr<FrameSource>> OpenPcdSource(const std::string& path,
                                                      const SourceOptions& options) {
   std::vector<std::string> files;
@@ -675,8 +616,13 @@ StatusOr<std::unique_ptr<FrameSource>> OpenPcdSource(const std::string& path,
                                 std::to_string(kMaxFrameSide) + " on a side");
   }
   std::vector<double> times = SequenceTimestamps(files, nullptr);
-  return std::unique_ptr<FrameSource>(
-      new PcdSource(path, files, times, options, int(h.width), int(h.height)));
+  const DecodeLimits limits = options.limits;
+  auto load = [files, limits](size_t i) -> StatusOr<Frame> {
+    P25_ASSIGN_OR_RETURN(PcdCloud cloud, ReadPcd(files[i], limits));
+    return PcdCloudToFrame(cloud, files[i]);
+  };
+  return std::unique_ptr<FrameSource>(new FileSequenceSource(
+      "pcd:" + path, files, std::move(times), options, int(h.width), int(h.height), load));
 }
 
 }  // namespace p25::capture

@@ -110,4 +110,53 @@ std::vector<double> SequenceTimestamps(const std::vector<std::string>& paths, bo
   return t;
 }
 
+FileSequenceSource::FileSequenceSource(std::string spec, std::vector<std::string> names,
+                                       std::vector<double> times, SourceOptions options, int width,
+                                       int height, Loader load, std::optional<Frame> first)
+    : spec_(std::move(spec)),
+      names_(std::move(names)),
+      times_(std::move(times)),
+      options_(std::move(options)),
+      width_(width),
+      height_(height),
+      load_(std::move(load)),
+      cached_(std::move(first)) {}
+
+StatusOr<bool> FileSequenceSource::Next(Frame* frame) {
+  if (next_ >= names_.size()) return false;
+  if (options_.max_frames >= 0 && int64_t(next_) >= options_.max_frames) return false;
+  Frame f;
+  if (next_ == 0 && cached_) {
+    f = std::move(*cached_);
+    cached_.reset();
+  } else {
+    P25_ASSIGN_OR_RETURN(f, load_(next_));
+  }
+  if (f.width() != width_ || f.height() != height_) {
+    return CorruptDataError(names_[next_] + ": frame is " + std::to_string(f.width()) + "x" +
+                            std::to_string(f.height()) + ", the sequence's first is " +
+                            std::to_string(width_) + "x" + std::to_string(height_));
+  }
+  f.index = int64_t(next_);
+  f.timestamp = times_[next_];
+  *frame = std::move(f);
+  ++next_;
+  return true;
+}
+
+std::string FileSequenceSource::Describe() const {
+  return spec_ + " (" + std::to_string(names_.size()) + " frame" + (names_.size() == 1 ? "" : "s") +
+         ", " + std::to_string(width_) + "x" + std::to_string(height_) + ")";
+}
+
+Status FileSequenceSource::Seek(int64_t index) {
+  if (index < 0 || index >= int64_t(names_.size())) {
+    return InvalidArgumentError(Describe() + ": seek to frame " + std::to_string(index) +
+                                " outside 0.." + std::to_string(names_.size()) + "-1");
+  }
+  next_ = size_t(index);
+  cached_.reset();
+  return Status::Ok();
+}
+
 }  // namespace p25::capture
