@@ -76,12 +76,6 @@ bool ParseCount(const std::string& s, long* out) {
   return true;
 }
 
-std::string Extension(const std::string& path) {
-  std::string e = FileExtension(path);
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
 class Progress {
  public:
   Progress(bool on, std::ostream& err) : on_(on), tty_(::isatty(2)), err_(err) {}
@@ -163,7 +157,7 @@ void DrawFace(const capture::FaceResult& r, const Frame& frame, capture::Image* 
 }
 
 Status WriteScene(const scene::Scene& sc, const std::string& path) {
-  if (Extension(path) == "mp4") {
+  if (FileExtension(path) == "mp4") {
     P25_ASSIGN_OR_RETURN(mp4::Part25File file,
                          part25::EncodeScene(sc, part25::SceneEncodeSettings()));
     return mp4::WritePart25FileToPath(file, path);
@@ -173,7 +167,7 @@ Status WriteScene(const scene::Scene& sc, const std::string& path) {
 }
 
 Status WriteMotion(const bba::Motion& m, const std::string& path) {
-  const std::string ext = Extension(path);
+  const std::string ext = FileExtension(path);
   if (ext == "bvh") return bba::WriteBvh(m, path);
   if (ext == "bba") {
     P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, bba::EncodeBba(m, bba::BbaEncodeOptions()));
@@ -271,16 +265,16 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
     err << "p25capture: nothing to do: give --face, --motion, --joints, --record or --preview\n";
     return kExitUsage;
   }
-  for (const std::string& o : {face_out}) {
-    const std::string e = Extension(o);
-    if (!o.empty() && e != "x3d" && e != "dae" && e != "gltf" && e != "glb" && e != "ply" &&
-        e != "obj" && e != "mp4") {
-      err << "p25capture: --face " << o << ": use .x3d .dae .gltf .glb .ply .obj or .mp4\n";
+  if (!face_out.empty()) {
+    const std::string e = FileExtension(face_out);
+    if (e != "x3d" && e != "dae" && e != "gltf" && e != "glb" && e != "ply" && e != "obj" &&
+        e != "mp4") {
+      err << "p25capture: --face " << face_out << ": use .x3d .dae .gltf .glb .ply .obj or .mp4\n";
       return kExitUsage;
     }
   }
   if (!motion_out.empty()) {
-    const std::string e = Extension(motion_out);
+    const std::string e = FileExtension(motion_out);
     if (e != "bvh" && e != "bba" && e != "mp4") {
       err << "p25capture: --motion " << motion_out << ": use .bvh, .bba or .mp4\n";
       return kExitUsage;

@@ -7,6 +7,7 @@
 
 #include "base/file_io.h"
 #include "capture/image/png_io.h"
+#include "capture/sources/sequence_files.h"
 
 namespace p25::capture {
 namespace {
@@ -65,60 +66,6 @@ bool SafeRelativePath(const std::string& p) {
   }
   return true;
 }
-
-class FrameFolderSource : public FrameSource {
- public:
-  FrameFolderSource(std::string dir, Intrinsics k, double scale, std::vector<FrameListEntry> list,
-                    SourceOptions options)
-      : dir_(std::move(dir)),
-        intrinsics_(k),
-        depth_scale_(scale),
-        list_(std::move(list)),
-        options_(std::move(options)) {}
-
-  StatusOr<bool> Next(Frame* frame) override {
-    if (next_ >= int64_t(list_.size())) return false;
-    if (options_.max_frames >= 0 && delivered_ >= options_.max_frames) return false;
-    const FrameListEntry& e = list_[next_];
-    std::vector<uint8_t> depth_bytes, rgb_bytes;
-    const std::string depth_path = dir_ + "/" + e.depth_path;
-    P25_RETURN_IF_ERROR(ReadFileBytes(depth_path, options_.limits.max_input_bytes, &depth_bytes));
-    if (!e.rgb_path.empty()) {
-      P25_RETURN_IF_ERROR(
-          ReadFileBytes(dir_ + "/" + e.rgb_path, options_.limits.max_input_bytes, &rgb_bytes));
-    }
-    P25_ASSIGN_OR_RETURN(
-        *frame, DecodeFramePngs(intrinsics_, depth_scale_, depth_bytes.data(), depth_bytes.size(),
-                                rgb_bytes.empty() ? nullptr : rgb_bytes.data(), rgb_bytes.size(),
-                                dir_ + " frame " + std::to_string(next_), options_.limits));
-    frame->index = next_;
-    frame->timestamp = e.timestamp;
-    ++next_;
-    ++delivered_;
-    return true;
-  }
-
-  std::string Describe() const override {
-    return "frames:" + dir_ + " (" + std::to_string(list_.size()) + " frames, " +
-           std::to_string(intrinsics_.width) + "x" + std::to_string(intrinsics_.height) + ")";
-  }
-  int64_t FrameCount() const override { return int64_t(list_.size()); }
-  Status Seek(int64_t index) override {
-    if (index < 0 || index >= int64_t(list_.size())) {
-      return InvalidArgumentError(Describe() + ": no frame " + std::to_string(index));
-    }
-    next_ = index;
-    return Status::Ok();
-  }
-
- private:
-  std::string dir_;
-  Intrinsics intrinsics_;
-  double depth_scale_;
-  std::vector<FrameListEntry> list_;
-  SourceOptions options_;
-  int64_t next_ = 0, delivered_ = 0;
-};
 
 }  // namespace
 
@@ -246,8 +193,29 @@ StatusOr<std::unique_ptr<FrameSource>> OpenFrameFolder(const std::string& dir,
   P25_ASSIGN_OR_RETURN(
       std::vector<FrameListEntry> list,
       ParseFrameList(std::string(bytes.begin(), bytes.end()), fpath, options.limits.max_frames));
-  return std::unique_ptr<FrameSource>(
-      new FrameFolderSource(dir, k, scale, std::move(list), options));
+  std::vector<std::string> names;
+  std::vector<double> times;
+  for (const FrameListEntry& e : list) {
+    names.push_back(dir + "/" + e.depth_path);
+    times.push_back(e.timestamp);
+  }
+  auto load = [dir, k, scale, list = std::move(list),
+               limits = options.limits](size_t i) -> StatusOr<Frame> {
+    const FrameListEntry& e = list[i];
+    std::vector<uint8_t> depth_bytes, rgb_bytes;
+    P25_RETURN_IF_ERROR(
+        ReadFileBytes(dir + "/" + e.depth_path, limits.max_input_bytes, &depth_bytes));
+    if (!e.rgb_path.empty()) {
+      P25_RETURN_IF_ERROR(
+          ReadFileBytes(dir + "/" + e.rgb_path, limits.max_input_bytes, &rgb_bytes));
+    }
+    return DecodeFramePngs(k, scale, depth_bytes.data(), depth_bytes.size(),
+                           rgb_bytes.empty() ? nullptr : rgb_bytes.data(), rgb_bytes.size(),
+                           dir + " frame " + std::to_string(i), limits);
+  };
+  return std::unique_ptr<FrameSource>(new FileSequenceSource("frames:" + dir, std::move(names),
+                                                             std::move(times), options, k.width,
+                                                             k.height, std::move(load)));
 }
 
 }  // namespace p25::capture
