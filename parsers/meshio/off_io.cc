@@ -1,6 +1,7 @@
 #include "parsers/meshio/off_io.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "base/file_io.h"
@@ -184,6 +185,14 @@ class OffReader {
       P25_RETURN_IF_ERROR(ParseLine(b, e, Where(lines), 1u << 20, &lv));
       if (lv.v.empty() || !lv.integral[0] || lv.v[0] < 0) {
         return CorruptDataError(Where(lines) + ": face must start with its vertex count");
+      }
+      // The count is compared as a double first: converting one beyond the line's value count
+      // (up to 2^64 and past it) to an integer is undefined.
+      if (lv.v[0] > static_cast<double>(lv.v.size() - 1)) {
+        char said[32];
+        std::snprintf(said, sizeof said, "%.0f", lv.v[0]);
+        return CorruptDataError(Where(lines) + ": face says " + said + " vertices but has " +
+                                std::to_string(lv.v.size() - 1));
       }
       uint64_t cnt = static_cast<uint64_t>(lv.v[0]);
       if (lv.v.size() < cnt + 1) {

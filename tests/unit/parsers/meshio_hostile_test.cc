@@ -189,6 +189,13 @@ TEST(OffHostile, Errors) {
               StatusCode::kCorruptData, "vertex has 2 values");
   ExpectError(Parse(ReadOff, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "t.off"),
               StatusCode::kCorruptData, "face says 4 vertices but has 3");
+  // CI fuzz find (session 5): a face count beyond 2^64 was converted to an integer (UB).
+  ExpectError(
+      Parse(ReadOff, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1180591620717411303424 0 4\n", "t.off"),
+      StatusCode::kCorruptData, "t.off:6: face says 1180591620717411303424 vertices but has 2");
+  ExpectError(
+      Parse(ReadOff, "OFF 0 4\n000000\r000888700000008887000088 0 4\n01\r\r\r0008887", "t.off"),
+      StatusCode::kCorruptData, "vertices but has 2");
   ExpectError(Parse(ReadOff, "OFF\n-3 1 0\n", "t.off"), StatusCode::kCorruptData,
               "not a non-negative integer");
   ExpectError(Parse(ReadOff, "4OFF\n1 0 0\n0 0 0 0\n", "t.off"), StatusCode::kUnsupported, "4OFF");
