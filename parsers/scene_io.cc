@@ -22,7 +22,7 @@ using scene::SourceFormat;
 
 SourceFormat DetectFormat(const std::string& path, const uint8_t* head, size_t size) {
   std::string ext = FileExtension(path);
-  if (ext == "dae") return SourceFormat::kCollada;
+  if (ext == "dae" || ext == "zae") return SourceFormat::kCollada;
   if (ext == "x3d") return SourceFormat::kX3d;
   if (ext == "xmt" || ext == "xmta") return SourceFormat::kXmt;
   if (ext == "gltf") return SourceFormat::kGltf;
@@ -33,6 +33,7 @@ SourceFormat DetectFormat(const std::string& path, const uint8_t* head, size_t s
   if (ext == "mp4") return SourceFormat::kMp4;
   std::string s(reinterpret_cast<const char*>(head), std::min<size_t>(size, 512));
   if (size >= 4 && std::memcmp(head, "glTF", 4) == 0) return SourceFormat::kGlb;
+  if (size >= 4 && std::memcmp(head, "PK\x03\x04", 4) == 0) return SourceFormat::kCollada;  // .zae
   if (s.rfind("ply", 0) == 0) return SourceFormat::kPly;
   if (s.find("<COLLADA") != std::string::npos) return SourceFormat::kCollada;
   if (s.find("<X3D") != std::string::npos) return SourceFormat::kX3d;
@@ -66,7 +67,8 @@ StatusOr<scene::Scene> ReadScene(const std::string& path, const ReadOptions& opt
   P25_RETURN_IF_ERROR(ReadFileBytes(path, options.limits.max_input_bytes, &bytes));
   SourceFormat f = DetectFormat(path, bytes.data(), bytes.size());
   if (f == SourceFormat::kUnknown) {
-    return UnsupportedError(path + ": unknown scene format (expected .dae, .x3d, .xmt, .gltf, "
+    return UnsupportedError(path +
+                            ": unknown scene format (expected .dae, .zae, .x3d, .xmt, .gltf, "
                             ".glb, .obj, .ply or .off)");
   }
   return ReadSceneFromMemory(bytes.data(), bytes.size(), path, f, options, report);

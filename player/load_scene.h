@@ -1,7 +1,7 @@
 // p25 player: opening what p25play is given. An MPEG-4 Part 25 MP4 is rebuilt straight from its
 // streams (part25::DecodeSceneFile: the scene description is parsed once, every mesh and texture
 // comes from its elementary stream into memory; no XML is written); any other file goes through
-// the plain scene readers (parsers/scene_io.h: .dae .x3d .xmt .gltf .glb .obj .ply .off).
+// the plain scene readers (parsers/scene_io.h: .dae .zae .x3d .xmt .gltf .glb .obj .ply .off).
 // Safe for untrusted input (both paths are hardened, SECURITY.md); errors name the file.
 #pragma once
 

@@ -13,6 +13,7 @@
 
 #include "base/file_io.h"
 #include "parsers/collada/collada_common.h"
+#include "parsers/collada/zae_reader.h"
 #include "parsers/common/resolver.h"
 #include "parsers/common/xml_util.h"
 
@@ -558,7 +559,7 @@ StatusOr<int> Reader::ImageTexture(xmlNode* image) {
     if (t.uri == t.stream_url) t.uri.clear();
   }
   if (options_.load_textures && (t.stream_url.empty() || !t.uri.empty())) {
-    LoadTextureBytes(path_, limits_, &t, report_);
+    LoadTextureBytes(path_, limits_, &t, report_, options_.read_resource);
   }
   if (t.mime_type.empty() && !t.uri.empty()) t.mime_type = SniffImageMime(t.bytes, t.uri);
   int index = static_cast<int>(scene_.textures.size());
@@ -1875,8 +1876,7 @@ Status Reader::ReadAnimations(xmlNode* lib) {
 
 StatusOr<scene::Scene> Reader::Run(const uint8_t* data, size_t size) {
   if (size >= 4 && data[0] == 'P' && data[1] == 'K' && data[2] == 3 && data[3] == 4) {
-    return UnsupportedError(file_ + ": zipped COLLADA (.zae) is not supported; unzip it and read "
-                            "the .dae inside");
+    return UnsupportedError(file_ + ": a ZIP archive inside a .zae is not read");
   }
   P25_ASSIGN_OR_RETURN(XmlDocPtr doc, ParseXml(data, size, file_, limits_));
   xmlNode* root = xmlDocGetRootElement(doc.get());
@@ -2012,6 +2012,7 @@ StatusOr<scene::Scene> ReadCollada(const uint8_t* data, size_t size, const std::
                                    const ReadOptions& options, scene::ReadReport* report) {
   scene::ReadReport local;
   scene::ReadReport* r = report ? report : &local;
+  if (IsZip(data, size)) return ReadZae(data, size, path, options, r);
   Reader reader(path, options, r);
   return reader.Run(data, size);
 }

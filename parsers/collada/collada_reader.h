@@ -27,7 +27,7 @@
 //    channels resolved to a node and transform op where the target names one).
 // Kept as Extras: library_lights/cameras/animation_clips/physics..., other visual scenes,
 // instance_camera/instance_light/<extra> on nodes, <extra> on geometries and effects.
-// .zae (zipped COLLADA) is refused with kUnsupported.
+// .zae (zipped COLLADA) input is read through parsers/collada/zae_reader.h.
 //
 // Safety contract: safe for untrusted input. libxml2 runs without network, DTD loading or entity
 // substitution (parsers/common/xml_util.h); element nesting is bounded by limits.max_depth; every

@@ -173,7 +173,8 @@ std::string SniffImageMime(const std::vector<uint8_t>& b, const std::string& uri
 }
 
 void LoadTextureBytes(const std::string& scene_path, const DecodeLimits& limits,
-                      scene::Texture* tex, scene::ReadReport* report) {
+                      scene::Texture* tex, scene::ReadReport* report,
+                      const ResourceReader& read_resource) {
   if (tex->uri.empty() || !tex->bytes.empty()) return;
   auto note = [&](const std::string& why) {
     if (report) report->skipped.push_back(scene_path + ": texture '" + tex->uri + "' not loaded: " + why);
@@ -193,6 +194,16 @@ void LoadTextureBytes(const std::string& scene_path, const DecodeLimits& limits,
   auto path = ResolveRelativeUri(DirName(scene_path), tex->uri);
   if (!path.ok()) {
     note(path.status().message());
+    return;
+  }
+  if (read_resource) {
+    auto bytes = read_resource(*path);
+    if (!bytes.ok()) {
+      note(bytes.status().message());
+      return;
+    }
+    tex->bytes = std::move(bytes).value();
+    if (tex->mime_type.empty()) tex->mime_type = SniffImageMime(tex->bytes, tex->uri);
     return;
   }
   if (!IsRegularFile(*path)) {

@@ -11,6 +11,7 @@
 
 #include "base/limits.h"
 #include "base/status.h"
+#include "parsers/common/read_options.h"
 #include "scene/scene.h"
 
 namespace p25::parsers {
@@ -33,8 +34,10 @@ std::string SniffImageMime(const std::vector<uint8_t>& bytes, const std::string&
 // Fills tex->bytes from tex->uri: data: URIs are decoded (embedded = true), relative files are
 // read through ResolveRelativeUri. A refused or missing file is not an error: the texture keeps
 // its URI and the reason goes to report->skipped ("file.dae: texture 'x.jpg' not loaded: ...").
+// With `read_resource` the bytes come from it instead of the file system (ReadOptions).
 void LoadTextureBytes(const std::string& scene_path, const DecodeLimits& limits,
-                      scene::Texture* tex, scene::ReadReport* report);
+                      scene::Texture* tex, scene::ReadReport* report,
+                      const ResourceReader& read_resource = {});
 
 // Writes every texture that has bytes and a URI beside `out_path` (same relative URI, refusing
 // unsafe ones, which get "texture_<i>.<ext>" instead) and returns the URI each texture should be

@@ -38,10 +38,6 @@ const std::map<std::string, std::string>& ExpectedRefusals() {
       {"khronos_cts/StandardDataSets/collada/library_geometries/geometry/mesh/_reference/"
        "_reference_convex_triangulated/_reference_convex_triangulated.dae",
        "'#pPyramidShape1-vertices' names no element"},
-      // Zipped COLLADA: p25 does not implement .zae.
-      {"assimp/duck.zae", "not supported"},
-      {"assimp/duck_nomanifest.zae", "not supported"},
-      {"assimp/human.zae", "not supported"},
   };
   return m;
 }

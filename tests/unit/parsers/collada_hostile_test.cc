@@ -236,11 +236,12 @@ TEST(ColladaHostile, ImageUrisOutsideTheSceneFolderAreNotRead) {
   EXPECT_NE(skipped.find("scheme"), std::string::npos) << skipped;
 }
 
-TEST(ColladaHostile, ZippedColladaIsRefusedAsUnsupported) {
+TEST(ColladaHostile, ZipWithoutADirectoryIsCorrupt) {
+  // A ZIP signature goes to the .zae reader (tests/unit/parsers/zae_reader_test.cc).
   std::string zae = std::string("PK\x03\x04", 4) + std::string(64, '\0');
   auto s = Read(zae);
-  ExpectError(s, ".zae");
-  EXPECT_EQ(s.status().code(), StatusCode::kUnsupported);
+  ExpectError(s, "no ZIP end-of-central-directory record");
+  EXPECT_EQ(s.status().code(), StatusCode::kCorruptData);
 }
 
 TEST(ColladaHostile, WrongRootElement) {
