@@ -110,7 +110,8 @@ bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint3
       q = codec::FloatToOrderedInt(v[d]);
     } else {
       const float x = (v[d] - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
-      q = x <= 0 ? 0 : int64_t(x);
+      // A hostile range makes x infinite or NaN: converting those to an integer is undefined.
+      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
     }
     out[d] = std::clamp<int64_t>(q, 0, top);
   }

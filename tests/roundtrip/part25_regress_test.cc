@@ -29,5 +29,19 @@ TEST(Part25Regress, SideInfoComponentsBeyondTheStreamArray) {
   EXPECT_NE(r.status().message().find("coded values"), std::string::npos) << r.status().ToString();
 }
 
+// part25_decoder_fuzzer, session 5 (CI calibration run): a welded sample whose normal block has
+// an infinite quantization range; the face-normal predictor converted an infinite float to an
+// integer (undefined; UBSan in the sanitizer build). It now clamps, and the file decodes.
+TEST(Part25Regress, FaceNormalPredictorWithAnInfiniteRange) {
+  auto r = Decode("tests/data/regress/part25_face_normal_infinite_range.mp4");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->geometries.size(), 1u);
+  ASSERT_EQ(r->geometries[0].primitives.size(), 1u);
+  const scene::Mesh& m = r->geometries[0].primitives[0];
+  EXPECT_EQ(m.face_sizes.size(), 6u);
+  ASSERT_FALSE(m.attributes.empty());
+  EXPECT_EQ(m.attributes[0].floats.size(), 24u);  // 8 positions
+}
+
 }  // namespace
 }  // namespace p25
