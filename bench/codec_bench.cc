@@ -1,7 +1,7 @@
 // Codec benchmark: one (codec, mesh, position bits, attributes) measurement per process.
 //
 // usage: codec_bench CODEC MESH BITS [--normals] [--repeats N] [--decode-repeats N] [--threads N] [--normal-bits N] [--samples N]
-//   CODEC: p25-tfan | p25-sva | p25-qbcr | draco-cl7 | draco-cl10 | meshopt
+//   CODEC: p25-tfan | p25-tfanc (TFAN, context-coded connectivity) | p25-sva | p25-qbcr | draco-cl7 | draco-cl10 | meshopt
 // Prints one JSON object: bytes, bits per vertex, median encode and decode times (ms, over the
 // repeats, in this process), peak RSS above the loaded input, and the geometric error of the
 // decoded mesh against the input (RMS and Hausdorff of the symmetric surface distance, relative
@@ -386,7 +386,9 @@ int main(int argc, char** argv) {
   } else if (codec == "meshopt") {
     encode = [&] { return meshopt.Encode(in, bits, normals); };
     decode = [&](Decoded* d) { return meshopt.Decode(bytes, d); };
-  } else if (codec == "p25-tfan" || codec == "p25-sva" || codec == "p25-qbcr") {
+  } else if (codec == "p25-tfan" || codec == "p25-tfanc" || codec == "p25-sva" ||
+             codec == "p25-qbcr") {
+    p25codec.tfan_contexts = codec == "p25-tfanc";
     p25codec.mode = codec == "p25-sva"    ? p25::codec::EncodingMode::kSva
                     : codec == "p25-qbcr" ? p25::codec::EncodingMode::kQbcr
                                           : p25::codec::EncodingMode::kTfan;

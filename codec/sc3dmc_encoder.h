@@ -64,6 +64,10 @@ struct EncodeSettings {
   // o3dgc triangle-order sub-stream with one group per triangle: decoded triangles come back in
   // input order (each triangle's corners may be rotated; orientation is kept).
   bool keep_triangle_order = false;
+  // [p25] TFAN connectivity as one context-coded block (flag bit 2, docs/bitstream.md §1.4.1):
+  // the same symbols with models chosen by the decoder's state, 25-35 % smaller; such streams
+  // are not decodable by Open3DGC. Binary flavour only (ignored in ASCII streams).
+  bool tfan_contexts = false;
 };
 
 // Filled on request: how the stream renumbers the input.

@@ -47,7 +47,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const PredictionMode modes[] = {PredictionMode::kNone, PredictionMode::kDifferential,
                                   PredictionMode::kParallelogram};
   s.position_prediction = modes[(cfg >> 5) % 3];
-  s.position_bits = in.Byte() % 32;
+  const uint8_t bits = in.Byte();
+  s.position_bits = bits % 32;
+  s.tfan_contexts = (bits & 32) != 0;  // context-coded connectivity (binary streams)
   const uint32_t nv = 1 + in.Byte() % 64;
   MeshArrays mesh;
   for (uint32_t v = 0; v < nv * 3; ++v) mesh.positions.push_back(static_cast<float>(in.U16()) / 64.0f);

@@ -43,7 +43,11 @@ struct TfanCoded {
   uint8_t mask = 0;  // connectivity flags (vertex / triangle order present)
   uint32_t max_v2t = 0;
   uint32_t num_vertices = 0, num_triangles = 0;
-  TfanStreams streams;  // (tfan_shared.h)
+  TfanStreams streams;  // (tfan_shared.h); only the order sub-streams with kTfanContexts
+  // With kTfanContexts: the context-coded block's payload, inside the bytes ReadTfanStreams read
+  // (which must outlive BuildTfan).
+  const uint8_t* context_bytes = nullptr;
+  size_t context_size = 0;
 };
 
 // Step 1: reads and checks the flags, maxV2T and every sub-stream; leaves `r` at the first

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 
+#include "codec/tfan/tfan_decoder.h"
 #include "codec/tfan/tfan_shared.h"
 #include "codec/tfan/tfan_substreams_encoder.h"
+#include "codec/tfan/tfan_traversal.h"
 
 namespace p25::codec {
 namespace {
@@ -335,6 +337,60 @@ void TfanEncoder::CompressFans(int32_t focus) {
   }
 }
 
+// Encoder replay: reads the arrays and codes each symbol with the context the decoder will see.
+class ContextRecorder {
+ public:
+  explicit ContextRecorder(const TfanStreams& s) : in_(s) {}
+  bool NumFans(int32_t c, int32_t vis, int32_t* v) {
+    if (!in_.NumFans(c, vis, v)) return false;
+    out_.NumFans(c, vis, *v);
+    return true;
+  }
+  bool Degree(int32_t c, int32_t f, int32_t* v) {
+    if (!in_.Degree(c, f, v)) return false;
+    if (*v < c) return false;  // degree < 2: not a stream the encoder makes
+    out_.Degree(c, *v);
+    return true;
+  }
+  bool Config(int32_t vis, int32_t f, int32_t c, int64_t d, int32_t* v) {
+    if (!in_.Config(vis, f, c, d, v)) return false;
+    if (*v < 0 || *v > kConfigGeneral) return false;
+    out_.Config(vis, f, c, d, *v);
+    return true;
+  }
+  bool Op(int32_t vis, int32_t* v) {
+    if (!in_.Op(vis, v)) return false;
+    out_.Op(vis, *v & 1);
+    return true;
+  }
+  bool Index(int32_t vis, int32_t* v) {
+    if (!in_.Index(vis, v)) return false;
+    out_.Index(vis, *v);
+    return true;
+  }
+  Status Fail(const char* name, uint32_t focus) const { return in_.Fail(name, focus); }
+  std::vector<uint8_t> Finish() { return out_.Finish(); }
+
+ private:
+  tfan_detail::ArraySource in_;
+  ContextSymbolWriter out_;
+};
+
+// Replays the decoder's traversal over the o3dgc sub-streams and codes every symbol with the
+// context the decoder will have: the payload of the context-coded block (flag bit 2).
+Status CodeTfanWithContexts(const TfanStreams& streams, uint32_t num_vertices,
+                            uint32_t num_triangles, uint32_t max_v2t, std::vector<uint8_t>* bytes) {
+  TfanCoded coded;
+  coded.max_v2t = max_v2t;
+  coded.num_vertices = num_vertices;
+  coded.num_triangles = num_triangles;
+  ContextRecorder rec(streams);
+  TfanDecoded replay;
+  P25_RETURN_IF_ERROR(tfan_detail::Traverse(coded, rec, nullptr, nullptr, &replay));
+  *bytes = rec.Finish();
+  return Status::Ok();
+}
+
 std::vector<int32_t> OrderStream(const std::vector<int32_t>& slot_of) {
   std::vector<int32_t> coded;
   coded.reserve(slot_of.size());
@@ -356,14 +412,26 @@ void EncodeTfan(const int32_t* tris, uint32_t num_triangles, uint32_t num_vertic
   uint8_t mask = 0;
   if (options.write_vertex_order) mask |= kTfanVertexOrder;
   if (options.write_triangle_order) mask |= kTfanTriangleOrder;
+  TfanStreams& s = enc.streams;
+  std::vector<uint8_t> context_bytes;
+  // The replay cannot fail on the encoder's own sub-streams; if it ever did, the o3dgc blocks
+  // (always valid) are written instead.
+  if (options.contexts && flavour == StreamFlavour::kBinary &&
+      CodeTfanWithContexts(s, num_vertices, num_triangles, enc.max_v2t, &context_bytes).ok()) {
+    mask |= kTfanContexts;
+  }
   w->WriteUChar(flavour, mask);
   w->WriteUInt32(flavour, enc.max_v2t);
-  TfanStreams& s = enc.streams;
-  WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgc, kTfanNumFansM, s.num_fans, w);
-  WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM, s.degrees, w);
-  WriteTfanBlock(flavour, TfanBlockKind::kUIntAc, kTfanConfigsM, s.configs, w);
-  WriteTfanBlock(flavour, TfanBlockKind::kBits, 0, s.operations, w);
-  WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgcSigned, kTfanIndicesM, s.indices, w);
+  if (mask & kTfanContexts) {
+    w->WriteUInt32(static_cast<uint32_t>(context_bytes.size() + 4));
+    w->WriteBytes(context_bytes.data(), context_bytes.size());
+  } else {
+    WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgc, kTfanNumFansM, s.num_fans, w);
+    WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM, s.degrees, w);
+    WriteTfanBlock(flavour, TfanBlockKind::kUIntAc, kTfanConfigsM, s.configs, w);
+    WriteTfanBlock(flavour, TfanBlockKind::kBits, 0, s.operations, w);
+    WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgcSigned, kTfanIndicesM, s.indices, w);
+  }
   if (options.write_triangle_order) {
     // Group id = input index: slots restore the input triangle order (digest §3.4.5).
     WriteTfanBlock(flavour, TfanBlockKind::kIntAcEgc, kTfanOrderM, OrderStream(out->inv_tmap), w);

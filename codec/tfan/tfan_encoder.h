@@ -16,6 +16,7 @@ namespace p25::codec {
 struct TfanEncodeOptions {
   bool write_vertex_order = false;    // p25 vertex-order sub-stream (flag bit 0)
   bool write_triangle_order = false;  // o3dgc triangle-order sub-stream (flag bit 1): input order
+  bool contexts = false;  // [p25] one context-coded block for the five sub-streams (bit 2; binary)
 };
 
 struct TfanEncoded {
