@@ -21,10 +21,10 @@
 namespace p25::codec {
 
 // Context counts and caps (values above a cap share the cap's context).
-inline constexpr int32_t kCtxConquered = 12, kCtxVisited = 7;                          // numTFANs
-inline constexpr int32_t kCtxDegreeConquered = 12;                                     // degrees
-inline constexpr int32_t kCtxCfgVisited = 4, kCtxCfgConquered = 4, kCtxCfgDegree = 6;  // configs
-inline constexpr int32_t kCtxOpVisited = 10;  // operations, indices
+inline constexpr int32_t kCtxConquered = 8, kCtxVisited = 8;     // numTFANs
+inline constexpr int32_t kCtxDegreeConquered = 12;               // degrees
+inline constexpr int32_t kCtxCfgVisited = 4, kCtxCfgDegree = 6;  // configs
+inline constexpr int32_t kCtxOpVisited = 10;                     // operations, indices
 
 inline int32_t Cap(int64_t v, int32_t cap) {
   return static_cast<int32_t>(std::min<int64_t>(v, cap));
@@ -35,7 +35,7 @@ class TfanContextModels {
   TfanContextModels()
       : num_fans_((kCtxConquered + 1) * (kCtxVisited + 1)),
         degrees_(kCtxDegreeConquered + 1),
-        configs_((kCtxCfgVisited + 1) * 2 * (kCtxCfgConquered + 1) * (kCtxCfgDegree - 1)),
+        configs_((kCtxCfgVisited + 1) * 2 * (kCtxCfgDegree - 1)),
         ops_(kCtxOpVisited + 1),
         is_visited_(kCtxOpVisited + 1),
         positions_(kCtxOpVisited + 1) {}
@@ -50,13 +50,11 @@ class TfanContextModels {
   AdaptiveDataModel& Degree(int32_t conquered) {
     return Get(degrees_, Cap(conquered, kCtxDegreeConquered), kTfanDegreesM + 2);
   }
-  // The configuration of fan `fan` (degree `degree` >= 2) of a focus.
-  AdaptiveDataModel& Config(int32_t visited, int32_t fan, int32_t conquered, int64_t degree) {
-    const int32_t d = Cap(degree, kCtxCfgDegree) - 2;
-    const int32_t i = ((Cap(visited, kCtxCfgVisited) * 2 + Cap(fan, 1)) * (kCtxCfgConquered + 1) +
-                       Cap(conquered, kCtxCfgConquered)) *
-                          (kCtxCfgDegree - 1) +
-                      d;
+  // The configuration of fan `fan` (degree `degree` >= 2) of a focus. (The conquered count
+  // adds nothing here: measured, it only dilutes the statistics.)
+  AdaptiveDataModel& Config(int32_t visited, int32_t fan, int64_t degree) {
+    const int32_t i = (Cap(visited, kCtxCfgVisited) * 2 + Cap(fan, 1)) * (kCtxCfgDegree - 1) +
+                      Cap(degree, kCtxCfgDegree) - 2;
     return Get(configs_, i, kTfanNumConfigs);
   }
   AdaptiveBitModel& Op(int32_t visited) { return ops_[Cap(visited, kCtxOpVisited)]; }
@@ -101,8 +99,8 @@ class ContextSymbolReader {
   bool Degree(int32_t conquered, int32_t /*fan*/, int32_t* out) {
     return Value(m_.Degree(conquered), kTfanDegreesM, conquered, out);
   }
-  bool Config(int32_t visited, int32_t fan, int32_t conquered, int64_t degree, int32_t* out) {
-    *out = static_cast<int32_t>(dec_.DecodeSymbol(m_.Config(visited, fan, conquered, degree)));
+  bool Config(int32_t visited, int32_t fan, int32_t /*conquered*/, int64_t degree, int32_t* out) {
+    *out = static_cast<int32_t>(dec_.DecodeSymbol(m_.Config(visited, fan, degree)));
     return !dec_.overran();
   }
   bool Op(int32_t visited, int32_t* out) {
@@ -150,8 +148,8 @@ class ContextSymbolWriter {
     EncodeUIntAcEgc(enc_, m_.Degree(conquered), m_.Escape(), kTfanDegreesM,
                     static_cast<uint64_t>(int64_t{symbol} - conquered));
   }
-  void Config(int32_t visited, int32_t fan, int32_t conquered, int64_t degree, int32_t config) {
-    enc_.EncodeSymbol(static_cast<uint32_t>(config), m_.Config(visited, fan, conquered, degree));
+  void Config(int32_t visited, int32_t fan, int32_t /*conquered*/, int64_t degree, int32_t config) {
+    enc_.EncodeSymbol(static_cast<uint32_t>(config), m_.Config(visited, fan, degree));
   }
   void Op(int32_t visited, int32_t op) {
     enc_.EncodeBit(static_cast<uint32_t>(op), m_.Op(visited));
