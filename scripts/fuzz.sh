@@ -1,14 +1,26 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan+UBSan) and runs each for a while.
-# Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s, every target)
-# Seeds: fuzz/corpus/<target>/ or fuzz/<name>_seeds/ in the repository plus, when ../shared exists, the corpus files of
-# the target's format. New inputs go to build/fuzz/corpus/<target>/; crashes to
-# build/fuzz/crashes/<target>/ (turn each into a tests/regress/ case with its fix).
+# Usage: scripts/fuzz.sh [--ci] [SECONDS_PER_TARGET] [TARGET...]
+#   (default 60 s, every target; as many targets at once as the machine has cores, P25_FUZZ_JOBS)
+#   campaign (default): a random seed, inputs kept in build/fuzz/corpus/<target>/ between runs;
+#     every run appends a line per target to build/fuzz/ledger.tsv (date, target, seconds,
+#     executions, edges) -- docs/fuzzing.md keeps the totals.
+#   --ci: seed 1, no corpus reloading, and a fresh corpus of the repository's (and ../shared's)
+#     seeds only, so every CI run starts alike. It is not fully reproducible (measured in session 5:
+#     meshio_reader_fuzzer reaches 1,108-1,225 edges in the same 265,067 executions; pointer-keyed
+#     containers and libxml2's randomised hashes steer coverage), so a CI run can still find a
+#     new crash: run the campaigns before landing.
+# Seeds: fuzz/corpus/<target>/ or fuzz/<name>_seeds/ in the repository plus, when ../shared
+# exists, the corpus files of the target's format. Crashes go to build/fuzz/crashes/<target>/
+# (turn each into a regression test with its fix).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mode=campaign
+if [ "${1:-}" = "--ci" ]; then mode=ci; shift; fi
 secs="${1:-60}"
 shift || true
 shared="${P25_SHARED:-$(cd .. && pwd)/shared}"
+jobs="${P25_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 1)}"
 CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DP25_BUILD_FUZZERS=ON -DP25_SANITIZE=address,undefined -DP25_BUILD_TESTS=OFF \
   -DP25_BUILD_TOOLS=OFF -DP25_BUILD_BENCH=OFF >/dev/null
@@ -21,7 +33,7 @@ ninja -C build/fuzz -j"$(nproc)" "${targets[@]}" >/dev/null
 seed_glob() {  # format-specific seed files from the shared corpus
   case "$1" in
     x3d_*) find "$shared/corpus/x3d" -iname '*.x3d' 2>/dev/null ;;
-    collada_*) find "$shared/corpus/collada" -iname '*.dae' -size -200k 2>/dev/null ;;
+    collada_*) find "$shared/corpus/collada" \( -iname '*.dae' -o -iname '*.zae' \) -size -200k 2>/dev/null ;;
     gltf_*) find "$shared/corpus/gltf" \( -name '*.gltf' -o -name '*.glb' \) 2>/dev/null ;;
     xmt_*) find "$shared/corpus/xmt" -name '*.xmt' 2>/dev/null ;;
     meshio_*) find "$shared/corpus/meshes" -name '*.obj' -size -2M 2>/dev/null ;;
@@ -33,30 +45,63 @@ seed_glob() {  # format-specific seed files from the shared corpus
   esac
 }
 
-status=0
-for t in "${targets[@]}"; do
+# Runs one target; its log is build/fuzz/<t>.log, its result line build/fuzz/<t>.result.
+run_target() {
+  local t=$1 work crashes opts=()
   work=build/fuzz/corpus/$t
   crashes=build/fuzz/crashes/$t
+  if [ $mode = ci ]; then
+    work=build/fuzz/ci-corpus/$t
+    rm -rf "$work"
+    opts=(-seed=1 -reload=0)
+  fi
   mkdir -p "$work" "$crashes"
   for seeds in "fuzz/corpus/$t" "fuzz/${t%_fuzzer}_seeds"; do
     [ -d "$seeds" ] && cp -n "$seeds"/* "$work"/ 2>/dev/null || true
   done
   while IFS= read -r f; do cp -n "$f" "$work/" 2>/dev/null || true; done < <(seed_glob "$t")
-  dict=()
+  local dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
   # Mesh-stream targets mutate faster on small inputs (session 2: 21 exec/s with 80 KB seeds and
   # a 262 KB cap, 216 exec/s for the round-trip target): cap them at 32 KB.
-  max_len=262144
+  local max_len=262144
   case "$t" in sc3dmc_* | sva_* | qbcr_*) max_len=32768 ;; esac
-  echo "== $t: ${secs}s"
-  if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
-      build/fuzz/fuzz/"$t" "$work" "${dict[@]}" -max_total_time="$secs" -rss_limit_mb=2048 \
-      -max_len="$max_len" -timeout=20 -artifact_prefix="$crashes/" -print_final_stats=1 \
-      2>build/fuzz/"$t".log; then
-    echo "FAILED: $t (see build/fuzz/$t.log and $crashes)"
-    tail -30 build/fuzz/"$t".log
+  local start=$SECONDS rc=0
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
+    build/fuzz/fuzz/"$t" "$work" "${dict[@]}" "${opts[@]}" -max_total_time="$secs" \
+    -rss_limit_mb=2048 -max_len="$max_len" -timeout=20 -artifact_prefix="$crashes/" \
+    -print_final_stats=1 2>build/fuzz/"$t".log || rc=$?
+  local execs edges
+  execs=$(awk '/stat::number_of_executed_units/ { print $2 }' build/fuzz/"$t".log | tail -1)
+  edges=$(grep -oE "cov: [0-9]+" build/fuzz/"$t".log | tail -1 | awk '{ print $2 }')
+  printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$t" "$rc" "$((SECONDS - start))" "${execs:-0}" "${edges:-0}" \
+    "${opts[*]}" >build/fuzz/"$t".result
+}
+
+running=0
+for t in "${targets[@]}"; do
+  rm -f build/fuzz/"$t".result
+  run_target "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait || true
+
+status=0
+for t in "${targets[@]}"; do
+  IFS=$'\t' read -r _ rc took execs edges opts <build/fuzz/"$t".result
+  echo "== $t: ${took}s ${opts} -- ${execs} executions, ${edges} edges"
+  if [ "$rc" != 0 ]; then
+    echo "FAILED: $t (see build/fuzz/$t.log and build/fuzz/crashes/$t)"
+    grep -E "ERROR|runtime error|SUMMARY|Test unit written|^Base64" build/fuzz/"$t".log | head -20 || true
     status=1
   fi
-  grep -E "stat::number_of_executed_units|cov:" build/fuzz/"$t".log | tail -2 || true
+  if [ $mode = campaign ]; then
+    printf '%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$took" "$execs" "$edges" \
+      >>build/fuzz/ledger.tsv
+  fi
 done
 exit $status
