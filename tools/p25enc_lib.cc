@@ -28,7 +28,7 @@ namespace {
 const char* kUsage =
     "usage: p25enc [-h] [--version] -i SCENE -o OUT.mp4|OUT.s3d [-qp N -qn N -qt N -qc N -qw N]\n"
     "              [--motion CLIP.bvh [--avatar SCENE --bone-map MAP]] [--animations bba|inline]\n"
-    "              [-m tfan|sva|qbcr] [-pp MODE] [-pn MODE] [-pt MODE] [-b MODE] [--keep-order]\n"
+    "              [-m tfan|sva|qbcr] [-pp MODE] [-pn MODE] [-pt MODE] [-b MODE] [--keep-order] [--o3dgc]\n"
     "              [--report FILE.json] [-q|-v] [--no-progress]\n";
 
 const char* kHelp =
@@ -39,7 +39,7 @@ const char* kHelp =
     "  -i SCENE         .dae .x3d .xmt .gltf .glb .obj .ply .off, or .bvh (a motion: its\n"
     "                   skeleton and one BBA stream)\n"
     "  -o OUT           .mp4 (Part 25 file) or .s3d (the first mesh as a raw SC3DMC stream,\n"
-    "                   triangles only, comparable with Open3DGC's)\n"
+    "                   triangles only; Open3DGC decodes it when written with --o3dgc)\n"
     "  --description F  schema of the stored scene description: auto (default: the input's\n"
     "                   COLLADA/X3D/XMT-A, X3D for glTF/OBJ/PLY/OFF), x3d, dae, xmt\n"
     "\n"
@@ -65,6 +65,9 @@ const char* kHelp =
     "                   length, QBCR default), bpc (SVA default), 4c, ac; ascii (7-bit ASCII\n"
     "                   flavour, TFAN .s3d only). docs/bitstream.md 1.7 lists what each mode takes\n"
     "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
+    "  --o3dgc          TFAN connectivity as Open3DGC's five sub-streams, which Open3DGC can\n"
+    "                   decode (default: p25's context-coded block, 15-25 % smaller,\n"
+    "                   docs/bitstream.md 1.4.1; --keep-order streams are p25-only either way)\n"
     "\n"
     "animation (MPEG-4 Bone-Based Animation, docs/bba.md):\n"
     "  --animations M   bba (default): the joint animations become one BBA stream (COLLADA\n"
@@ -92,7 +95,7 @@ struct Flags {
   int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
   std::string pp, pn, pt;  // empty: the encoding mode's default
   std::string motion, avatar, bone_map, animations = "bba", tolerance;
-  bool keep_order = false, quiet = false, verbose = false, progress = true;
+  bool keep_order = false, o3dgc = false, quiet = false, verbose = false, progress = true;
 };
 
 bool ParseBits(const std::string& s, int* out) {
@@ -237,6 +240,8 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       ok = value(&f.tolerance);
     } else if (a == "--keep-order") {
       f.keep_order = true;
+    } else if (a == "--o3dgc") {
+      f.o3dgc = true;
     } else if (a == "-q") {
       f.quiet = true;
     } else if (a == "-v") {
@@ -332,6 +337,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   cs.position_bits = static_cast<uint32_t>(f.qp);
   cs.normal_bits = static_cast<uint32_t>(f.qn);
   cs.keep_vertex_order = cs.keep_triangle_order = f.keep_order;
+  cs.tfan_contexts = !f.o3dgc;  // binary TFAN streams only
   if (f.range == "extent") {
     cs.range_mode = codec::RangeMode::kLargestExtent;
   } else if (f.range == "diagonal") {
