@@ -37,10 +37,11 @@ seed_glob() {  # format-specific seed files from the shared corpus
     gltf_*) find "$shared/corpus/gltf" \( -name '*.gltf' -o -name '*.glb' \) 2>/dev/null ;;
     xmt_*) find "$shared/corpus/xmt" -name '*.xmt' 2>/dev/null ;;
     meshio_*) find "$shared/corpus/meshes" -name '*.obj' -size -2M 2>/dev/null ;;
-    sc3dmc_*) find "$shared/reference/o3dgc" -name '*.s3d' -size -24k 2>/dev/null ;;
+    sc3dmc_*) find "$shared/reference/o3dgc" conformance/streams -name '*.s3d' -size -24k 2>/dev/null ;;
+    part25_*) find conformance/streams -name '*.mp4' -size -64k 2>/dev/null ;;
     bvh_*) find "$shared/corpus/bvh" -name '*.bvh' -size -200k 2>/dev/null ;;
     bba_*) find tests/data/bba -name '*.bba' 2>/dev/null ;;
-    player_*) find fuzz/part25_decoder_seeds fuzz/mp4_demuxer_seeds -name '*.mp4' 2>/dev/null ;;
+    player_*) find fuzz/part25_decoder_seeds fuzz/mp4_demuxer_seeds conformance/streams -name '*.mp4' -size -64k 2>/dev/null ;;
     *) ;;
   esac
 }
