@@ -159,6 +159,8 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   std::string verify;
   parsers::ReadOptions read_options;
   parsers::WriteOptions write_options;
+  std::vector<std::string> notes;
+  write_options.notes = &notes;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string* dst) {
@@ -295,6 +297,9 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       err << "p25dec: " << o << ": " << st.ToString() << "\n";
       return kExitError;
     }
+    // What the output format could not carry (WriteOptions::notes), even with -q.
+    for (const std::string& n : notes) err << "p25dec: not written: " << n << "\n";
+    notes.clear();
     if (!quiet) out << "p25dec: wrote " << o << "\n";
   }
   return kExitOk;

@@ -30,6 +30,10 @@ struct WriteOptions {
   bool embed_textures = false;
   bool write_texture_files = true;
   std::string generator = "p25";
+  // When set, writers append here what the output format cannot carry and was left out
+  // ("out.x3d: mesh 'm': texcoord set 1 (3 components) not written"), so nothing is lost
+  // silently (p25dec prints them).
+  std::vector<std::string>* notes = nullptr;
 };
 
 }  // namespace p25::parsers

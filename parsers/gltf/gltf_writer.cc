@@ -1084,7 +1084,7 @@ class Writer {
 }  // namespace
 
 Status WriteGltf(const scene::Scene& scene, const std::string& path, const WriteOptions& options) {
-  return WriteGltf(scene, path, options, nullptr);
+  return WriteGltf(scene, path, options, options.notes);
 }
 
 Status WriteGltf(const scene::Scene& scene, const std::string& path, const WriteOptions& options,

@@ -307,6 +307,11 @@ class Writer {
 
   const scene::Scene& s_;
   const WriteOptions& opt_;
+  std::string out_path_;
+  // What X3D cannot carry, for WriteOptions::notes.
+  void Note(const std::string& what) {
+    if (opt_.notes) opt_.notes->push_back((out_path_.empty() ? "x3d" : out_path_) + ": " + what);
+  }
   xmlDoc* doc_ = nullptr;
   std::vector<std::string> tex_uri_;
   std::vector<std::string> node_def_;
@@ -787,6 +792,22 @@ void Writer::EmitMesh(xmlNode* shape, const scene::Geometry& g, const Mesh& m,
       break;
     }
   }
+  if (opt_.notes) {
+    // Skins (joints, weights) are written or reported with the skin; everything else left out
+    // of this Shape is named here.
+    for (const Attribute& a : m.attributes) {
+      const bool written = &a == &pos || (!normals.empty() && &a == normals[0]) ||
+                           (!colors.empty() && &a == colors[0]) ||
+                           std::find(texcoords.begin(), texcoords.end(), &a) != texcoords.end();
+      if (written || a.semantic == AttributeSemantic::kJointIndices ||
+          a.semantic == AttributeSemantic::kJointWeights) {
+        continue;
+      }
+      Note("geometry '" + g.id + "': " + scene::AttributeSemanticName(a.semantic) + " set " +
+           std::to_string(a.set) + " (" + std::to_string(a.components) +
+           " components) not written: X3D has no place for it");
+    }
+  }
   bool all_tri = true;
   for (uint32_t n : m.face_sizes) all_tri = all_tri && n == 3;
   bool simple = true;
@@ -1009,6 +1030,7 @@ void Writer::EmitAnimations(xmlNode* scene_el) {
 }
 
 StatusOr<std::string> Writer::Run(const std::string& out_path) {
+  out_path_ = out_path;
   doc_ = xmlNewDoc(X("1.0"));
   // Texture files first: their URIs go into the document.
   tex_uri_.assign(s_.textures.size(), "");

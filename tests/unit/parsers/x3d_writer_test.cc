@@ -354,3 +354,43 @@ TEST(X3dWriter, CyclicSceneGraphIsAnError) {
 
 }  // namespace
 }  // namespace p25::parsers
+
+namespace p25::parsers {
+namespace {
+
+// What X3D cannot carry is named in WriteOptions::notes, not dropped silently.
+TEST(X3dWriter, AttributesLeftOutAreReported) {
+  scene::Scene s;
+  s.source_format = scene::SourceFormat::kCollada;
+  s.geometries.push_back({});
+  s.geometries[0].id = "g";
+  scene::Mesh m = Quad();
+  m.attributes.push_back(Floats(AttributeSemantic::kTexCoord, 2, {0, 0, 1, 0, 1, 1, 0, 1}));
+  scene::Attribute uvw =
+      Floats(AttributeSemantic::kTexCoord, 3, {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+  uvw.set = 1;
+  m.attributes.push_back(uvw);
+  m.attributes.push_back(Floats(AttributeSemantic::kGeneric, 1, {1, 2, 3, 4}));
+  s.geometries[0].primitives.push_back(m);
+  scene::Node n;
+  n.geometries.push_back({});
+  n.geometries[0].geometry = 0;
+  s.nodes.push_back(n);
+  s.roots = {0};
+  std::vector<std::string> notes;
+  WriteOptions o;
+  o.notes = &notes;
+  auto doc = WriteX3dString(s, "", o);
+  ASSERT_TRUE(doc.ok()) << doc.status().ToString();
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("geometry 'g': texcoord set 1 (3 components) not written"),
+            std::string::npos)
+      << notes[0];
+  EXPECT_NE(notes[1].find("generic set 0 (1 components) not written"), std::string::npos)
+      << notes[1];
+  // The 2-component set is written.
+  EXPECT_NE(doc->find("<TextureCoordinate"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace p25::parsers
