@@ -1,11 +1,7 @@
 #include "tools/p25enc_lib.h"
 
-#include <unistd.h>
-
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <memory>
 
@@ -20,6 +16,7 @@
 #include "parsers/scene_io.h"
 #include "part25/mesh_adapter.h"
 #include "part25/scene_codec.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -91,21 +88,10 @@ struct Flags {
   std::string range = "extent";
   int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
   std::string pp, pn, pt;  // empty: the encoding mode's default
-  std::string motion, avatar, bone_map, animations = "bba", tolerance;
+  std::string motion, avatar, bone_map, animations = "bba";
+  double tolerance = 0;  // 0: the BBA encoder's default
   bool keep_order = false, quiet = false, verbose = false, progress = true;
 };
-
-bool ParseBits(const std::string& s, int* out) {
-  if (s.empty() || s.size() > 2) return false;
-  int v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    v = v * 10 + (c - '0');
-  }
-  if (v > 31) return false;
-  *out = v;
-  return true;
-}
 
 bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* out) {
   static const std::map<std::string, codec::PredictionMode> kModes = {
@@ -122,22 +108,6 @@ bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* 
   *out = it->second;
   return true;
 }
-
-class Progress {
- public:
-  explicit Progress(bool on) : on_(on && ::isatty(2)) {}
-  void Step(const char* what) {
-    if (!on_) return;
-    std::fprintf(stderr, "\rp25enc: %-40s", what);
-    std::fflush(stderr);
-  }
-  void Done() {
-    if (on_) std::fprintf(stderr, "\r%60s\r", "");
-  }
-
- private:
-  bool on_;
-};
 
 // A BVH clip as a scene: its joints as kJoint nodes and its motion as one animation
 // (bba::AddMotionToScene), named after the file.
@@ -169,86 +139,67 @@ Status ApplyMotion(const std::string& clip, const std::string& map_path, const D
 int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   Flags f;
   // Every flag is checked before any work is done.
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* dst) -> bool {
-      if (i + 1 >= args.size()) {
-        err << "p25enc: " << a << " needs a value\n" << kUsage;
-        return false;
-      }
-      *dst = args[++i];
-      return true;
-    };
-    auto bits = [&](int* dst) -> bool {
-      std::string v;
-      if (!value(&v)) return false;
-      if (!ParseBits(v, dst)) {
-        err << "p25enc: " << a << " " << v << ": bits must be an integer 0..31\n";
-        return false;
-      }
-      return true;
-    };
-    bool ok = true;
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25enc", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "-i") {
-      ok = value(&f.input);
-    } else if (a == "-o") {
-      ok = value(&f.output);
-    } else if (a == "--report") {
-      ok = value(&f.report);
-    } else if (a == "-m") {
-      ok = value(&f.mode);
-    } else if (a == "-b") {
-      ok = value(&f.binarization);
-    } else if (a == "--description") {
-      ok = value(&f.description);
-    } else if (a == "--range") {
-      ok = value(&f.range);
-    } else if (a == "-qp") {
-      ok = bits(&f.qp);
-    } else if (a == "-qn") {
-      ok = bits(&f.qn);
-    } else if (a == "-qt") {
-      ok = bits(&f.qt);
-    } else if (a == "-qc") {
-      ok = bits(&f.qc);
-    } else if (a == "-qw") {
-      ok = bits(&f.qw);
-    } else if (a == "-pp") {
-      ok = value(&f.pp);
-    } else if (a == "-pn") {
-      ok = value(&f.pn);
-    } else if (a == "-pt") {
-      ok = value(&f.pt);
-    } else if (a == "--motion") {
-      ok = value(&f.motion);
-    } else if (a == "--avatar") {
-      ok = value(&f.avatar);
-    } else if (a == "--bone-map") {
-      ok = value(&f.bone_map);
-    } else if (a == "--animations") {
-      ok = value(&f.animations);
-    } else if (a == "--tolerance") {
-      ok = value(&f.tolerance);
-    } else if (a == "--keep-order") {
+    } else if (a.Is("-i")) {
+      a.Value(&f.input, "a scene file");
+    } else if (a.Is("-o")) {
+      a.Value(&f.output, "an output file");
+    } else if (a.Is("--report")) {
+      a.Value(&f.report, "a file");
+    } else if (a.Is("-m")) {
+      a.Value(&f.mode, "an encoding mode");
+    } else if (a.Is("-b")) {
+      a.Value(&f.binarization, "a binarization");
+    } else if (a.Is("--description")) {
+      a.Value(&f.description, "a schema");
+    } else if (a.Is("--range")) {
+      a.Value(&f.range, "a range mode");
+    } else if (a.Is("-qp")) {
+      a.Meaning("bits").Int(&f.qp, 0, 31);
+    } else if (a.Is("-qn")) {
+      a.Meaning("bits").Int(&f.qn, 0, 31);
+    } else if (a.Is("-qt")) {
+      a.Meaning("bits").Int(&f.qt, 0, 31);
+    } else if (a.Is("-qc")) {
+      a.Meaning("bits").Int(&f.qc, 0, 31);
+    } else if (a.Is("-qw")) {
+      a.Meaning("bits").Int(&f.qw, 0, 31);
+    } else if (a.Is("-pp")) {
+      a.Value(&f.pp, "a prediction mode");
+    } else if (a.Is("-pn")) {
+      a.Value(&f.pn, "a prediction mode");
+    } else if (a.Is("-pt")) {
+      a.Value(&f.pt, "a prediction mode");
+    } else if (a.Is("--motion")) {
+      a.Value(&f.motion, "a BVH file");
+    } else if (a.Is("--avatar")) {
+      a.Value(&f.avatar, "a scene file");
+    } else if (a.Is("--bone-map")) {
+      a.Value(&f.bone_map, "a bone map file");
+    } else if (a.Is("--animations")) {
+      a.Value(&f.animations, "bba or inline");
+    } else if (a.Is("--tolerance")) {
+      a.Meaning("scene units").PositiveDouble(&f.tolerance);
+    } else if (a.Is("--keep-order")) {
       f.keep_order = true;
-    } else if (a == "-q") {
+    } else if (a.Is("-q")) {
       f.quiet = true;
-    } else if (a == "-v") {
+    } else if (a.Is("-v")) {
       f.verbose = true;
-    } else if (a == "--no-progress") {
+    } else if (a.Is("--no-progress")) {
       f.progress = false;
     } else {
-      err << "p25enc: unknown argument '" << a << "'\n" << kUsage;
-      return kExitUsage;
+      a.Unknown();
     }
-    if (!ok) return kExitUsage;
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (!f.avatar.empty()) {
     if (!f.input.empty() && f.input != f.avatar) {
       err << "p25enc: -i " << f.input << " and --avatar " << f.avatar << " conflict (give one)\n";
@@ -274,16 +225,6 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   if (f.animations != "bba" && f.animations != "inline") {
     err << "p25enc: --animations " << f.animations << ": use bba or inline\n";
     return kExitUsage;
-  }
-  double tolerance = 0;
-  if (!f.tolerance.empty()) {
-    char* end = nullptr;
-    tolerance = std::strtod(f.tolerance.c_str(), &end);
-    if (end == f.tolerance.c_str() || *end != '\0' || !(tolerance > 0) ||
-        !std::isfinite(tolerance)) {
-      err << "p25enc: --tolerance " << f.tolerance << ": a positive number\n";
-      return kExitUsage;
-    }
   }
   if (f.input.empty() || f.output.empty()) {
     err << kUsage;
@@ -408,7 +349,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
     return kExitUsage;
   }
 
-  Progress progress(f.progress && !f.quiet);
+  Progress progress("p25enc", f.progress && !f.quiet, err);
   auto t0 = std::chrono::steady_clock::now();
   progress.Step("reading the scene");
   parsers::ReadOptions ro;
@@ -438,7 +379,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   if (qbcr) ss.color.prediction = ss.other.prediction = codec::PredictionMode::kNone;
   ss.animations = f.animations == "bba" ? part25::SceneEncodeSettings::Animations::kBba
                                         : part25::SceneEncodeSettings::Animations::kInline;
-  ss.bba.tolerance = tolerance;
+  ss.bba.tolerance = f.tolerance;
   ss.clip = clip;
 
   uint64_t input_bytes = 0;
