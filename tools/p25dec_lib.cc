@@ -1,7 +1,5 @@
 #include "tools/p25dec_lib.h"
 
-#include <cstdlib>
-
 #include "base/file_io.h"
 #include "bba/bvh_reader.h"
 #include "bba/bvh_writer.h"
@@ -10,6 +8,7 @@
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
 #include "scene/canonical.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -159,68 +158,41 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   std::string verify;
   parsers::ReadOptions read_options;
   parsers::WriteOptions write_options;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* dst) {
-      if (i + 1 >= args.size()) return false;
-      *dst = args[++i];
-      return true;
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25dec", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "-i") {
+    } else if (a.Is("-i")) {
       if (!input.empty()) {
-        err << "p25dec: -i given twice\n";
-        return kExitUsage;
+        a.Fail("-i given twice");
+      } else {
+        a.Value(&input, "a file");
       }
-      if (!value(&input)) {
-        err << "p25dec: -i needs a file\n" << kUsage;
-        return kExitUsage;
-      }
-    } else if (a == "-o") {
-      std::string o;
-      if (!value(&o)) {
-        err << "p25dec: -o needs a file\n" << kUsage;
-        return kExitUsage;
-      }
-      outputs.push_back(o);
-    } else if (a == "--md5") {
+    } else if (a.Is("-o")) {
+      a.Append(&outputs, "a file");
+    } else if (a.Is("--md5")) {
       md5 = true;
-    } else if (a == "--verify") {
-      if (!value(&verify)) {
-        err << "p25dec: --verify needs an MD5\n" << kUsage;
-        return kExitUsage;
-      }
-    } else if (a == "--max-bytes") {
-      std::string v;
-      if (!value(&v) || v.empty() || v.find_first_not_of("0123456789") != std::string::npos) {
-        err << "p25dec: --max-bytes needs a number of bytes\n";
-        return kExitUsage;
-      }
-      read_options.limits.max_bytes = std::stoull(v);
-    } else if (a == "--fps") {
-      std::string v;
-      char* end = nullptr;
-      if (value(&v)) fps = std::strtod(v.c_str(), &end);
-      if (v.empty() || !end || *end != '\0' || !(fps > 0) || !(fps <= 1e6)) {
-        err << "p25dec: --fps needs a positive number of frames per second\n";
-        return kExitUsage;
-      }
-    } else if (a == "--embed-textures") {
+    } else if (a.Is("--verify")) {
+      a.Value(&verify, "an MD5");
+    } else if (a.Is("--max-bytes")) {
+      a.Meaning("bytes").Int(&read_options.limits.max_bytes);
+    } else if (a.Is("--fps")) {
+      a.Meaning("frames per second").PositiveDouble(&fps, 1e6);
+    } else if (a.Is("--embed-textures")) {
       write_options.embed_textures = true;
-    } else if (a == "-q") {
+    } else if (a.Is("-q")) {
       quiet = true;
-    } else if (a == "-v") {
+    } else if (a.Is("-v")) {
       verbose = true;
     } else {
-      err << "p25dec: unknown argument '" << a << "'\n" << kUsage;
-      return kExitUsage;
+      a.Unknown();
     }
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (input.empty() || (outputs.empty() && !md5 && verify.empty())) {
     err << kUsage;
     return kExitUsage;
