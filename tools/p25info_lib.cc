@@ -12,6 +12,7 @@
 #include "part25/scene_codec.h"
 #include "scene/describe.h"
 #include "scene/stream_split.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -198,43 +199,29 @@ int P25InfoMain(const std::vector<std::string>& args, std::ostream& out, std::os
   bool json = false, verbose = false, quiet = false, dump = false;
   std::string input;
   parsers::ReadOptions options;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25info", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "--json") {
+    } else if (a.Is("--json")) {
       json = true;
-    } else if (a == "-v") {
+    } else if (a.Is("-v")) {
       verbose = true;
-    } else if (a == "--dump") {
+    } else if (a.Is("--dump")) {
       dump = true;
-    } else if (a == "-q") {
+    } else if (a.Is("-q")) {
       quiet = true;
-    } else if (a == "--max-input-bytes") {
-      if (i + 1 >= args.size()) {
-        err << "p25info: --max-input-bytes needs a value\n" << kUsage;
-        return kExitUsage;
-      }
-      try {
-        options.limits.max_input_bytes = std::stoull(args[++i]);
-      } catch (...) {
-        err << "p25info: --max-input-bytes: '" << args[i] << "' is not a number\n";
-        return kExitUsage;
-      }
-    } else if (!a.empty() && a[0] == '-') {
-      err << "p25info: unknown option '" << a << "'\n" << kUsage;
-      return kExitUsage;
-    } else if (input.empty()) {
-      input = a;
+    } else if (a.Is("--max-input-bytes")) {
+      a.Meaning("bytes").Int(&options.limits.max_input_bytes);
     } else {
-      err << "p25info: more than one input ('" << input << "' and '" << a << "')\n" << kUsage;
-      return kExitUsage;
+      a.Positional(&input);
     }
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (input.empty()) {
     err << kUsage;
     return kExitUsage;
