@@ -1,8 +1,7 @@
 #include "tools/p25diff_lib.h"
 
-#include <cstdio>
-
 #include <cmath>
+#include <cstdio>
 
 #include "base/file_io.h"
 #include "base/json_writer.h"
@@ -11,6 +10,7 @@
 #include "metrics/mesh_distance.h"
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -38,18 +38,6 @@ const char* kHelp =
     "same name on every frame (forward kinematics), RMS and max with the joint and frame, absolute\n"
     "and relative to A's skeleton size; the clips must have the same frame count.\n"
     "exit status: 0 ok, 1 usage error, 2 input or processing error\n";
-
-bool ParseUint(const std::string& s, uint64_t* v) {
-  if (s.empty()) return false;
-  uint64_t r = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    if (r > (UINT64_MAX - 9) / 10) return false;
-    r = r * 10 + static_cast<uint64_t>(c - '0');
-  }
-  *v = r;
-  return true;
-}
 
 void SideJson(JsonWriter* w, const char* key, const metrics::OneSided& s, double diag) {
   w->Key(key).BeginObject();
@@ -130,33 +118,27 @@ int P25DiffMain(const std::vector<std::string>& args, std::ostream& out, std::os
   metrics::DistanceOptions options;
   bool json = false, transforms = true;
   std::vector<std::string> inputs;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25diff", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "--json") {
+    } else if (a.Is("--json")) {
       json = true;
-    } else if (a == "--no-transforms") {
+    } else if (a.Is("--no-transforms")) {
       transforms = false;
-    } else if (a == "--samples" || a == "--seed") {
-      uint64_t v = 0;
-      if (i + 1 >= args.size() || !ParseUint(args[i + 1], &v)) {
-        err << "p25diff: " << a << " needs a non-negative integer\n" << kUsage;
-        return kExitUsage;
-      }
-      ++i;
-      (a == "--samples" ? options.samples : options.seed) = v;
-    } else if (!a.empty() && a[0] == '-') {
-      err << "p25diff: unknown option '" << a << "'\n" << kUsage;
-      return kExitUsage;
+    } else if (a.Is("--samples")) {
+      a.Meaning("points per surface").Int(&options.samples);
+    } else if (a.Is("--seed")) {
+      a.Int(&options.seed);
     } else {
-      inputs.push_back(a);
+      a.Positionals(&inputs);
     }
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (inputs.size() != 2) {
     err << kUsage;
     return kExitUsage;
