@@ -1,9 +1,7 @@
 #include "tools/p25play_lib.h"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "bba/avatar_motion.h"
 #include "player/camera.h"
@@ -14,6 +12,7 @@
 #include "player/render_scene.h"
 #include "player/renderer.h"
 #include "player/viewer.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -54,19 +53,16 @@ const char* kHelp =
     "\n"
     "exit status: 0 ok, 1 usage error, 2 unreadable or damaged input, or no OpenGL context\n";
 
-bool ParseInt(const std::string& s, long* out) {
-  char* end = nullptr;
-  long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0') return false;
-  *out = v;
-  return true;
-}
-
-bool ParseDouble(const std::string& s, double* out) {
-  char* end = nullptr;
-  double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v)) return false;
-  *out = v;
+// --frames A:B: 0 <= A <= B, at most 100001 frames.
+bool ParseFrameRange(const std::string& v, long* first, long* last) {
+  const size_t colon = v.find(':');
+  int64_t a = 0, b = 0;
+  if (colon == std::string::npos || !ArgReader::ParseInt64(v.substr(0, colon), &a) ||
+      !ArgReader::ParseInt64(v.substr(colon + 1), &b) || a < 0 || b < a || b - a > 100000) {
+    return false;
+  }
+  *first = static_cast<long>(a);
+  *last = static_cast<long>(b);
   return true;
 }
 
@@ -87,7 +83,7 @@ std::string FrameName(const std::string& output, long n) {
 
 int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   std::string input, output, camera_text, avatar, motion, bone_map;
-  std::string time_flag, frame_flag, frames_flag;
+  bool has_time = false, has_frame = false, has_frames = false;
   double time = 0;
   long frame = 0, first = 0, last = -1, animation = -2, exit_after = 0;
   int width = 640, height = 480;
@@ -96,91 +92,47 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
     err << kUsage;
     return kExitUsage;
   }
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) {
-        err << "p25play: " << a << " needs a value\n" << kUsage;
-        return false;
-      }
-      *v = args[++i];
-      return true;
-    };
-    std::string v;
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25play", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "-q") {
+    } else if (a.Is("-q")) {
       quiet = true;
-    } else if (a == "--silhouette") {
+    } else if (a.Is("--silhouette")) {
       silhouette = true;
-    } else if (a == "--output" || a == "-o") {
-      if (!value(&output)) return kExitUsage;
-    } else if (a == "--time") {
-      if (!value(&time_flag)) return kExitUsage;
-      if (!ParseDouble(time_flag, &time)) {
-        err << "p25play: --time '" << time_flag << "' is not a number of seconds\n";
-        return kExitUsage;
-      }
-    } else if (a == "--frame") {
-      if (!value(&frame_flag)) return kExitUsage;
-      if (!ParseInt(frame_flag, &frame) || frame < 0) {
-        err << "p25play: --frame '" << frame_flag << "' is not a frame number >= 0\n";
-        return kExitUsage;
-      }
-    } else if (a == "--frames") {
-      if (!value(&frames_flag)) return kExitUsage;
-      const size_t colon = frames_flag.find(':');
-      if (colon == std::string::npos || !ParseInt(frames_flag.substr(0, colon), &first) ||
-          !ParseInt(frames_flag.substr(colon + 1), &last) || first < 0 || last < first ||
-          last - first > 100000) {
-        err << "p25play: --frames '" << frames_flag << "' is not A:B with 0 <= A <= B\n";
-        return kExitUsage;
-      }
-    } else if (a == "--size") {
-      if (!value(&v)) return kExitUsage;
-      const size_t x = v.find('x');
-      long w = 0, h = 0;
-      if (x == std::string::npos || !ParseInt(v.substr(0, x), &w) ||
-          !ParseInt(v.substr(x + 1), &h) || w < 1 || h < 1 || w > 16384 || h > 16384) {
-        err << "p25play: --size '" << v << "' is not WxH within 1..16384\n";
-        return kExitUsage;
-      }
-      width = static_cast<int>(w);
-      height = static_cast<int>(h);
-    } else if (a == "--camera") {
-      if (!value(&camera_text)) return kExitUsage;
-    } else if (a == "--avatar") {
-      if (!value(&avatar)) return kExitUsage;
-    } else if (a == "--motion") {
-      if (!value(&motion)) return kExitUsage;
-    } else if (a == "--bone-map") {
-      if (!value(&bone_map)) return kExitUsage;
-    } else if (a == "--animation") {
-      if (!value(&v)) return kExitUsage;
-      if (!ParseInt(v, &animation) || animation < -1) {
-        err << "p25play: --animation '" << v << "' is not an index (or -1 for all)\n";
-        return kExitUsage;
-      }
-    } else if (a == "--exit-after-frames") {  // tests: close the window after N frames
-      if (!value(&v)) return kExitUsage;
-      if (!ParseInt(v, &exit_after) || exit_after < 1) {
-        err << "p25play: --exit-after-frames '" << v << "' must be >= 1\n";
-        return kExitUsage;
-      }
-    } else if (!a.empty() && a[0] == '-') {
-      err << "p25play: unknown option " << a << "\n" << kUsage;
-      return kExitUsage;
-    } else if (input.empty()) {
-      input = a;
+    } else if (a.Is("--output", "-o")) {
+      a.Value(&output, "a PNG file");
+    } else if (a.Is("--time")) {
+      has_time = a.Meaning("seconds").Double(&time);
+    } else if (a.Is("--frame")) {
+      has_frame = a.Meaning("a frame number").Int(&frame, 0L);
+    } else if (a.Is("--frames")) {
+      std::string v;
+      has_frames = a.Value(&v, "A:B") && (ParseFrameRange(v, &first, &last) ||
+                                          a.Reject("A:B with 0 <= A <= B <= A + 100000"));
+    } else if (a.Is("--size")) {
+      a.Size(&width, &height, 1, 16384);
+    } else if (a.Is("--camera")) {
+      a.Value(&camera_text, "ex,ey,ez,tx,ty,tz[,ux,uy,uz]");
+    } else if (a.Is("--avatar")) {
+      a.Value(&avatar, "a scene file");
+    } else if (a.Is("--motion")) {
+      a.Value(&motion, "a BVH file");
+    } else if (a.Is("--bone-map")) {
+      a.Value(&bone_map, "a bone map file");
+    } else if (a.Is("--animation")) {
+      a.Meaning("an animation index, -1 for all").Int(&animation, -1L);
+    } else if (a.Is("--exit-after-frames")) {  // tests: close the window after N frames
+      a.Meaning("frames").Int(&exit_after, 1L);
     } else {
-      err << "p25play: more than one input ('" << input << "' and '" << a << "')\n";
-      return kExitUsage;
+      a.Positional(&input);
     }
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (!avatar.empty()) {
     if (!input.empty() && input != avatar) {
       err << "p25play: " << input << " and --avatar " << avatar << " conflict (give one)\n";
@@ -200,14 +152,14 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
     err << "p25play: no input file\n" << kUsage;
     return kExitUsage;
   }
-  const int timing_flags = !time_flag.empty() + !frame_flag.empty() + !frames_flag.empty();
+  const int timing_flags = has_time + has_frame + has_frames;
   if (timing_flags > 1) {
     err << "p25play: --time, --frame and --frames exclude each other (got "
-        << (!time_flag.empty() ? "--time " : "") << (!frame_flag.empty() ? "--frame " : "")
-        << (!frames_flag.empty() ? "--frames" : "") << ")\n";
+        << (has_time ? "--time " : "") << (has_frame ? "--frame " : "")
+        << (has_frames ? "--frames" : "") << ")\n";
     return kExitUsage;
   }
-  if (output.empty() && (!frames_flag.empty() || silhouette)) {
+  if (output.empty() && (has_frames || silhouette)) {
     err << "p25play: " << (silhouette ? "--silhouette" : "--frames") << " needs --output\n";
     return kExitUsage;
   }
@@ -262,9 +214,9 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
   const double fps = player::AnimationFrameRate(sc, po.animation);
   auto frame_time = [&](long n) { return range.start + double(n) / fps; };
   double t0 = range.start;
-  if (!time_flag.empty()) t0 = time;
-  if (!frame_flag.empty()) t0 = frame_time(frame);
-  if (!frames_flag.empty()) t0 = frame_time(first);
+  if (has_time) t0 = time;
+  if (has_frame) t0 = frame_time(frame);
+  if (has_frames) t0 = frame_time(first);
 
   char decode[160];
   if (loaded->from_mp4) {
@@ -344,9 +296,9 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
   }
   player::RenderOptions ro;
   ro.silhouette = silhouette;
-  const long n0 = frames_flag.empty() ? 0 : first, n1 = frames_flag.empty() ? 0 : last;
+  const long n0 = has_frames ? first : 0, n1 = has_frames ? last : 0;
   for (long n = n0; n <= n1; ++n) {
-    const double t = frames_flag.empty() ? t0 : frame_time(n);
+    const double t = has_frames ? frame_time(n) : t0;
     auto pose = player::EvaluatePose(sc, t, po);
     if (!pose.ok()) {
       err << "p25play: " << input << ": " << pose.status().ToString() << "\n";
@@ -358,7 +310,7 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
     const player::Image img = (*ctx)->ReadPixels();
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
-    const std::string path = frames_flag.empty() ? output : FrameName(output, n);
+    const std::string path = has_frames ? FrameName(output, n) : output;
     Status st = player::WritePng(img, path);
     if (!st.ok()) {
       err << "p25play: " << st.ToString() << "\n";

@@ -52,11 +52,19 @@ TEST(P25Play, UsageErrors) {
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("--time"), std::string::npos);
   EXPECT_NE(r.err.find("--frame"), std::string::npos);
-  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--size", "0x10"}).code, kExitUsage);
+  r = Play({"a.dae", "--output", "x.png", "--size", "0x10"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("p25play: --size expects WxH with W and H in 1..16384, got '0x10'"),
+            std::string::npos)
+      << r.err;
   EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--camera", "1,2,3"}).code, kExitUsage);
   EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--camera", "1,2,3,1,2,3"}).code, kExitUsage);
   EXPECT_EQ(Play({"a.dae", "--frames", "0:3"}).code, kExitUsage);  // needs --output
-  EXPECT_EQ(Play({"a.dae", "--output", "x.png", "--frames", "3:1"}).code, kExitUsage);
+  r = Play({"a.dae", "--output", "x.png", "--frames", "3:1"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("p25play: --frames expects A:B with 0 <= A <= B <= A + 100000, got '3:1'"),
+            std::string::npos)
+      << r.err;
   EXPECT_EQ(Play({"a.dae", "b.dae"}).code, kExitUsage);
 }
 
