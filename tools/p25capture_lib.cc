@@ -1,12 +1,10 @@
 #include "tools/p25capture_lib.h"
 
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <memory>
 
@@ -24,6 +22,7 @@
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
+#include "tools/cli_args.h"
 #include "tools/cli_common.h"
 
 namespace p25::tools {
@@ -68,33 +67,13 @@ const char* kHelp =
     "exit status: 0 ok, 1 usage error, 2 source, input or processing error (no device, damaged\n"
     "files, no face or person found)\n";
 
-bool ParseCount(const std::string& s, long* out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || v < 0) return false;
-  *out = v;
-  return true;
+// The progress line: "frame 30/300, 29.5 fps" (a line every 30 frames when stderr is no terminal).
+std::string FrameProgress(int64_t n, int64_t total, double fps) {
+  char line[128];
+  std::snprintf(line, sizeof line, "frame %lld%s%s, %.1f fps", static_cast<long long>(n),
+                total > 0 ? "/" : "", total > 0 ? std::to_string(total).c_str() : "", fps);
+  return line;
 }
-
-class Progress {
- public:
-  Progress(bool on, std::ostream& err) : on_(on), tty_(::isatty(2)), err_(err) {}
-  void Frame(int64_t n, int64_t total, double fps) {
-    if (!on_) return;
-    if (!tty_ && n % 30 != 0) return;
-    char line[128];
-    std::snprintf(line, sizeof line, "p25capture: frame %lld%s%s, %.1f fps", (long long)n,
-                  total > 0 ? "/" : "", total > 0 ? std::to_string(total).c_str() : "", fps);
-    err_ << (tty_ ? "\r" : "") << line << (tty_ ? "" : "\n") << std::flush;
-  }
-  void Done() {
-    if (on_ && tty_) err_ << "\n";
-  }
-
- private:
-  bool on_, tty_;
-  std::ostream& err_;
-};
 
 // Projects camera point p (metres) to pixel coordinates.
 bool Project(const capture::Intrinsics& k, const std::array<double, 3>& p, double* u, double* v) {
@@ -196,66 +175,43 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
     err << kUsage;
     return kExitUsage;
   }
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) {
-        err << "p25capture: " << a << " needs a value\n" << kUsage;
-        return false;
-      }
-      *v = args[++i];
-      return true;
-    };
-    auto count = [&](long* v, long min) {
-      std::string s;
-      if (!value(&s)) return false;
-      if (!ParseCount(s, v) || *v < min) {
-        err << "p25capture: " << a << " '" << s << "' is not a whole number >= " << min << "\n";
-        return false;
-      }
-      return true;
-    };
-    bool ok = true;
-    if (a == "-h" || a == "--help") {
+  ArgReader a("p25capture", args);
+  while (a.Next()) {
+    if (a.Is("-h", "--help")) {
       out << kHelp;
       return kExitOk;
-    } else if (a == "--version") {
+    } else if (a.Is("--version")) {
       out << kVersion << "\n";
       return kExitOk;
-    } else if (a == "-q") {
+    } else if (a.Is("-q")) {
       quiet = true;
-    } else if (a == "--no-progress") {
+    } else if (a.Is("--no-progress")) {
       progress_on = false;
-    } else if (a == "--source") {
-      ok = value(&source_spec);
-    } else if (a == "--face") {
-      ok = value(&face_out);
-    } else if (a == "--motion") {
-      ok = value(&motion_out);
-    } else if (a == "--joints") {
-      ok = value(&joints_out);
-    } else if (a == "--record") {
-      ok = value(&record_dir);
-    } else if (a == "--preview") {
-      ok = value(&preview_dir);
-    } else if (a == "--frames") {
-      ok = count(&frames, 1);
-    } else if (a == "--start") {
-      ok = count(&start, 0);
-    } else if (a == "--face-frames") {
-      ok = count(&face_frames, 1);
-    } else if (a == "--triangulation") {
-      ok = value(&triangulation);
-      if (ok && triangulation != "grid" && triangulation != "gp3") {
-        err << "p25capture: --triangulation " << triangulation << ": use grid or gp3\n";
-        ok = false;
-      }
+    } else if (a.Is("--source")) {
+      a.Value(&source_spec, "a source SPEC (-h lists them)");
+    } else if (a.Is("--face")) {
+      a.Value(&face_out, "a mesh file");
+    } else if (a.Is("--motion")) {
+      a.Value(&motion_out, "a motion file");
+    } else if (a.Is("--joints")) {
+      a.Value(&joints_out, "a JSON file");
+    } else if (a.Is("--record")) {
+      a.Value(&record_dir, "a folder");
+    } else if (a.Is("--preview")) {
+      a.Value(&preview_dir, "a folder");
+    } else if (a.Is("--frames")) {
+      a.Int(&frames, 1L);
+    } else if (a.Is("--start")) {
+      a.Int(&start, 0L);
+    } else if (a.Is("--face-frames")) {
+      a.Int(&face_frames, 1L);
+    } else if (a.Is("--triangulation")) {
+      a.Choice(&triangulation, {"grid", "gp3"});
     } else {
-      err << "p25capture: unknown argument '" << a << "'\n" << kUsage;
-      return kExitUsage;
+      a.Unknown();
     }
-    if (!ok) return kExitUsage;
   }
+  if (a.failed()) return a.Usage(err, kUsage);
   if (source_spec.empty()) {
     err << "p25capture: --source is required\n" << kUsage;
     return kExitUsage;
@@ -286,7 +242,7 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
     err << "p25capture: a live source needs --frames N with --motion, --joints or --record\n";
     return kExitUsage;
   }
-  Progress progress(progress_on && !quiet, err);
+  Progress progress("p25capture", progress_on && !quiet, err);
   capture::SourceOptions so;
   auto source = capture::OpenSource(source_spec, so);
   if (!source.ok()) {
@@ -316,7 +272,7 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
     capture::RecordStats rs;
     Status st = capture::RecordFrames(
         **source, record_dir, frames,
-        [&](int64_t n, int64_t total) { progress.Frame(n, total, 0); }, &rs);
+        [&](int64_t n, int64_t total) { progress.Log(n, 30, FrameProgress(n, total, 0)); }, &rs);
     progress.Done();
     if (!st.ok()) {
       err << "p25capture: --record " << record_dir << ": " << st.ToString() << "\n";
@@ -381,7 +337,7 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
       }
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.Frame(n, total, s > 0 ? n / s : 0);
+    progress.Log(n, 30, FrameProgress(n, total, s > 0 ? n / s : 0));
   }
   progress.Done();
   if (n == 0) {

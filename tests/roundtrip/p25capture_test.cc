@@ -52,9 +52,15 @@ TEST(P25Capture, UsageErrors) {
   EXPECT_NE(r.err.find("nothing to do"), std::string::npos);
   EXPECT_EQ(Capture({"--source", "frames:x", "--face", "x.txt"}).code, kExitUsage);
   EXPECT_EQ(Capture({"--source", "frames:x", "--motion", "x.dae"}).code, kExitUsage);
-  EXPECT_EQ(Capture({"--source", "frames:x", "--face", "x.ply", "--frames", "0"}).code, kExitUsage);
-  EXPECT_EQ(Capture({"--source", "frames:x", "--face", "x.ply", "--triangulation", "x"}).code,
-            kExitUsage);
+  r = Capture({"--source", "frames:x", "--face", "x.ply", "--frames", "0"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("p25capture: --frames expects an integer >= 1, got '0'"), std::string::npos)
+      << r.err;
+  r = Capture({"--source", "frames:x", "--face", "x.ply", "--triangulation", "x"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("p25capture: --triangulation expects grid or gp3, got 'x'"),
+            std::string::npos)
+      << r.err;
   r = Capture({"--source", "device", "--motion", "m.bvh"});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("needs --frames"), std::string::npos);
