@@ -96,6 +96,40 @@ TEST(P25Enc, ChecksFlagsBeforeDoingAnyWork) {
   EXPECT_NE(help.out.find("(default 12)"), std::string::npos);
 }
 
+// Every tool words a bad flag through tools/cli_args.h: the tool, the flag, what it expects and
+// what it got, then the usage line.
+TEST(P25Tools, UsageErrorsNameTheToolTheFlagAndWhatWasExpected) {
+  CliRun enc = Call(P25EncMain, {"-i", Duck(), "-o", "x.mp4", "-qp", "x"});
+  EXPECT_EQ(enc.code, kExitUsage);
+  EXPECT_EQ(enc.err.rfind("p25enc: -qp expects an integer 0..31 (bits), got 'x'\nusage: p25enc", 0),
+            0u)
+      << enc.err;
+  CliRun dec = Call(P25DecMain, {"-i", Duck(), "--fps", "0"});
+  EXPECT_EQ(dec.code, kExitUsage);
+  EXPECT_NE(dec.err.find("p25dec: --fps expects a positive number <= 1e+06 (frames per second), "
+                         "got '0'\n"),
+            std::string::npos)
+      << dec.err;
+  CliRun info = Call(P25InfoMain, {Duck(), "--max-input-bytes"});
+  EXPECT_EQ(info.code, kExitUsage);
+  EXPECT_NE(info.err.find("p25info: --max-input-bytes expects a non-negative integer (bytes), but "
+                          "it is the last argument\n"),
+            std::string::npos)
+      << info.err;
+  CliRun diff = Call(P25DiffMain, {"--seed", "-1", Duck(), Duck()});
+  EXPECT_EQ(diff.code, kExitUsage);
+  EXPECT_NE(diff.err.find("p25diff: --seed expects a non-negative integer, got '-1'\n"),
+            std::string::npos)
+      << diff.err;
+  CliRun stray = Call(P25DecMain, {"-i", Duck(), "--md5", "extra.dae"});
+  EXPECT_EQ(stray.code, kExitUsage);
+  EXPECT_NE(stray.err.find("p25dec: unexpected argument 'extra.dae'"), std::string::npos);
+  CliRun two = Call(P25InfoMain, {Duck(), "b.dae"});
+  EXPECT_EQ(two.code, kExitUsage);
+  EXPECT_NE(two.err.find("p25info: more than one input ('" + Duck() + "' and 'b.dae')"),
+            std::string::npos);
+}
+
 TEST(P25Dec, VerifyFailsWithExitThreeOnAWrongDigest) {
   CliRun md5 = Call(P25DecMain, {"-i", Duck(), "--md5"});
   ASSERT_EQ(md5.code, kExitOk) << md5.err;
