@@ -15,6 +15,9 @@
 // `--flag=value`); a value is taken as it is, even when it starts with '-'; a repeated flag
 // overwrites (Append collects); an argument starting with '-' that no entry claims is an unknown
 // option; the reader stops at the first error. Nothing here touches the file system.
+//
+// Safe for untrusted arguments: no exceptions, no allocation beyond copies of the arguments,
+// numeric overflow is a usage error. Not thread-safe (one reader per loop).
 #pragma once
 
 #include <cstdint>
