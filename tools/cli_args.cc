@@ -45,6 +45,18 @@ std::string ArgReader::Expected(const std::string& expected) const {
   return meaning_ ? expected + " (" + meaning_ + ")" : expected;
 }
 
+bool ArgReader::HelpOrVersion(std::ostream& out, const char* help) const {
+  if (Is("-h", "--help")) {
+    out << help;
+    return true;
+  }
+  if (Is("--version")) {
+    out << kVersion << "\n";
+    return true;
+  }
+  return false;
+}
+
 bool ArgReader::IsOption() const { return !arg().empty() && arg()[0] == '-'; }
 
 bool ArgReader::TakeValue(const std::string& what) {

@@ -3,7 +3,7 @@
 //
 //   ArgReader a("p25enc", args);
 //   while (a.Next()) {
-//     if (a.Is("-h", "--help")) { out << kHelp; return kExitOk; }
+//     if (a.HelpOrVersion(out, kHelp)) return kExitOk;
 //     else if (a.Is("-i")) a.Value(&input);
 //     else if (a.Is("-qp")) a.Int(&qp, 0, 31);
 //     else a.Unknown();
@@ -44,6 +44,9 @@ class ArgReader {
   // Whether the current argument is `flag` (or its alias, e.g. Is("-h", "--help")).
   bool Is(const char* flag) const { return arg() == flag; }
   bool Is(const char* flag, const char* alias) const { return arg() == flag || arg() == alias; }
+  // -h/--help and --version, the same in every tool: when the current argument is one of them,
+  // writes `help` or kVersion (and a newline) to `out` and returns true (the tool exits 0).
+  bool HelpOrVersion(std::ostream& out, const char* help) const;
   // Whether the current argument looks like an option (starts with '-', "-" included).
   bool IsOption() const;
 

@@ -177,11 +177,7 @@ int P25CaptureMain(const std::vector<std::string>& args, std::ostream& out, std:
   }
   ArgReader a("p25capture", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("-q")) {
       quiet = true;

@@ -160,11 +160,7 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   parsers::WriteOptions write_options;
   ArgReader a("p25dec", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("-i")) {
       if (!input.empty()) {

@@ -120,11 +120,7 @@ int P25DiffMain(const std::vector<std::string>& args, std::ostream& out, std::os
   std::vector<std::string> inputs;
   ArgReader a("p25diff", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("--json")) {
       json = true;

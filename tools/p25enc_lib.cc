@@ -141,11 +141,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   // Every flag is checked before any work is done.
   ArgReader a("p25enc", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("-i")) {
       a.Value(&f.input, "a scene file");

@@ -201,11 +201,7 @@ int P25InfoMain(const std::vector<std::string>& args, std::ostream& out, std::os
   parsers::ReadOptions options;
   ArgReader a("p25info", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("--json")) {
       json = true;

@@ -94,11 +94,7 @@ int P25PlayMain(const std::vector<std::string>& args, std::ostream& out, std::os
   }
   ArgReader a("p25play", args);
   while (a.Next()) {
-    if (a.Is("-h", "--help")) {
-      out << kHelp;
-      return kExitOk;
-    } else if (a.Is("--version")) {
-      out << kVersion << "\n";
+    if (a.HelpOrVersion(out, kHelp)) {
       return kExitOk;
     } else if (a.Is("-q")) {
       quiet = true;

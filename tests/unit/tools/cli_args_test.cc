@@ -232,6 +232,21 @@ TEST(CliArgs, MeaningAddsToTheNextValuesMessagesOnly) {
   EXPECT_EQ(c.error(), "p25play: --time expects a number (seconds), but it is the last argument");
 }
 
+TEST(CliArgs, HelpAndVersionAreTheSameInEveryTool) {
+  for (const char* flag : {"-h", "--help", "--version", "-V"}) {
+    std::vector<std::string> args = {flag};
+    ArgReader a("tool", args);
+    ASSERT_TRUE(a.Next());
+    std::ostringstream out;
+    const bool done = a.HelpOrVersion(out, "tool: help\n");
+    EXPECT_EQ(done, std::string(flag) != "-V") << flag;
+    EXPECT_EQ(out.str(), std::string(flag) == "--version" ? std::string(kVersion) + "\n"
+                         : done                           ? "tool: help\n"
+                                                          : "")
+        << flag;
+  }
+}
+
 TEST(CliArgs, UsagePrintsTheErrorThenTheUsageLine) {
   std::vector<std::string> args = {"-x"};
   ArgReader a("tool", args);
