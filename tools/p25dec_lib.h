@@ -1,6 +1,6 @@
 // p25dec: rebuild a scene and write it in any supported format.
 //
-// Today the input is a scene file (.dae .x3d .xmt .gltf .glb .obj .ply .off), converted through
+// Today the input is a scene file (.dae .zae .x3d .xmt .gltf .glb .obj .ply .off), converted through
 // the scene model; MP4 input (the Part 25 decode path) arrives with mp4/.
 #pragma once
 
