@@ -21,10 +21,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.environ.get("P25_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
 MESHES = ["bunny.ply", "nefertiti.ply", "igea.ply", "human_neutral.obj", "igea_loop1.ply.xz",
           "igea_loop2.ply.xz"]
-CODECS = ["p25-tfan", "p25-tfan-qn9", "draco-cl7", "draco-cl10", "meshopt"]
+CODECS = ["p25-tfanc", "p25-tfanc-qn9", "p25-tfan", "draco-cl7", "draco-cl10", "meshopt"]
+# p25-tfanc: p25enc's default, TFAN with context-coded connectivity (docs/bitstream.md 1.4.1);
+# p25-tfan: the Open3DGC sub-streams (p25enc --o3dgc).
 # Normals are quantized to 10 bits for every codec; p25's 10-bit normals (SC3DMC surface-normal
 # prediction) come out about twice as precise as Draco's 10-bit octahedral ones (the table's
-# angular errors), so p25 also runs at 9 normal bits ("p25-tfan-qn9", positions+normals rows
+# angular errors), so p25 also runs at 9 normal bits ("-qn9" codecs, positions+normals rows
 # only), the setting whose error is closest to Draco's 10 bits.
 BITS = [8, 10, 11, 12, 14]
 
@@ -66,14 +68,15 @@ def main():
         for normals in (False, True):
             for b in bits:
                 for c in codecs:
-                    if c == "p25-tfan-qn9" and not normals:
+                    qn9 = c.endswith("-qn9")
+                    if qn9 and not normals:
                         continue
                     reps = args.repeats if "loop2" not in m else max(1, min(args.repeats, 3))
-                    cmd = [bench, "p25-tfan" if c == "p25-tfan-qn9" else c, path, str(b),
+                    cmd = [bench, c[:-4] if qn9 else c, path, str(b),
                            "--repeats", str(reps)]
                     if normals:
                         cmd.append("--normals")
-                    if c == "p25-tfan-qn9":
+                    if qn9:
                         cmd += ["--normal-bits", "9"]
                     r = subprocess.run(cmd, capture_output=True, text=True)
                     if r.returncode != 0:
