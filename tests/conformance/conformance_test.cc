@@ -12,31 +12,13 @@
 #include <vector>
 
 #include "base/file_io.h"
+#include "tests/conformance/suite_rows.h"
 #include "tests/testing/shared_data.h"
 #include "tools/p25dec_lib.h"
 #include "tools/p25enc_lib.h"
 
 namespace p25 {
 namespace {
-
-struct Row {
-  std::string file, md5, source, flags, what;
-};
-
-std::vector<Row> LoadSuite() {
-  std::vector<Row> rows;
-  std::ifstream in(testing::RepoPath("conformance/suite.tsv"));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, '\t')) f.push_back(cell);
-    if (f.size() == 5) rows.push_back({f[0], f[1], f[2], f[3], f[4]});
-  }
-  return rows;
-}
 
 std::vector<std::string> Split(const std::string& s) {
   std::vector<std::string> out;
