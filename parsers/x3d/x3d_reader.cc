@@ -642,6 +642,14 @@ StatusOr<int> Reader::ReadTexture(xmlNode* use_or_def) {
   return idx;
 }
 
+// Components of a texture-coordinate node (TextureCoordinate, TextureCoordinate3D/4D), else 0.
+int TexCoordComponents(const std::string& tag) {
+  if (tag == "TextureCoordinate") return 2;
+  if (tag == "TextureCoordinate3D") return 3;
+  if (tag == "TextureCoordinate4D") return 4;
+  return 0;
+}
+
 const std::set<std::string>& MeshTags() {
   static const std::set<std::string> k = {
       "IndexedFaceSet",       "IndexedTriangleSet",      "IndexedTriangleFanSet",
@@ -743,22 +751,26 @@ Status Reader::ReadDataNodes(xmlNode* el, Mesh* m, scene::Geometry* g, std::vect
       P25_RETURN_IF_ERROR(read_attr("color", AttributeSemantic::kColor, 3, 0));
     } else if (tag == "ColorRGBA") {
       P25_RETURN_IF_ERROR(read_attr("color", AttributeSemantic::kColor, 4, 0));
-    } else if (tag == "TextureCoordinate") {
-      P25_RETURN_IF_ERROR(read_attr("point", AttributeSemantic::kTexCoord, 2, 0));
+    } else if (TexCoordComponents(tag) > 0) {
+      P25_RETURN_IF_ERROR(
+          read_attr("point", AttributeSemantic::kTexCoord, TexCoordComponents(tag), 0));
     } else if (tag == "MultiTextureCoordinate") {
       int set = 0;
       for (xmlNode* t0 = c->children; t0; t0 = t0->next) {
-        if (!IsElement(t0, "TextureCoordinate")) continue;
+        const int comps = t0->type == XML_ELEMENT_NODE ? TexCoordComponents(Name(t0)) : 0;
+        if (comps == 0) continue;
         P25_ASSIGN_OR_RETURN(xmlNode * t, Deref(t0));
         if (t == t0) RegisterDef(t);
         Attribute a;
         a.semantic = AttributeSemantic::kTexCoord;
-        a.components = 2;
+        a.components = comps;
         a.set = set++;
         a.name = HasAttr(t0, "USE") ? Attr(t0, "USE") : Attr(t, "DEF");
         P25_RETURN_IF_ERROR(Floats(t, "point", &a.floats, &present));
-        if (a.floats.size() % 2) {
-          return CorruptDataError(W(t) + ": <TextureCoordinate> point has an odd value count");
+        if (a.floats.size() % static_cast<size_t>(comps)) {
+          return CorruptDataError(W(t) + ": <" + Name(t) + "> point has " +
+                                  std::to_string(a.floats.size()) + " values, not a multiple of " +
+                                  std::to_string(comps));
         }
         attrs->push_back(std::move(a));
       }

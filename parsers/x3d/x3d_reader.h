@@ -14,7 +14,7 @@
 //    IndexedTriangleSet/FanSet/StripSet, TriangleSet/FanSet/StripSet, IndexedQuadSet/QuadSet
 //    (fans and strips are turned into triangles), IndexedLineSet/LineSet (kLines, polylines split
 //    into 2-corner segments), PointSet (kPoints). Coordinate/CoordinateDouble, Normal,
-//    TextureCoordinate/MultiTextureCoordinate (sets 0..n), Color/ColorRGBA.
+//    TextureCoordinate, TextureCoordinate3D/4D, MultiTextureCoordinate (sets 0..n), Color/ColorRGBA.
 //  * DEF/USE: a USE of a node becomes a ChildRef with is_instance=true to the same node; a USE of a
 //    Shape a GeometryInstance with is_use=true; USE of geometry/appearance shares the index.
 //  * Inline -> Node of kind kInline with its url list (never fetched).

@@ -780,7 +780,8 @@ void Writer::EmitMesh(xmlNode* shape, const scene::Geometry& g, const Mesh& m,
     if (a.semantic == AttributeSemantic::kColor && (a.components == 3 || a.components == 4) &&
         colors.empty())
       colors.push_back(&a);
-    if (a.semantic == AttributeSemantic::kTexCoord && a.components == 2) texcoords.push_back(&a);
+    if (a.semantic == AttributeSemantic::kTexCoord && a.components >= 2 && a.components <= 4)
+      texcoords.push_back(&a);
   }
   std::sort(texcoords.begin(), texcoords.end(),
             [](const Attribute* a, const Attribute* b) { return a->set < b->set; });
@@ -913,11 +914,17 @@ void Writer::EmitMesh(xmlNode* shape, const scene::Geometry& g, const Mesh& m,
                expanded_pos.empty() ? nullptr : &expanded_pos);
   if (!ils && !ps) {
     if (!normals.empty()) EmitDataNode(el, "Normal", "vector", *normals[0], "");
+    // 2, 3 and 4 components: TextureCoordinate, TextureCoordinate3D, TextureCoordinate4D.
+    auto tag = [](const Attribute* t) {
+      return t->components == 2   ? "TextureCoordinate"
+             : t->components == 3 ? "TextureCoordinate3D"
+                                  : "TextureCoordinate4D";
+    };
     if (texcoords.size() == 1 && !FindMarker(g.extras, kMultiTexCoordMarker)) {
-      EmitDataNode(el, "TextureCoordinate", "point", *texcoords[0], "");
+      EmitDataNode(el, tag(texcoords[0]), "point", *texcoords[0], "");
     } else if (!texcoords.empty()) {
       xmlNode* mt = AddChild(el, "MultiTextureCoordinate");
-      for (const Attribute* t : texcoords) EmitDataNode(mt, "TextureCoordinate", "point", *t, "");
+      for (const Attribute* t : texcoords) EmitDataNode(mt, tag(t), "point", *t, "");
     }
   }
   for (const Extra& e : g.extras) EmitExtra(el, e);

@@ -18,7 +18,8 @@
 //    per vertex or per face); per-corner attributes use normalIndex/colorIndex/texCoordIndex,
 //    per-face ones normalPerVertex/colorPerVertex="false". Texture coordinate sets after the
 //    first go into a MultiTextureCoordinate when they share the first set's indexing, else are
-//    dropped. kLines -> IndexedLineSet, kPoints -> PointSet. Tangents, joint indices/weights and
+//    dropped (and named in WriteOptions::notes); 3- and 4-component sets are TextureCoordinate3D
+//    and TextureCoordinate4D (which the reader reads too). kLines -> IndexedLineSet, kPoints -> PointSet. Tangents, joint indices/weights and
 //    generic attributes are not written (X3D has no place for them except H-Anim skins below).
 //  * Materials: Phong/Blinn/Lambert -> Material, kPbr -> PhysicalMaterial, kUnlit ->
 //    UnlitMaterial, kConstant -> an Appearance without material (or UnlitMaterial when it has an

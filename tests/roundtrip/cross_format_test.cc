@@ -19,9 +19,9 @@ namespace {
 // Geometry only, as the writers' documented conversion rules leave it on every format
 // (parsers/*/..._writer.h): materials, animations, skins and extras dropped; instancing flags
 // and node kinds (H-Anim, COLLADA joints) are format-specific; non-mesh geometry (X3D Sphere,
-// Text...) survives only as X3D extras; texture coordinates other than 2-component ones exist
-// only in COLLADA (X3D, XMT-A and glTF write 2-component sets; glTF keeps others as generic
-// attributes).
+// Text...) survives only as X3D extras; texture coordinates of 3 or 4 components exist in COLLADA
+// and X3D (TextureCoordinate3D/4D) only (XMT-A and glTF write 2-component sets; glTF keeps others
+// as generic attributes).
 scene::Scene GeometryOnly(scene::Scene s, const std::string& target) {
   s.animations.clear();
   s.skins.clear();
@@ -56,10 +56,19 @@ scene::Scene GeometryOnly(scene::Scene s, const std::string& target) {
       for (scene::Attribute& a : m.attributes) {
         const bool texcoord = a.semantic == scene::AttributeSemantic::kTexCoord;
         const bool generic = a.semantic == scene::AttributeSemantic::kGeneric;
-        if (target != "dae" && ((texcoord && a.components != 2) || generic)) continue;
+        const bool kept = target == "dae" || (target == "x3d" && texcoord && a.components <= 4) ||
+                          (texcoord && a.components == 2);
+        if ((texcoord || generic) && !kept) continue;
         attrs.push_back(std::move(a));
       }
       m.attributes = std::move(attrs);
+      // X3D, XMT-A and glTF number texture coordinate sets by position: 0, 1, ...
+      if (target != "dae") {
+        int next = 0;
+        for (scene::Attribute& a : m.attributes) {
+          if (a.semantic == scene::AttributeSemantic::kTexCoord) a.set = next++;
+        }
+      }
     }
   }
   return s;

@@ -382,14 +382,21 @@ TEST(X3dWriter, AttributesLeftOutAreReported) {
   o.notes = &notes;
   auto doc = WriteX3dString(s, "", o);
   ASSERT_TRUE(doc.ok()) << doc.status().ToString();
-  ASSERT_EQ(notes.size(), 2u);
-  EXPECT_NE(notes[0].find("geometry 'g': texcoord set 1 (3 components) not written"),
+  // The UVW set goes into the MultiTextureCoordinate as a TextureCoordinate3D; the generic
+  // array has no place in X3D and is named.
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("geometry 'g': generic set 0 (1 components) not written"),
             std::string::npos)
       << notes[0];
-  EXPECT_NE(notes[1].find("generic set 0 (1 components) not written"), std::string::npos)
-      << notes[1];
-  // The 2-component set is written.
-  EXPECT_NE(doc->find("<TextureCoordinate"), std::string::npos);
+  EXPECT_NE(doc->find("<MultiTextureCoordinate"), std::string::npos) << *doc;
+  EXPECT_NE(doc->find("<TextureCoordinate3D"), std::string::npos) << *doc;
+  auto back = ReadString(*doc);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  const scene::Mesh& bm = back->geometries.at(0).primitives.at(0);
+  const int t1 = bm.FindAttribute(AttributeSemantic::kTexCoord, 1);
+  ASSERT_GE(t1, 0);
+  EXPECT_EQ(bm.attributes[static_cast<size_t>(t1)].components, 3);
+  EXPECT_EQ(bm.attributes[static_cast<size_t>(t1)].floats, uvw.floats);
 }
 
 }  // namespace
