@@ -118,6 +118,13 @@ StatusOr<std::vector<uint8_t>> ZipArchive::Extract(const ZipEntry& entry) const 
     return UnsupportedError(what + " uses compression method " + std::to_string(entry.method) +
                             " (only 0 stored and 8 deflate are read)");
   }
+  // Deflate cannot expand more than 1032:1 (RFC 1951: a 258-byte match per 2 bits, at best), so
+  // a larger declared size is a lie, refused before its buffer is allocated.
+  if (entry.method == 8 && entry.size > uint64_t{entry.compressed_size} * 1032 + 64) {
+    return CorruptDataError(what + " declares " + std::to_string(entry.size) + " bytes from " +
+                            std::to_string(entry.compressed_size) +
+                            " deflated ones (more than deflate's 1032:1)");
+  }
   if (entry.size > limits_.max_decompressed_bytes) {
     return ResourceLimitError(what + " declares " + std::to_string(entry.size) +
                               " bytes, above the limit of " +

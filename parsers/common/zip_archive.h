@@ -8,8 +8,9 @@
 // Safety contract: safe for untrusted input. Every offset and length is checked against the
 // bytes given before use; the entry count is checked against the central directory's size
 // before anything is allocated; an entry's declared size is checked against
-// DecodeLimits::max_decompressed_bytes before its buffer is allocated, the inflated output must
-// be exactly that size (a longer stream is refused, not truncated), and its CRC-32 must match.
+// DecodeLimits::max_decompressed_bytes and against deflate's largest ratio (1032:1) before its
+// buffer is allocated; the inflated output must be exactly that size (a longer stream is
+// refused, not truncated), and its CRC-32 must match.
 // Names are kept as the archive spells them (no path is built from them here).
 #pragma once
 

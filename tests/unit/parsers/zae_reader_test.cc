@@ -230,6 +230,15 @@ TEST(ZipArchive, SizeCrcAndMethodChecks) {
   ASSERT_TRUE(s3.ok());
   EXPECT_EQ(s3->Extract(Only(*s3)).status().code(), StatusCode::kUnsupported);
 
+  // A declared size no deflate stream of this length can reach: refused before allocating.
+  std::string bomb = zip;
+  bomb[cd + 27] = static_cast<char>(0x7F);  // size ~2 GiB from a few dozen deflated bytes
+  auto s5 = open(bomb);
+  ASSERT_TRUE(s5.ok());
+  auto e5 = s5->Extract(Only(*s5));
+  ASSERT_FALSE(e5.ok());
+  EXPECT_NE(e5.status().message().find("1032:1"), std::string::npos) << e5.status().ToString();
+
   std::string encrypted = zip;
   encrypted[cd + 8] = 1;
   auto s4 = open(encrypted);
