@@ -46,7 +46,10 @@ seed_glob() {  # format-specific seed files from the shared corpus
   esac
 }
 
-# Runs one target; its log is build/fuzz/<t>.log, its result line build/fuzz/<t>.result.
+# Runs one target; its log is build/fuzz/<tag><t>.log, its result line build/fuzz/<tag><t>.result
+# (tag "ci-" in --ci mode, so a CI-style run beside a campaign touches none of its files).
+tag=""
+[ $mode = ci ] && tag="ci-"
 run_target() {
   local t=$1 work crashes opts=()
   work=build/fuzz/corpus/$t
@@ -71,17 +74,17 @@ run_target() {
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
     build/fuzz/fuzz/"$t" "$work" "${dict[@]}" "${opts[@]}" -max_total_time="$secs" \
     -rss_limit_mb=2048 -max_len="$max_len" -timeout=20 -artifact_prefix="$crashes/" \
-    -print_final_stats=1 2>build/fuzz/"$t".log || rc=$?
+    -print_final_stats=1 2>build/fuzz/"$tag$t".log || rc=$?
   local execs edges
-  execs=$(awk '/stat::number_of_executed_units/ { print $2 }' build/fuzz/"$t".log | tail -1)
-  edges=$(grep -oE "cov: [0-9]+" build/fuzz/"$t".log | tail -1 | awk '{ print $2 }')
+  execs=$(awk '/stat::number_of_executed_units/ { print $2 }' build/fuzz/"$tag$t".log | tail -1)
+  edges=$(grep -oE "cov: [0-9]+" build/fuzz/"$tag$t".log | tail -1 | awk '{ print $2 }')
   printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$t" "$rc" "$((SECONDS - start))" "${execs:-0}" "${edges:-0}" \
-    "${opts[*]}" >build/fuzz/"$t".result
+    "${opts[*]}" >build/fuzz/"$tag$t".result
 }
 
 running=0
 for t in "${targets[@]}"; do
-  rm -f build/fuzz/"$t".result
+  rm -f build/fuzz/"$tag$t".result
   run_target "$t" &
   running=$((running + 1))
   if [ "$running" -ge "$jobs" ]; then
@@ -93,11 +96,14 @@ wait || true
 
 status=0
 for t in "${targets[@]}"; do
-  IFS=$'\t' read -r _ rc took execs edges opts <build/fuzz/"$t".result
+  rc=missing took=0 execs=0 edges=0 opts=""
+  if [ -f build/fuzz/"$tag$t".result ]; then
+    IFS=$'\t' read -r _ rc took execs edges opts <build/fuzz/"$tag$t".result
+  fi
   echo "== $t: ${took}s ${opts} -- ${execs} executions, ${edges} edges"
   if [ "$rc" != 0 ]; then
-    echo "FAILED: $t (see build/fuzz/$t.log and build/fuzz/crashes/$t)"
-    grep -E "ERROR|runtime error|SUMMARY|Test unit written|^Base64" build/fuzz/"$t".log | head -20 || true
+    echo "FAILED: $t (exit $rc; see build/fuzz/$tag$t.log and build/fuzz/crashes/$t)"
+    grep -E "ERROR|runtime error|SUMMARY|Test unit written|^Base64" build/fuzz/"$tag$t".log 2>/dev/null | head -20 || true
     status=1
   fi
   if [ $mode = campaign ]; then
