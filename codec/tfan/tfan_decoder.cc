@@ -58,6 +58,43 @@ Status ReadContextBlock(ByteReader& r, uint32_t num_vertices, uint32_t num_trian
   return Status::Ok();
 }
 
+// The five o3dgc sub-streams (digest §3.4.1), their counts checked against the header's.
+Status ReadSubStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
+                      uint32_t num_triangles, TfanStreams* s) {
+  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanNumFansM,
+                                    num_vertices, "numTFANs", &s->num_fans));
+  if (s->num_fans.size() != num_vertices) {
+    return r.Corrupt("numTFANs", std::to_string(s->num_fans.size()) + " entries for " +
+                                     std::to_string(num_vertices) + " vertices");
+  }
+  uint64_t total_fans = 0;
+  for (int32_t n : s->num_fans) {
+    if (n < 0) return r.Corrupt("numTFANs", "negative fan count");
+    total_fans += static_cast<uint64_t>(n);
+  }
+  if (total_fans > num_triangles) {
+    return r.Corrupt("numTFANs", std::to_string(total_fans) + " fans for " +
+                                     std::to_string(num_triangles) + " triangles");
+  }
+  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM, total_fans,
+                                    "degrees", &s->degrees));
+  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kUIntAc, kTfanConfigsM, total_fans,
+                                    "configs", &s->configs));
+  // Each fan has at most 3T fan vertices in total; ASCII packing may add 6 padding operations.
+  const uint64_t max_ops = uint64_t{num_triangles} * 3 + 7;
+  P25_RETURN_IF_ERROR(
+      ReadTfanBlock(r, flavour, TfanBlockKind::kBits, 0, max_ops, "operations", &s->operations));
+  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgcSigned, kTfanIndicesM,
+                                    s->operations.size(), "indices", &s->indices));
+  // Structural bound (digest §3.4.3): every triangle adds one fan vertex, which is either new
+  // (at most V), an endpoint fixed by the config (at most 2 per fan) or an old vertex with an op.
+  if (num_triangles > uint64_t{num_vertices} + s->operations.size() + 2 * total_fans) {
+    return CorruptDataError("sc3dmc: tfan streams cannot produce " + std::to_string(num_triangles) +
+                            " triangles");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
@@ -92,47 +129,10 @@ Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertic
   TfanStreams s;
   if (mask & kTfanContexts) {
     P25_RETURN_IF_ERROR(ReadContextBlock(r, num_vertices, num_triangles, out));
-    P25_RETURN_IF_ERROR(ReadOrderBlocks(r, flavour, mask, num_vertices, num_triangles, &s));
-    out->mask = mask;
-    out->max_v2t = max_v2t;
-    out->num_vertices = num_vertices;
-    out->num_triangles = num_triangles;
-    out->streams = std::move(s);
-    return Status::Ok();
+  } else {
+    P25_RETURN_IF_ERROR(ReadSubStreams(r, flavour, num_vertices, num_triangles, &s));
   }
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanNumFansM,
-                                    num_vertices, "numTFANs", &s.num_fans));
-  if (s.num_fans.size() != num_vertices) {
-    return r.Corrupt("numTFANs", std::to_string(s.num_fans.size()) + " entries for " +
-                                     std::to_string(num_vertices) + " vertices");
-  }
-  uint64_t total_fans = 0;
-  for (int32_t n : s.num_fans) {
-    if (n < 0) return r.Corrupt("numTFANs", "negative fan count");
-    total_fans += static_cast<uint64_t>(n);
-  }
-  if (total_fans > num_triangles) {
-    return r.Corrupt("numTFANs", std::to_string(total_fans) + " fans for " +
-                                     std::to_string(num_triangles) + " triangles");
-  }
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgc, kTfanDegreesM, total_fans,
-                                    "degrees", &s.degrees));
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kUIntAc, kTfanConfigsM, total_fans,
-                                    "configs", &s.configs));
-  // Each fan has at most 3T fan vertices in total; ASCII packing may add 6 padding operations.
-  const uint64_t max_ops = uint64_t{num_triangles} * 3 + 7;
-  P25_RETURN_IF_ERROR(
-      ReadTfanBlock(r, flavour, TfanBlockKind::kBits, 0, max_ops, "operations", &s.operations));
-  P25_RETURN_IF_ERROR(ReadTfanBlock(r, flavour, TfanBlockKind::kIntAcEgcSigned, kTfanIndicesM,
-                                    s.operations.size(), "indices", &s.indices));
   P25_RETURN_IF_ERROR(ReadOrderBlocks(r, flavour, mask, num_vertices, num_triangles, &s));
-  // Structural bound (digest §3.4.3): every triangle adds one fan vertex, which is either new
-  // (at most V), an endpoint fixed by the config (at most 2 per fan) or an old vertex with an op.
-  if (num_triangles > uint64_t{num_vertices} + s.operations.size() + 2 * total_fans) {
-    return CorruptDataError("sc3dmc: tfan streams cannot produce " + std::to_string(num_triangles) +
-                            " triangles");
-  }
-
   out->mask = mask;
   out->max_v2t = max_v2t;
   out->num_vertices = num_vertices;
