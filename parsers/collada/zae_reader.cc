@@ -25,16 +25,9 @@ StatusOr<std::string> ManifestRoot(const ZipArchive& zip, const ZipEntry& manife
   const std::string name = path + "/" + manifest.name;
   P25_ASSIGN_OR_RETURN(XmlDocPtr doc, ParseXml(bytes.data(), bytes.size(), name, limits));
   xmlNode* root = xmlDocGetRootElement(doc.get());
-  xmlNode* el = nullptr;
-  if (root && root->name && std::string(reinterpret_cast<const char*>(root->name)) == "dae_root") {
-    el = root;
-  } else if (root) {
-    for (xmlNode* c = root->children; c && !el; c = c->next) {
-      if (c->type == XML_ELEMENT_NODE &&
-          std::string(reinterpret_cast<const char*>(c->name)) == "dae_root") {
-        el = c;
-      }
-    }
+  xmlNode* el = IsElement(root, "dae_root") ? root : nullptr;
+  for (xmlNode* c = root ? root->children : nullptr; c && !el; c = c->next) {
+    if (IsElement(c, "dae_root")) el = c;
   }
   if (!el) return CorruptDataError(name + ": no <dae_root> element");
   std::string uri = Text(el);

@@ -196,21 +196,18 @@ void LoadTextureBytes(const std::string& scene_path, const DecodeLimits& limits,
     note(path.status().message());
     return;
   }
+  Status st;
   if (read_resource) {
     auto bytes = read_resource(*path);
-    if (!bytes.ok()) {
-      note(bytes.status().message());
+    st = bytes.status();
+    if (bytes.ok()) tex->bytes = std::move(bytes).value();
+  } else {
+    if (!IsRegularFile(*path)) {
+      note("no such file beside the scene");
       return;
     }
-    tex->bytes = std::move(bytes).value();
-    if (tex->mime_type.empty()) tex->mime_type = SniffImageMime(tex->bytes, tex->uri);
-    return;
+    st = ReadFileBytes(*path, limits.max_input_bytes, &tex->bytes);
   }
-  if (!IsRegularFile(*path)) {
-    note("no such file beside the scene");
-    return;
-  }
-  Status st = ReadFileBytes(*path, limits.max_input_bytes, &tex->bytes);
   if (!st.ok()) {
     note(st.message());
     tex->bytes.clear();
