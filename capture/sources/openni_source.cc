@@ -50,8 +50,8 @@ Status InitializeOnce() {
   return Status::Ok();
 }
 
-// Stops, waits for the driver threads, destroys (the Dummy driver's stop() does not join).
-void StopAndDestroy(openni::VideoStream* streams[], int n) {
+// Stops the streams and waits for the driver threads (the Dummy driver's stop() does not join).
+void StopStreams(openni::VideoStream* streams[], int n) {
   bool any = false;
   for (int i = 0; i < n; ++i) {
     if (streams[i]->isValid()) {
@@ -60,6 +60,10 @@ void StopAndDestroy(openni::VideoStream* streams[], int n) {
     }
   }
   if (any) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+}
+
+void StopAndDestroy(openni::VideoStream* streams[], int n) {
+  StopStreams(streams, n);
   for (int i = 0; i < n; ++i) {
     if (streams[i]->isValid()) streams[i]->destroy();
   }
@@ -357,6 +361,10 @@ Status RecordOni(const std::string& uri, const std::string& path, int frames) {
       }
       recorder.stop();
     }
+    // The streams stop before the recorder goes: Recorder::destroy() while a driver thread is
+    // still delivering a frame to the recorder deadlocks inside OpenNI2 (two locks taken in
+    // opposite orders; seen under load, one run in five).
+    StopStreams(streams, 2);
     recorder.destroy();
   }
   StopAndDestroy(streams, 2);
