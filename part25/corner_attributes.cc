@@ -10,6 +10,30 @@
 #include "codec/entropy/arithmetic_encoder.h"
 
 namespace p25::part25 {
+
+// Arguments reduced to [0, tan(pi/8)] by
+// atan(t) = pi/2 - atan(1/t) and atan(t) = pi/4 + atan((t - 1) / (t + 1)), then the Taylor series
+// to t^15 (error below 1e-7 there).
+double DeterministicAtan(double t) {
+  constexpr double kPi2 = 1.5707963267948966, kPi4 = 0.7853981633974483;
+  constexpr double kTanPi8 = 0.41421356237309503;
+  double offset = 0, sign = 1;
+  if (t > 1) {
+    t = 1 / t;
+    offset = kPi2;
+    sign = -1;
+  }
+  double inner = 0;
+  if (t > kTanPi8) {
+    t = (t - 1) / (t + 1);
+    inner = kPi4;
+  }
+  const double t2 = t * t;
+  double series = -1.0 / 15;  // sum over j of (-1)^j t2^j / (2j + 1), j = 0..7, by Horner
+  for (int j = 6; j >= 0; --j) series = ((j & 1) ? -1.0 : 1.0) / (2 * j + 1) + t2 * series;
+  return offset + sign * (inner + t * series);
+}
+
 namespace {
 
 using codec::AdaptiveBitModel;
@@ -62,10 +86,18 @@ class History {
   std::vector<int32_t> slots_;
 };
 
+// Choice contexts of the two-pass layout: (position seen before ? 4 : 0) + min(candidates, 3).
+constexpr uint32_t kChoiceContexts = 8;
+
 struct Models {
   explicit Models(uint32_t dim)
-      : choice(kChoiceSymbols), residual(dim, AdaptiveDataModel(kResidualEscape + 2)), unary(dim) {}
-  AdaptiveDataModel choice;
+      : choice(kChoiceSymbols),
+        choice_ctx(kChoiceContexts, AdaptiveDataModel(kChoiceSymbols)),
+        residual(dim, AdaptiveDataModel(kResidualEscape + 2)),
+        unary(dim) {}
+  AdaptiveDataModel choice;                   // interleaved layout
+  std::vector<AdaptiveDataModel> choice_ctx;  // two-pass layout
+
   AdaptiveBitModel far_unary;
   std::vector<AdaptiveDataModel> residual;
   std::vector<AdaptiveBitModel> unary;
@@ -82,13 +114,33 @@ int32_t Predictor(bool face_first, const int32_t* face_values, size_t face_count
   return a >= 0 ? a : b >= 0 ? b : previous_new;
 }
 
-// The unit normal of the face whose corners are corner_positions[first .. first + n) (Newell's
-// method over the decoded positions, in double; p25 builds with -ffp-contract=off so every
-// platform computes the same), quantized like the block's values into `out` (3 entries). False
-// when the block is not 3-component, the layout has no positions, or the face is degenerate.
-bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint32_t dim,
-                     uint32_t bits, const float* mn, const float* mx, int64_t* out) {
-  if (dim != 3 || layout.position_xyz == nullptr) return false;
+constexpr int32_t kGroupPrediction = -2;  // pass 2 predicts by the value's group normal
+
+uint32_t ChoiceContext(const History& h, int32_t position, size_t candidates) {
+  return (h.Latest(position) >= 0 ? 4 : 0) + uint32_t(std::min<size_t>(candidates, 3));
+}
+
+// Quantizes the unit vector `v` like the block's values (3 components) into `out`.
+void QuantizeUnit(const double* v, uint32_t bits, const float* mn, const float* mx, int64_t* out) {
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  for (int d = 0; d < 3; ++d) {
+    const float f = float(v[d]);
+    int64_t q = 0;
+    if (bits == 0) {
+      q = codec::FloatToOrderedInt(f);
+    } else {
+      const float x = (f - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
+      // A hostile range makes x infinite or NaN: converting those to an integer is undefined.
+      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
+    }
+    out[d] = std::clamp<int64_t>(q, 0, top);
+  }
+}
+
+// Newell's normal of the face whose corners are corner_positions[first .. first + n), not
+// normalized (double; p25 builds with -ffp-contract=off so every platform computes the same).
+// False when a corner's position is out of the decoded positions.
+bool NewellNormal(const CornerLayout& layout, size_t first, uint32_t n, double* out) {
   const std::vector<float>& p = *layout.position_xyz;
   double nx = 0, ny = 0, nz = 0;
   for (uint32_t k = 0; k < n; ++k) {
@@ -100,69 +152,176 @@ bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint3
     ny += (za - zb) * (xa + xb);
     nz += (xa - xb) * (ya + yb);
   }
-  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-  if (!(len > 0) || !std::isfinite(len)) return false;
-  const float v[3] = {float(nx / len), float(ny / len), float(nz / len)};
-  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
-  for (int d = 0; d < 3; ++d) {
-    int64_t q = 0;
-    if (bits == 0) {
-      q = codec::FloatToOrderedInt(v[d]);
-    } else {
-      const float x = (v[d] - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
-      // A hostile range makes x infinite or NaN: converting those to an integer is undefined.
-      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
-    }
-    out[d] = std::clamp<int64_t>(q, 0, top);
-  }
+  out[0] = nx, out[1] = ny, out[2] = nz;
   return true;
+}
+
+// The unit normal of a face (Newell), quantized like the block's values into `out` (3
+// entries). False when the block is not 3-component, the layout has no positions, or the face
+// is degenerate.
+bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint32_t dim,
+                     uint32_t bits, const float* mn, const float* mx, int64_t* out) {
+  if (dim != 3 || layout.position_xyz == nullptr) return false;
+  double v[3];
+  if (!NewellNormal(layout, first, n, v)) return false;
+  const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (!(len > 0) || !std::isfinite(len)) return false;
+  const double u[3] = {v[0] / len, v[1] / len, v[2] / len};
+  QuantizeUnit(u, bits, mn, mx, out);
+  return true;
+}
+
+// The angle at corner k of a face with corner positions a (previous), b (this), c (next), in
+// [0, pi]; 0 for a degenerate corner.
+double CornerAngle(const float* a, const float* b, const float* c) {
+  const double u[3] = {double(c[0]) - b[0], double(c[1]) - b[1], double(c[2]) - b[2]};
+  const double v[3] = {double(a[0]) - b[0], double(a[1]) - b[1], double(a[2]) - b[2]};
+  const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2],
+               cz = u[0] * v[1] - u[1] * v[0];
+  const double s = std::sqrt(cx * cx + cy * cy + cz * cz);
+  const double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  const double lv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  const double dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  const double den = lu * lv + dot;  // tan(angle / 2) = s / (|u||v| + u.v)
+  if (!(lu > 0) || !(lv > 0) || !std::isfinite(s) || !std::isfinite(den)) return 0;
+  if (!(den > 0)) return 3.141592653589793;  // u and v opposite: a straight angle
+  return 2 * DeterministicAtan(s / den);
+}
+
+// Group normals of the two-pass layout: per value id (< count), the sum over the corners that
+// use it of the corner's angle times its face's unit normal (Newell), normalized and quantized
+// into group[3 * id ..]; has[id] = 0 when the value has no such normal (not 3-component, no
+// positions, degenerate faces only, or a zero sum).
+void GroupNormals(const CornerLayout& layout, const std::vector<int32_t>& corner_values,
+                  size_t count, uint32_t bits, const float* mn, const float* mx,
+                  std::vector<int64_t>* group, std::vector<uint8_t>* has) {
+  std::vector<double> sum(count * 3, 0.0);
+  const std::vector<float>& p = *layout.position_xyz;
+  size_t corner = 0;
+  for (uint32_t n : *layout.face_sizes) {
+    double v[3];
+    double len = 0;
+    if (NewellNormal(layout, corner, n, v))
+      len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (len > 0 && std::isfinite(len)) {
+      const double u[3] = {v[0] / len, v[1] / len, v[2] / len};
+      for (uint32_t k = 0; k < n; ++k) {
+        const size_t id = size_t(corner_values[corner + k]);
+        const float* a = &p[size_t((*layout.corner_positions)[corner + (k + n - 1) % n]) * 3];
+        const float* b = &p[size_t((*layout.corner_positions)[corner + k]) * 3];
+        const float* c = &p[size_t((*layout.corner_positions)[corner + (k + 1) % n]) * 3];
+        const double w = CornerAngle(a, b, c);
+        for (int d = 0; d < 3; ++d) sum[id * 3 + d] += w * u[d];
+      }
+    }
+    corner += n;
+  }
+  group->assign(count * 3, 0);
+  has->assign(count, 0);
+  for (size_t id = 0; id < count; ++id) {
+    const double* s = &sum[id * 3];
+    const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    if (!(len > 0) || !std::isfinite(len)) continue;
+    const double u[3] = {s[0] / len, s[1] / len, s[2] / len};
+    QuantizeUnit(u, bits, mn, mx, &(*group)[id * 3]);
+    (*has)[id] = 1;
+  }
 }
 
 }  // namespace
 
 Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAttribute* a,
-                             codec::ByteWriter* w) {
+                             codec::ByteWriter* w, const CornerEncodeOptions& options) {
   const uint32_t dim = a->dim;
   if (dim < 1 || dim > kMaxDim || bits > 31 || a->values.size() % dim != 0 ||
       a->corner_values.size() != layout.corner_positions->size()) {
     return InvalidArgumentError("corner attribute: inconsistent input");
   }
-  const size_t count = a->values.size() / dim;
-  // First-use order.
-  std::vector<int32_t> new_id(count, -1), order;
-  order.reserve(count);
+  const size_t input_count = a->values.size() / dim;
   for (int32_t v : a->corner_values) {
-    if (v < 0 || size_t(v) >= count) return InvalidArgumentError("corner attribute: bad index");
+    if (v < 0 || size_t(v) >= input_count) {
+      return InvalidArgumentError("corner attribute: bad index");
+    }
+  }
+  // The range is that of all input values (order-independent), so merging below never moves the
+  // quantization grid: a merged value decodes to exactly what it would have on its own.
+  std::vector<float> mn(dim, 0.0f), mx(dim, 0.0f);
+  for (uint32_t d = 0; d < dim && input_count > 0; ++d) {
+    mn[d] = mx[d] = a->values[d];
+    for (size_t i = 1; i < input_count; ++i) {
+      mn[d] = std::min(mn[d], a->values[i * dim + d]);
+      mx[d] = std::max(mx[d], a->values[i * dim + d]);
+    }
+  }
+  const int64_t top = bits == 0 ? 0 : int64_t((uint64_t{1} << bits) - 1);
+  std::vector<int64_t> input_q;
+  codec::QuantizeFloats(a->values.data(), nullptr, uint32_t(input_count), dim, mn.data(), mx.data(),
+                        bits, &input_q);
+  if (bits > 0) {
+    for (int64_t& x : input_q) x = std::clamp<int64_t>(x, 0, top);
+  }
+  // Merging: a corner whose value quantizes like one of its candidates (an earlier corner of
+  // its face, or a value used at its position) uses that candidate instead, so that it costs one
+  // choice symbol; a value that no corner uses any more is dropped. A dry run of the coding loop
+  // below, on input ids (first-use numbering is a bijection, so the candidates are the same).
+  std::vector<int32_t> canonical(input_count);  // -1: merged away
+  for (size_t v = 0; v < input_count; ++v) canonical[v] = int32_t(v);
+  a->merged_values = 0;
+  if (options.merge_equal_values && input_count > 1) {
+    auto same = [&](int32_t x, int32_t y) {
+      return std::equal(&input_q[size_t(x) * dim], &input_q[size_t(x) * dim] + dim,
+                        &input_q[size_t(y) * dim]);
+    };
+    std::vector<uint8_t> used_before(input_count, 0), used_after(input_count, 0);
+    for (int32_t v : a->corner_values) used_before[size_t(v)] = 1;
+    History dry(layout.positions);
+    std::vector<int32_t> candidates, face_values;
+    size_t corner = 0;
+    for (uint32_t n : *layout.face_sizes) {
+      face_values.clear();
+      for (uint32_t k = 0; k < n; ++k, ++corner) {
+        const int32_t pos = (*layout.corner_positions)[corner];
+        int32_t& v = a->corner_values[corner];
+        dry.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+        for (int32_t c : candidates) {
+          if (same(c, v)) {
+            v = c;
+            break;
+          }
+        }
+        used_after[size_t(v)] = 1;
+        dry.Use(pos, v);
+        face_values.push_back(v);
+      }
+    }
+    for (size_t v = 0; v < input_count; ++v) {
+      if (used_before[v] && !used_after[v]) {
+        canonical[v] = -1;  // every corner of it now uses an equal value
+        ++a->merged_values;
+      }
+    }
+  }
+  // First-use order over the corners, then the values no corner uses (merged ones are gone).
+  std::vector<int32_t> new_id(input_count, -1), order;
+  order.reserve(input_count);
+  for (int32_t v : a->corner_values) {
     if (new_id[size_t(v)] < 0) {
       new_id[size_t(v)] = int32_t(order.size());
       order.push_back(v);
     }
   }
   const size_t used = order.size();
-  for (size_t v = 0; v < count; ++v) {
-    if (new_id[v] < 0) {
+  for (size_t v = 0; v < input_count; ++v) {
+    if (new_id[v] < 0 && canonical[v] == int32_t(v)) {
       new_id[v] = int32_t(order.size());
       order.push_back(int32_t(v));
     }
   }
-  std::vector<float> values(a->values.size());
+  const size_t count = order.size();
+  std::vector<float> values(count * dim);
+  std::vector<int64_t> q(count * dim);
   for (size_t i = 0; i < count; ++i) {
-    std::copy_n(&a->values[size_t(order[i]) * dim], dim, &values[i * dim]);
-  }
-  std::vector<float> mn(dim, 0.0f), mx(dim, 0.0f);
-  for (uint32_t d = 0; d < dim && count > 0; ++d) {
-    mn[d] = mx[d] = values[d];
-    for (size_t i = 1; i < count; ++i) {
-      mn[d] = std::min(mn[d], values[i * dim + d]);
-      mx[d] = std::max(mx[d], values[i * dim + d]);
-    }
-  }
-  std::vector<int64_t> q;
-  codec::QuantizeFloats(values.data(), nullptr, uint32_t(count), dim, mn.data(), mx.data(), bits,
-                        &q);
-  if (bits > 0) {
-    const int64_t top = int64_t((uint64_t{1} << bits) - 1);
-    for (int64_t& x : q) x = std::clamp<int64_t>(x, 0, top);
+    std::copy_n(&input_q[size_t(order[i]) * dim], dim, &q[i * dim]);
   }
 
   w->WriteUInt32(uint32_t(count));
@@ -186,56 +345,124 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     }
   };
   auto value_of = [&](int32_t id) { return id >= 0 ? &q[size_t(id) * dim] : nullptr; };
-  size_t corner = 0;
-  int64_t geometric[3];
-  for (uint32_t s : *layout.face_sizes) {
-    face_values.clear();
-    const size_t face_first = corner;
-    const bool have_geometric =
-        GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
-    for (uint32_t k = 0; k < s; ++k, ++corner) {
-      const int32_t pos = (*layout.corner_positions)[corner];
-      const int32_t id = new_id[size_t(a->corner_values[corner])];
-      if (id == next_new) {
-        // The prediction with the smallest residuals; ties take the position's, then the face's.
-        const int32_t pp =
-            Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
-        const int32_t pf =
-            Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
-        auto cost = [&](const int64_t* pred) {
-          uint64_t c = 0;
-          for (uint32_t d = 0; d < dim; ++d) {
-            c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
-          }
-          return c;
-        };
-        uint32_t symbol = kSymbolNew;
-        const int64_t* pred = value_of(pp);
-        uint64_t best = cost(pred);
-        if (pf != pp && cost(value_of(pf)) < best) {
-          symbol = kSymbolNewFace;
-          pred = value_of(pf);
-          best = cost(pred);
-        }
-        if (have_geometric && cost(geometric) < best) {
-          symbol = kSymbolNewGeometric;
-          pred = geometric;
-        }
-        ac.EncodeSymbol(symbol, m.choice);
-        code_value(id, pred);
-        ++next_new;
-      } else {
+  if (options.two_pass) {
+    // Pass 1: per corner its choice (context: position seen before, candidates); a new value's
+    // prediction is chosen here, its residuals wait for pass 2, where every value's corners are
+    // known (the group normal needs them).
+    std::vector<int32_t> corner_ids(a->corner_values.size());
+    for (size_t c = 0; c < corner_ids.size(); ++c)
+      corner_ids[c] = new_id[size_t(a->corner_values[c])];
+    std::vector<int64_t> group;
+    std::vector<uint8_t> has_group(count, 0);
+    if (dim == 3 && layout.position_xyz != nullptr) {
+      GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), &group, &has_group);
+    }
+    std::vector<int32_t> pred_of(used, -1);  // value id, -1 none (0), kGroupPrediction
+    size_t corner = 0;
+    for (uint32_t n : *layout.face_sizes) {
+      face_values.clear();
+      for (uint32_t k = 0; k < n; ++k, ++corner) {
+        const int32_t pos = (*layout.corner_positions)[corner];
+        const int32_t id = corner_ids[corner];
         h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-        auto it = std::find(candidates.begin(), candidates.end(), id);
-        if (it != candidates.end()) {
-          ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, m.choice);
+        AdaptiveDataModel& choice = m.choice_ctx[ChoiceContext(h, pos, candidates.size())];
+        if (id == next_new) {
+          const int32_t pp =
+              Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
+          const int32_t pf =
+              Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
+          auto cost = [&](const int64_t* pred) {
+            uint64_t c = 0;
+            for (uint32_t d = 0; d < dim; ++d) {
+              c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
+            }
+            return c;
+          };
+          uint32_t symbol = kSymbolNew;
+          int32_t pred = pp;
+          uint64_t best = cost(value_of(pp));
+          if (pf != pp && cost(value_of(pf)) < best) {
+            symbol = kSymbolNewFace;
+            pred = pf;
+            best = cost(value_of(pf));
+          }
+          if (has_group[size_t(id)] && cost(&group[size_t(id) * 3]) < best) {
+            symbol = kSymbolNewGeometric;
+            pred = kGroupPrediction;
+          }
+          ac.EncodeSymbol(symbol, choice);
+          pred_of[size_t(id)] = pred;
+          ++next_new;
         } else {
-          ac.EncodeSymbol(kSymbolFar, m.choice);
-          ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
+          auto it = std::find(candidates.begin(), candidates.end(), id);
+          if (it != candidates.end()) {
+            ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, choice);
+          } else {
+            ac.EncodeSymbol(kSymbolFar, choice);
+            ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
+          }
         }
+        h.Use(pos, id);
+        face_values.push_back(id);
       }
-      h.Use(pos, id);
-      face_values.push_back(id);
+    }
+    // Pass 2: the values in first-use order.
+    for (size_t id = 0; id < used; ++id) {
+      const int32_t p = pred_of[id];
+      code_value(int32_t(id), p == kGroupPrediction ? &group[id * 3] : value_of(p));
+    }
+  } else {
+    size_t corner = 0;
+    int64_t geometric[3];
+    for (uint32_t s : *layout.face_sizes) {
+      face_values.clear();
+      const size_t face_first = corner;
+      const bool have_geometric =
+          GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
+      for (uint32_t k = 0; k < s; ++k, ++corner) {
+        const int32_t pos = (*layout.corner_positions)[corner];
+        const int32_t id = new_id[size_t(a->corner_values[corner])];
+        if (id == next_new) {
+          // The prediction with the smallest residuals; ties take the position's, then the face's.
+          const int32_t pp =
+              Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
+          const int32_t pf =
+              Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
+          auto cost = [&](const int64_t* pred) {
+            uint64_t c = 0;
+            for (uint32_t d = 0; d < dim; ++d) {
+              c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
+            }
+            return c;
+          };
+          uint32_t symbol = kSymbolNew;
+          const int64_t* pred = value_of(pp);
+          uint64_t best = cost(pred);
+          if (pf != pp && cost(value_of(pf)) < best) {
+            symbol = kSymbolNewFace;
+            pred = value_of(pf);
+            best = cost(pred);
+          }
+          if (have_geometric && cost(geometric) < best) {
+            symbol = kSymbolNewGeometric;
+            pred = geometric;
+          }
+          ac.EncodeSymbol(symbol, m.choice);
+          code_value(id, pred);
+          ++next_new;
+        } else {
+          h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+          auto it = std::find(candidates.begin(), candidates.end(), id);
+          if (it != candidates.end()) {
+            ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, m.choice);
+          } else {
+            ac.EncodeSymbol(kSymbolFar, m.choice);
+            ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
+          }
+        }
+        h.Use(pos, id);
+        face_values.push_back(id);
+      }
     }
   }
   // Values no corner uses, each predicted by the previous one.
@@ -263,7 +490,8 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
 }
 
 StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
-                                                const DecodeLimits& limits, codec::ByteReader* r) {
+                                                const DecodeLimits& limits, codec::ByteReader* r,
+                                                bool two_pass) {
   if (dim < 1 || dim > kMaxDim) return r->Corrupt("corner attribute", "bad component count");
   uint32_t count = 0;
   uint8_t bits = 0;
@@ -324,69 +552,145 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     }
     return q.size() == size_t(id + 1) * dim;
   };
-  int64_t geometric[3];
-  size_t corner = 0;
-  for (uint32_t s : *layout.face_sizes) {
-    face_values.clear();
-    if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
-    bool geometric_known = false, have_geometric = false;
-    const size_t face_first = corner;
-    for (uint32_t k = 0; k < s; ++k, ++corner) {
-      const int32_t pos = (*layout.corner_positions)[corner];
-      if (pos < 0 || size_t(pos) >= layout.positions) {
-        return r->Corrupt("corner attribute", "corner position out of range");
-      }
-      const uint32_t sym = ac.DecodeSymbol(m.choice);
-      int64_t id = -1;
-      if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
-        if (next_new >= int64_t(count)) {
-          return r->Corrupt("corner attribute", "more new values than the value count");
+  if (two_pass) {
+    std::vector<int32_t> pred_of;  // per new value: value id, -1 (none), kGroupPrediction
+    bool any_group = false;
+    size_t corner = 0;
+    for (uint32_t s : *layout.face_sizes) {
+      face_values.clear();
+      if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
+      for (uint32_t k = 0; k < s; ++k, ++corner) {
+        const int32_t pos = (*layout.corner_positions)[corner];
+        if (pos < 0 || size_t(pos) >= layout.positions) {
+          return r->Corrupt("corner attribute", "corner position out of range");
         }
-        const int64_t* fixed = nullptr;
-        if (sym == kSymbolNewGeometric) {
-          if (!geometric_known) {
-            // Every corner of the face is in range: checked above for this one, and the face's
-            // positions come from the decoded mesh.
-            have_geometric =
-                GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
-            geometric_known = true;
-          }
-          if (!have_geometric) {
-            return r->Corrupt("corner attribute", "a face-normal prediction where there is none");
-          }
-          fixed = geometric;
-        }
-        id = next_new++;
-        if (!read_value(id,
-                        Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(), h,
-                                  pos, int32_t(id) - 1),
-                        fixed)) {
-          return r->Corrupt("corner attribute",
-                            "value out of range at corner " + std::to_string(corner));
-        }
-      } else if (sym == kSymbolFar) {
-        uint64_t back = 0;
-        if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
-          return r->Corrupt("corner attribute", "reference to a value not yet decoded");
-        }
-        id = next_new - 1 - int64_t(back);
-      } else {
         h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-        if (sym - 1 >= candidates.size()) {
-          return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
-                                                    std::to_string(candidates.size()));
+        const uint32_t sym =
+            ac.DecodeSymbol(m.choice_ctx[ChoiceContext(h, pos, candidates.size())]);
+        int64_t id = -1;
+        if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
+          if (next_new >= int64_t(count)) {
+            return r->Corrupt("corner attribute", "more new values than the value count");
+          }
+          int32_t pred = kGroupPrediction;
+          if (sym == kSymbolNewGeometric) {
+            if (dim != 3 || layout.position_xyz == nullptr) {
+              return r->Corrupt("corner attribute",
+                                "a group-normal prediction where there is none");
+            }
+            any_group = true;
+          } else {
+            pred = Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(), h, pos,
+                             int32_t(next_new) - 1);
+          }
+          pred_of.push_back(pred);
+          id = next_new++;
+        } else if (sym == kSymbolFar) {
+          uint64_t back = 0;
+          if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
+            return r->Corrupt("corner attribute", "reference to a value not yet decoded");
+          }
+          id = next_new - 1 - int64_t(back);
+        } else {
+          if (sym - 1 >= candidates.size()) {
+            return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
+                                                      std::to_string(candidates.size()));
+          }
+          id = candidates[sym - 1];
         }
-        id = candidates[sym - 1];
+        h.Use(pos, int32_t(id));
+        face_values.push_back(int32_t(id));
+        a.corner_values[corner] = int32_t(id);
+        if ((corner & 4095) == 0 && ac.overran()) {
+          return TruncatedError("p25 corner attribute: payload ends early");
+        }
       }
-      h.Use(pos, int32_t(id));
-      face_values.push_back(int32_t(id));
-      a.corner_values[corner] = int32_t(id);
-      if ((corner & 4095) == 0 && ac.overran()) {
+    }
+    if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
+    std::vector<int64_t> group;
+    std::vector<uint8_t> has_group;
+    if (any_group) {
+      GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), &group,
+                   &has_group);
+    }
+    for (int64_t id = 0; id < next_new; ++id) {
+      const int32_t p = pred_of[size_t(id)];
+      if (p == kGroupPrediction && !has_group[size_t(id)]) {
+        return r->Corrupt("corner attribute",
+                          "value " + std::to_string(id) + " has no group normal to predict it");
+      }
+      if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * 3] : nullptr)) {
+        return r->Corrupt("corner attribute", "value " + std::to_string(id) + " out of range");
+      }
+      if ((id & 4095) == 0 && ac.overran()) {
         return TruncatedError("p25 corner attribute: payload ends early");
       }
     }
+  } else {
+    int64_t geometric[3];
+    size_t corner = 0;
+    for (uint32_t s : *layout.face_sizes) {
+      face_values.clear();
+      if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
+      bool geometric_known = false, have_geometric = false;
+      const size_t face_first = corner;
+      for (uint32_t k = 0; k < s; ++k, ++corner) {
+        const int32_t pos = (*layout.corner_positions)[corner];
+        if (pos < 0 || size_t(pos) >= layout.positions) {
+          return r->Corrupt("corner attribute", "corner position out of range");
+        }
+        const uint32_t sym = ac.DecodeSymbol(m.choice);
+        int64_t id = -1;
+        if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
+          if (next_new >= int64_t(count)) {
+            return r->Corrupt("corner attribute", "more new values than the value count");
+          }
+          const int64_t* fixed = nullptr;
+          if (sym == kSymbolNewGeometric) {
+            if (!geometric_known) {
+              // Every corner of the face is in range: checked above for this one, and the face's
+              // positions come from the decoded mesh.
+              have_geometric = GeometricNormal(layout, face_first, s, dim, bits, mn.data(),
+                                               mx.data(), geometric);
+              geometric_known = true;
+            }
+            if (!have_geometric) {
+              return r->Corrupt("corner attribute", "a face-normal prediction where there is none");
+            }
+            fixed = geometric;
+          }
+          id = next_new++;
+          if (!read_value(id,
+                          Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(),
+                                    h, pos, int32_t(id) - 1),
+                          fixed)) {
+            return r->Corrupt("corner attribute",
+                              "value out of range at corner " + std::to_string(corner));
+          }
+        } else if (sym == kSymbolFar) {
+          uint64_t back = 0;
+          if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
+            return r->Corrupt("corner attribute", "reference to a value not yet decoded");
+          }
+          id = next_new - 1 - int64_t(back);
+        } else {
+          h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+          if (sym - 1 >= candidates.size()) {
+            return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
+                                                      std::to_string(candidates.size()));
+          }
+          id = candidates[sym - 1];
+        }
+        h.Use(pos, int32_t(id));
+        face_values.push_back(int32_t(id));
+        a.corner_values[corner] = int32_t(id);
+        if ((corner & 4095) == 0 && ac.overran()) {
+          return TruncatedError("p25 corner attribute: payload ends early");
+        }
+      }
+    }
+    if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
   }
-  if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
   for (int64_t i = next_new; i < int64_t(count); ++i) {
     if (!read_value(i, int32_t(i) - 1, nullptr)) {
       return r->Corrupt("corner attribute", "unused value out of range");

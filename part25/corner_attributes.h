@@ -34,6 +34,11 @@ namespace p25::part25 {
 
 inline constexpr uint32_t kCornerCandidates = 8;
 
+// atan(t) for t >= 0 with only +, -, *, / in IEEE double, so that every platform computes the
+// same bits (libm's atan is not correctly rounded everywhere); within 1e-7 of atan. The group
+// normals of version-4 blocks weight faces by corner angles computed with it.
+double DeterministicAtan(double t);
+
 // What the block is coded against: the decoded mesh's faces, and per corner its position id.
 struct CornerLayout {
   const std::vector<uint32_t>* face_sizes = nullptr;       // corners per face
@@ -49,18 +54,32 @@ struct CornerAttribute {
   uint32_t dim = 0;
   std::vector<float> values;
   std::vector<int32_t> corner_values;
+  uint64_t merged_values = 0;  // set by EncodeCornerAttribute
+};
+
+struct CornerEncodeOptions {
+  // Values whose quantized components are all equal become one value (the first in file order):
+  // every corner decodes to exactly the value it had, but the array is shorter and the index
+  // array differs. Off: every value keeps its own id (only renumbered).
+  bool merge_equal_values = false;
+  // The two-pass layout of P25M version 4 (docs/bitstream.md §2.3): choices with contexts first,
+  // then the values, 3-component ones predictable by their group normal. Off: version 3's
+  // interleaved layout.
+  bool two_pass = false;
 };
 
 // Writes the block of `attribute` (any value order; trusted input: indices in range, values
 // finite) quantized with `bits` (0..31). On return attribute.values / corner_values are what the
-// decoder will give: values renumbered in first-use order, quantized and dequantized.
+// decoder will give: values renumbered in first-use order, quantized and dequantized, and
+// attribute.merged_values how many input values were merged into an equal one.
 Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAttribute* attribute,
-                             codec::ByteWriter* w);
+                             codec::ByteWriter* w, const CornerEncodeOptions& options = {});
 
 // Reads one block written by EncodeCornerAttribute for an attribute of `dim` components. Safe for
 // untrusted input: counts are checked against `limits` before allocating, every symbol against
 // what has been decoded, the arithmetic-coded payload must not overrun its length.
 StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
-                                                const DecodeLimits& limits, codec::ByteReader* r);
+                                                const DecodeLimits& limits, codec::ByteReader* r,
+                                                bool two_pass = false);
 
 }  // namespace p25::part25

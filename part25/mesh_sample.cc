@@ -16,9 +16,10 @@ namespace p25::part25 {
 namespace {
 
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
-// Version 2 is written for every sample that does not need version 3 (so that their bytes stay
-// those of the golden streams); version 3 only for welded samples.
-constexpr uint8_t kVersion = 3;
+// Version 2 is written for every sample that is not welded (so that their bytes stay those of
+// the golden streams); version 4 for welded samples. Version 3 (welded, interleaved corner
+// blocks) is read, no longer written.
+constexpr uint8_t kVersion = 4;
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
@@ -48,7 +49,7 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info version", &version));
   if (version < 1 || version > kVersion) {
     return UnsupportedError("p25 mesh side info version " + std::to_string(version) +
-                            " (this p25 reads 1 to 3)");
+                            " (this p25 reads 1 to 4)");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
   const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0) |
@@ -97,7 +98,8 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   if (flags & kFlagFaceSizes) {
     uint32_t runs = 0;
     P25_RETURN_IF_ERROR(r.ReadUInt32("face size run count", &runs));
-    if (runs > r.remaining() / 8) return r.Corrupt("face size run count", "larger than the bytes left");
+    if (runs > r.remaining() / 8)
+      return r.Corrupt("face size run count", "larger than the bytes left");
     uint64_t faces = 0;
     std::vector<std::pair<uint32_t, uint32_t>> rl(runs);
     for (auto& x : rl) {
@@ -167,7 +169,8 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     const scene::Attribute& a = descriptor.attributes[static_cast<size_t>(slot)];
     P25_ASSIGN_OR_RETURN(
         CornerAttribute block,
-        DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r));
+        DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r,
+                              /*two_pass=*/version >= 4));
     blocks_read.push_back(std::move(block));
   }
   std::vector<scene::Attribute> attributes;
@@ -463,6 +466,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
       adapted.face_sizes, &w);
   w.WriteUChar(static_cast<uint8_t>(adapted.corner_attributes.size()));
   for (int ai : adapted.corner_attributes) w.WriteUChar(static_cast<uint8_t>(ai));
+  uint64_t merged_values = 0;
   for (int ai : adapted.corner_attributes) {
     const scene::Attribute& a = mesh.attributes[static_cast<size_t>(ai)];
     CornerAttribute block;
@@ -473,8 +477,12 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
       block.corner_values[k] =
           a.indices.empty() ? static_cast<int32_t>(input_corner[k]) : a.indices[input_corner[k]];
     }
-    P25_RETURN_IF_ERROR(
-        EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings), &block, &w));
+    CornerEncodeOptions corner_options;
+    corner_options.merge_equal_values = true;  // a welded sample already renumbers the values
+    corner_options.two_pass = true;            // version 4
+    P25_RETURN_IF_ERROR(EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings),
+                                              &block, &w, corner_options));
+    merged_values += block.merged_values;
   }
   const std::vector<uint8_t>& side = w.bytes();
   bytes.insert(bytes.end(), side.begin(), side.end());
@@ -485,6 +493,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     info->sc3dmc_bytes = sc3dmc_bytes;
     info->side_info_bytes = side.size();
     info->dropped_values = 0;
+    info->merged_values = merged_values;
   }
   return bytes;
 }

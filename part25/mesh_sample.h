@@ -32,9 +32,12 @@
 namespace p25::part25 {
 
 struct MeshSampleInfo {
-  size_t sc3dmc_bytes = 0;   // size of the SC3DMC part
+  size_t sc3dmc_bytes = 0;  // size of the SC3DMC part
   size_t side_info_bytes = 0;
   uint64_t dropped_values = 0;  // unreferenced per-corner values that could not be carried
+  // Per-corner values of a welded sample that quantized equal to an earlier value of their
+  // attribute and were coded as that value (docs/bitstream.md §2.3).
+  uint64_t merged_values = 0;
   // When set, receives what DecodeMeshSample gives for the sample (the encoder decodes its own
   // stream once anyway for an unwelded mesh's map, so a caller needing the decode asks here).
   scene::Mesh* decoded = nullptr;
@@ -59,6 +62,7 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
 // Decodes a sample into a mesh with its attributes, faces and corner indices (metadata such as
 // id, name and material come from the scene description). Safe for untrusted input: every count
 // is checked against the bytes left and `limits`; trailing bytes are refused.
-StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const DecodeLimits& limits);
+StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size,
+                                       const DecodeLimits& limits);
 
 }  // namespace p25::part25

@@ -23,17 +23,23 @@ constexpr uint8_t kOtiP25Image = 0xC1;  // p25 private: image bytes of a type MP
 
 mp4::SceneSchema SchemaOf(scene::SourceFormat f) {
   switch (f) {
-    case scene::SourceFormat::kCollada: return mp4::SceneSchema::kCollada;
-    case scene::SourceFormat::kXmt: return mp4::SceneSchema::kXmtA;
-    default: return mp4::SceneSchema::kX3d;
+    case scene::SourceFormat::kCollada:
+      return mp4::SceneSchema::kCollada;
+    case scene::SourceFormat::kXmt:
+      return mp4::SceneSchema::kXmtA;
+    default:
+      return mp4::SceneSchema::kX3d;
   }
 }
 
 scene::SourceFormat FormatOf(mp4::SceneSchema s) {
   switch (s) {
-    case mp4::SceneSchema::kCollada: return scene::SourceFormat::kCollada;
-    case mp4::SceneSchema::kXmtA: return scene::SourceFormat::kXmt;
-    case mp4::SceneSchema::kX3d: return scene::SourceFormat::kX3d;
+    case mp4::SceneSchema::kCollada:
+      return scene::SourceFormat::kCollada;
+    case mp4::SceneSchema::kXmtA:
+      return scene::SourceFormat::kXmt;
+    case mp4::SceneSchema::kX3d:
+      return scene::SourceFormat::kX3d;
   }
   return scene::SourceFormat::kX3d;
 }
@@ -60,7 +66,8 @@ uint16_t ParseOdUrl(const std::string& url) {
 }
 
 std::string MeshOwner(const scene::Scene& s, int g, int p) {
-  return "geometry '" + s.geometries[static_cast<size_t>(g)].id + "' primitive " + std::to_string(p);
+  return "geometry '" + s.geometries[static_cast<size_t>(g)].id + "' primitive " +
+         std::to_string(p);
 }
 
 // Puts one payload's arrays back into its mesh (for meshes that stay inline).
@@ -333,14 +340,16 @@ scene::SourceFormat DescriptionSchemaFor(scene::SourceFormat input) {
   }
 }
 
-codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncodeSettings& settings) {
+codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m,
+                                         const SceneEncodeSettings& settings) {
   codec::EncodeSettings cs = settings.mesh;
   cs.float_attributes.clear();
   int pos = m.position_attribute(), nrm = -1;
   for (size_t i = 0; i < m.attributes.size(); ++i) {
     const scene::Attribute& a = m.attributes[i];
     if (static_cast<int>(i) == pos) continue;
-    if (nrm < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int && a.components == 3) {
+    if (nrm < 0 && a.semantic == scene::AttributeSemantic::kNormal && !a.is_int &&
+        a.components == 3) {
       nrm = static_cast<int>(i);
       // Surface-normal prediction codes directions: it renormalises each normal (as Open3DGC
       // does). Normals that are not unit length (exporters write unnormalised or garbage ones)
@@ -351,9 +360,10 @@ codec::EncodeSettings MeshEncodeSettings(const scene::Mesh& m, const SceneEncode
       continue;
     }
     if (a.is_int) continue;
-    cs.float_attributes.push_back(a.semantic == scene::AttributeSemantic::kTexCoord ? settings.texcoord
-                                  : a.semantic == scene::AttributeSemantic::kColor  ? settings.color
-                                                                                    : settings.other);
+    cs.float_attributes.push_back(
+        a.semantic == scene::AttributeSemantic::kTexCoord ? settings.texcoord
+        : a.semantic == scene::AttributeSemantic::kColor  ? settings.color
+                                                          : settings.other);
   }
   return cs;
 }
@@ -388,7 +398,8 @@ StatusOr<std::vector<int>> JointNodesOf(const scene::Scene& s, const bba::Skelet
 
 }  // namespace
 
-StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEncodeSettings& settings,
+StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
+                                      const SceneEncodeSettings& settings,
                                       SceneEncodeReport* report) {
   SceneEncodeReport local;
   SceneEncodeReport& rep = report ? *report : local;
@@ -445,7 +456,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   for (const scene::Skin& k : s.skins) skinned_geometries.insert(k.geometry);
   std::map<int, PositionRenumbering> position_renumbering;  // geometry -> its mesh's
   for (scene::MeshPayload& mp : payloads.meshes) {
-    scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)].primitives[static_cast<size_t>(mp.primitive)];
+    scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)]
+                         .primitives[static_cast<size_t>(mp.primitive)];
     std::string owner = MeshOwner(s, mp.geometry, mp.primitive);
     // The payload mesh carries the arrays; give it the descriptors' names for the side info.
     for (size_t a = 0; a < mp.mesh.attributes.size() && a < m.attributes.size(); ++a) {
@@ -489,7 +501,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
       }
     }
     if (!sample.ok()) {
-      rep.warnings.push_back(owner + " stays in the scene description: " + sample.status().message());
+      rep.warnings.push_back(owner +
+                             " stays in the scene description: " + sample.status().message());
       PutBack(&m, std::move(mp.mesh));
       continue;
     }
@@ -507,11 +520,16 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     sr.coded_bytes = sample->size();
     sr.detail = std::to_string(mp.mesh.vertex_count()) + " vertices, " +
                 std::to_string(mp.mesh.face_sizes.size()) + " faces";
+    if (info.merged_values) {
+      sr.detail += ", " + std::to_string(info.merged_values) +
+                   " per-corner values equal to another after quantization coded once";
+    }
     if (mesh_settings.normal_prediction != settings.mesh.normal_prediction) {
       sr.detail += ", normals not unit length: coded over their range";
     }
     rep.streams.push_back(sr);
-    file.streams.push_back(mp4::MakeAfxStream(next_track++, od, mp4::kAfxSc3dmc, std::move(sample).value()));
+    file.streams.push_back(
+        mp4::MakeAfxStream(next_track++, od, mp4::kAfxSc3dmc, std::move(sample).value()));
     m.stream = -1;
     m.stream_url = OdUrl(od);
   }
@@ -520,15 +538,17 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     if (m.stream_url.empty()) {
       return UnsupportedError(
           MeshOwner(s, static_cast<int>(gp.first), static_cast<int>(gp.second)) + " names stream " +
-          url + " of its source, which this file cannot carry (only meshes coded here as SC3DMC "
+          url +
+          " of its source, which this file cannot carry (only meshes coded here as SC3DMC "
           "get a stream)");
     }
   }
   for (scene::TexturePayload& tp : payloads.textures) {
     scene::Texture& t = s.textures[static_cast<size_t>(tp.texture)];
     uint16_t od = next_od++;
-    uint8_t oti = tp.mime_type == "image/png" ? mp4::kOtiPng
-                  : tp.mime_type == "image/jpeg" ? mp4::kOtiJpeg : kOtiP25Image;
+    uint8_t oti = tp.mime_type == "image/png"    ? mp4::kOtiPng
+                  : tp.mime_type == "image/jpeg" ? mp4::kOtiJpeg
+                                                 : kOtiP25Image;
     StreamReport sr;
     sr.kind = "texture";
     sr.owner = "texture '" + t.id + "'";
@@ -538,7 +558,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     sr.detail = tp.mime_type.empty() ? "unknown image type" : tp.mime_type;
     rep.streams.push_back(sr);
     mp4::ElementaryStream es = mp4::MakeTextureStream(next_track++, od, oti, std::move(tp.bytes));
-    if (oti == kOtiP25Image) es.decoder_specific_info.assign(tp.mime_type.begin(), tp.mime_type.end());
+    if (oti == kOtiP25Image)
+      es.decoder_specific_info.assign(tp.mime_type.begin(), tp.mime_type.end());
     file.streams.push_back(std::move(es));
     t.stream = -1;
     t.stream_url = OdUrl(od);
@@ -568,7 +589,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   {
     size_t foreign = 0;
     auto count = [&](const std::vector<scene::Extra>& v) {
-      for (const scene::Extra& e : v) foreign += e.format != df && e.format != scene::SourceFormat::kUnknown;
+      for (const scene::Extra& e : v)
+        foreign += e.format != df && e.format != scene::SourceFormat::kUnknown;
     };
     count(s.extras);
     for (const scene::Node& n : s.nodes) count(n.extras);
@@ -576,10 +598,11 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
     for (const scene::Material& m : s.materials) count(m.extras);
     ReportSchemaLimits(s, df, &rep.warnings);
     if (foreign) {
-      rep.warnings.push_back(std::to_string(foreign) + " " + scene::SourceFormatName(input.source_format) +
+      rep.warnings.push_back(std::to_string(foreign) + " " +
+                             scene::SourceFormatName(input.source_format) +
                              " elements kept opaque by the reader (cameras, lights, extensions...) "
-                             "are not carried by the " + scene::SourceFormatName(df) +
-                             " scene description");
+                             "are not carried by the " +
+                             scene::SourceFormatName(df) + " scene description");
     }
   }
   parsers::WriteOptions wo;
@@ -589,12 +612,13 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input, const SceneEnco
   mp4::SceneConfig sc;
   sc.schema = SchemaOf(df);
   sc.binarization = settings.gzip ? mp4::Binarization::kGzip : mp4::Binarization::kNone;
-  std::vector<uint8_t> desc = settings.gzip
-                                  ? GzipCompress(reinterpret_cast<const uint8_t*>(xml.data()), xml.size())
-                                  : std::vector<uint8_t>(xml.begin(), xml.end());
+  std::vector<uint8_t> desc =
+      settings.gzip ? GzipCompress(reinterpret_cast<const uint8_t*>(xml.data()), xml.size())
+                    : std::vector<uint8_t>(xml.begin(), xml.end());
   StreamReport sr;
   sr.kind = "scene";
-  sr.owner = std::string(scene::SourceFormatName(df)) + " scene description" + (settings.gzip ? " (gzip)" : "");
+  sr.owner = std::string(scene::SourceFormatName(df)) + " scene description" +
+             (settings.gzip ? " (gzip)" : "");
   sr.track_id = 1;
   sr.raw_bytes = xml.size();
   sr.coded_bytes = desc.size();
@@ -614,12 +638,15 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   SceneDecodeReport local;
   SceneDecodeReport& rep = report ? *report : local;
   auto t0 = std::chrono::steady_clock::now();
-  if (file.scene.samples.empty()) return CorruptDataError("mp4: the scene-description track has no sample");
-  P25_ASSIGN_OR_RETURN(mp4::SceneConfig sc, mp4::DecodeSceneConfig(file.scene.decoder_specific_info));
+  if (file.scene.samples.empty())
+    return CorruptDataError("mp4: the scene-description track has no sample");
+  P25_ASSIGN_OR_RETURN(mp4::SceneConfig sc,
+                       mp4::DecodeSceneConfig(file.scene.decoder_specific_info));
   const std::vector<uint8_t>& stored = file.scene.samples[0].data;
   std::vector<uint8_t> xml;
   if (sc.binarization == mp4::Binarization::kGzip) {
-    P25_ASSIGN_OR_RETURN(xml, GzipDecompress(stored.data(), stored.size(), limits.max_decompressed_bytes));
+    P25_ASSIGN_OR_RETURN(
+        xml, GzipDecompress(stored.data(), stored.size(), limits.max_decompressed_bytes));
   } else {
     xml = stored;
   }
@@ -628,8 +655,9 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   ro.limits = limits;
   ro.load_textures = false;  // textures come from their streams; nothing is read from disk
   scene::ReadReport rr;
-  P25_ASSIGN_OR_RETURN(scene::Scene s, parsers::ReadSceneFromMemory(xml.data(), xml.size(), "scene description",
-                                                                    FormatOf(sc.schema), ro, &rr));
+  P25_ASSIGN_OR_RETURN(scene::Scene s,
+                       parsers::ReadSceneFromMemory(xml.data(), xml.size(), "scene description",
+                                                    FormatOf(sc.schema), ro, &rr));
   for (auto& w : rr.skipped) rep.warnings.push_back(w);
   auto t1 = std::chrono::steady_clock::now();
 
@@ -637,14 +665,17 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   for (const mp4::ElementaryStream& es : file.streams) {
     if (es.od_id) by_od[es.od_id] = &es;
   }
-  auto find = [&](const std::string& url, const std::string& who) -> StatusOr<const mp4::ElementaryStream*> {
+  auto find = [&](const std::string& url,
+                  const std::string& who) -> StatusOr<const mp4::ElementaryStream*> {
     uint16_t od = ParseOdUrl(url);
-    if (!od) return CorruptDataError(who + " names stream '" + url + "', which is not an od:N reference");
+    if (!od)
+      return CorruptDataError(who + " names stream '" + url + "', which is not an od:N reference");
     auto it = by_od.find(od);
     if (it == by_od.end()) {
       return CorruptDataError(who + " names stream " + url + ", which the file does not have");
     }
-    if (it->second->samples.empty()) return CorruptDataError(who + ": stream " + url + " has no sample");
+    if (it->second->samples.empty())
+      return CorruptDataError(who + ": stream " + url + " has no sample");
     return it->second;
   };
   for (scene::Geometry& g : s.geometries) {
@@ -659,7 +690,8 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
       }
       const std::vector<uint8_t>& data = es->samples[0].data;
       auto decoded = DecodeMeshSample(data.data(), data.size(), limits);
-      if (!decoded.ok()) return decoded.status().WithContext(who + " (stream " + m.stream_url + ")");
+      if (!decoded.ok())
+        return decoded.status().WithContext(who + " (stream " + m.stream_url + ")");
       scene::Mesh d = std::move(decoded).value();
       m.face_sizes = std::move(d.face_sizes);
       m.corner_indices = std::move(d.corner_indices);
@@ -689,9 +721,11 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     P25_RETURN_IF_ERROR(CheckLimit(es->samples[0].data.size(), limits.max_bytes, "texture bytes"));
     t.bytes = es->samples[0].data;
     if (t.mime_type.empty()) {
-      t.mime_type = es->object_type_indication == mp4::kOtiPng    ? "image/png"
-                    : es->object_type_indication == mp4::kOtiJpeg ? "image/jpeg"
-                    : std::string(es->decoder_specific_info.begin(), es->decoder_specific_info.end());
+      t.mime_type =
+          es->object_type_indication == mp4::kOtiPng ? "image/png"
+          : es->object_type_indication == mp4::kOtiJpeg
+              ? "image/jpeg"
+              : std::string(es->decoder_specific_info.begin(), es->decoder_specific_info.end());
     }
     t.embedded = true;
     t.stream_url.clear();

@@ -305,6 +305,12 @@ class Differ {
   std::map<int, std::unordered_map<int64_t, int64_t>> position_maps_;
 };
 
+// Whether b's values of attribute a may be a's merged (CompareOptions::merged_values).
+bool MayMerge(const Attribute& a, const Attribute& b, const CompareOptions& o) {
+  return o.merged_values && o.renumbered_connectivity && !o.exact_connectivity && !a.is_int &&
+         a.binding == AttributeBinding::kPerCorner && b.binding == AttributeBinding::kPerCorner;
+}
+
 double ToleranceFor(AttributeSemantic s, const CompareOptions& o) {
   double t = -1;
   switch (s) {
@@ -358,11 +364,12 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
     if (o.exact_connectivity || o.renumbered_connectivity) {
       std::string aw =
           std::string(AttributeSemanticName(at.semantic)) + "[" + std::to_string(at.set) + "]";
-      if (at.count() != bt.count()) {
+      const bool merged = MayMerge(at, bt, o);
+      if (merged ? bt.count() > at.count() : at.count() != bt.count()) {
         add(aw + " count " + std::to_string(at.count()) + " vs " + std::to_string(bt.count()));
         return;
       }
-      if (at.binding != bt.binding || at.indices.empty() != bt.indices.empty()) {
+      if (at.binding != bt.binding || (!merged && at.indices.empty() != bt.indices.empty())) {
         add(aw + " binding or indexing differs");
         return;
       }
@@ -457,6 +464,8 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
           auto it = m.find(from);
           return it == m.end() || it->second == to;
         };
+        // Merged values: each corner's value is compared (above), its number is not.
+        if (j > 0 && MayMerge(*pairs[j - 1].x, *pairs[j - 1].y, o)) continue;
         if (!seen(a_to_b[j], ia, ib) || !seen(b_to_a[j], ib, ia) || !seen(ab[j], ia, ib) ||
             !seen(ba[j], ib, ia)) {
           return "corner " + std::to_string(k) + " " +

@@ -36,6 +36,11 @@ struct CompareOptions {
   // (value counts, bindings and whether indexed still agree). For codec round trips that
   // renumber vertices and values (P25M version 2 unweld maps). exact_connectivity wins if both.
   bool renumbered_connectivity = false;
+  // With renumbered_connectivity: float attributes with per-corner values may come back with
+  // values merged (P25M version 4 codes per-corner values that quantize alike once): b may have
+  // fewer values and gain an index array, and their value numbers are not compared, only every
+  // corner's value (within the tolerance). Positions and int attributes stay one-to-one.
+  bool merged_values = false;
   bool compare_names = true;    // node/mesh/material ids and names
   bool compare_extras = true;   // Extra elements (only meaningful within one format)
   bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares

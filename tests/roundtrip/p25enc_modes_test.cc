@@ -74,6 +74,7 @@ TEST(P25encModes, EveryModeAndBinarizationComesBack) {
     scene::CompareOptions opt;
     opt.allow_face_rotation = true;
     opt.renumbered_connectivity = true;
+    opt.merged_values = true;  // welded samples (P25M version 4)
     opt.transform_tolerance = 1e-5;
     opt.compare_names = opt.compare_extras = opt.compare_transform_ops = true;
     // p25enc's defaults: 12-bit positions, 10-bit normals and texture coordinates.

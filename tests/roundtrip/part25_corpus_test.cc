@@ -165,6 +165,7 @@ Outcome RoundTrip(const scene::Scene& in, bool renumbered = false) {
   o.allow_face_rotation = true;
   o.exact_connectivity = !renumbered;
   o.renumbered_connectivity = renumbered;
+  o.merged_values = renumbered;  // welded samples code per-corner values that quantize alike once
   o.transform_tolerance = 1e-5;
   // The same schema in and out keeps names, extras and transform op lists; glTF input goes out
   // as X3D, which sanitizes DEF names, composes TRS into one Transform and cannot say glTF

@@ -92,6 +92,7 @@ Result RoundTrip(const scene::Scene& in, int qp = 12, int qt = 10, Order order =
   o.allow_face_rotation = true;
   o.exact_connectivity = order == Order::kInput;
   o.renumbered_connectivity = order == Order::kTriangles;
+  o.merged_values = o.renumbered_connectivity;  // welded samples (P25M version 4)
   // glTF, PLY and OBJ inputs go out as X3D, which sanitises DEF names, cannot say another
   // schema's extras and composes op lists into one Transform (part25_corpus_test compares
   // same-schema round trips strictly).
@@ -284,9 +285,9 @@ TEST(Part25RoundTrip, DefaultOrderRenumbersButKeepsEveryVertexAndTriangle) {
 }
 
 TEST(Part25RoundTrip, DefaultOrderUnweldedMeshKeepsEveryValueAndCorner) {
-  // Per-corner normals (COLLADA inputs at their own offsets) in TFAN's own triangle order: the
-  // map is coded in the side info and every index array comes back renumbered, with each value
-  // array whole and every vertex in place.
+  // Per-corner normals (COLLADA inputs at their own offsets) in TFAN's own triangle order: every
+  // index array comes back renumbered, every position in place, and each per-corner value array
+  // whole or (welded samples, P25M version 4) with values that quantize alike merged.
   P25_REQUIRE_SHARED();
   parsers::ReadOptions ro;
   auto in =
@@ -307,9 +308,15 @@ TEST(Part25RoundTrip, DefaultOrderUnweldedMeshKeepsEveryValueAndCorner) {
       EXPECT_EQ(a.corner_indices.size(), b.corner_indices.size());
       ASSERT_EQ(a.attributes.size(), b.attributes.size());
       for (size_t k = 0; k < a.attributes.size(); ++k) {
-        EXPECT_EQ(a.attributes[k].count(), b.attributes[k].count()) << g << " " << p << " " << k;
-        EXPECT_EQ(a.attributes[k].indices.size(), b.attributes[k].indices.size());
-        per_corner += a.attributes[k].binding == scene::AttributeBinding::kPerCorner;
+        const bool corner = a.attributes[k].binding == scene::AttributeBinding::kPerCorner;
+        if (corner) {
+          EXPECT_LE(b.attributes[k].count(), a.attributes[k].count()) << g << " " << p << " " << k;
+          EXPECT_EQ(b.attributes[k].indices.size(), a.corner_indices.size());
+        } else {
+          EXPECT_EQ(a.attributes[k].count(), b.attributes[k].count()) << g << " " << p << " " << k;
+          EXPECT_EQ(a.attributes[k].indices.size(), b.attributes[k].indices.size());
+        }
+        per_corner += corner;
       }
     }
   }

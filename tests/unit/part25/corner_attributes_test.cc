@@ -1,4 +1,5 @@
-// Corner-attribute blocks (part25/corner_attributes.h) and welded mesh samples (P25M version 3):
+// Corner-attribute blocks (part25/corner_attributes.h) and welded mesh samples (P25M versions 3
+// and 4):
 // per-corner normals and texture coordinates come back with the same sharing of values between
 // corners, within half a quantization step, and hostile blocks fail cleanly.
 #include "part25/corner_attributes.h"
@@ -6,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "part25/mesh_adapter.h"
@@ -136,6 +138,159 @@ TEST(CornerAttributes, HostileBlocksFailCleanly) {
             StatusCode::kResourceLimit);
 }
 
+// A UV sphere (rings x segments quads as triangles, poles included) with its exact normals per
+// corner, each corner its own value (as COLLADA exporters write them), and positions.
+struct Sphere {
+  Fixture f;
+  std::vector<float> xyz;
+};
+
+Sphere UvSphere(int rings, int segments) {
+  Sphere s;
+  auto id = [&](int r, int k) { return r * segments + (k % segments); };
+  for (int r = 0; r <= rings; ++r) {
+    const double th = M_PI * r / rings;
+    for (int k = 0; k < segments; ++k) {
+      const double ph = 2 * M_PI * k / segments;
+      s.xyz.insert(s.xyz.end(), {float(std::sin(th) * std::cos(ph)),
+                                 float(std::sin(th) * std::sin(ph)), float(std::cos(th))});
+    }
+  }
+  s.f.position_count = s.xyz.size() / 3;
+  s.f.attr.dim = 3;
+  auto corner = [&](int p) {
+    s.f.positions.push_back(p);
+    s.f.attr.corner_values.push_back(int32_t(s.f.attr.values.size() / 3));
+    s.f.attr.values.insert(s.f.attr.values.end(),
+                           {s.xyz[3 * p], s.xyz[3 * p + 1], s.xyz[3 * p + 2]});
+  };
+  for (int r = 0; r < rings; ++r) {
+    for (int k = 0; k < segments; ++k) {
+      const int a = id(r, k), b = id(r + 1, k), c = id(r + 1, k + 1), d = id(r, k + 1);
+      if (r > 0) {  // not a degenerate triangle at the north pole
+        s.f.face_sizes.push_back(3);
+        corner(a), corner(b), corner(d);
+      }
+      if (r + 1 < rings) {
+        s.f.face_sizes.push_back(3);
+        corner(b), corner(c), corner(d);
+      }
+    }
+  }
+  return s;
+}
+
+CornerLayout Layout(const Sphere& s) {
+  CornerLayout l = Layout(s.f);
+  l.position_xyz = &s.xyz;
+  return l;
+}
+
+TEST(CornerAttributes, DeterministicAtanIsAtan) {
+  double worst = 0;
+  for (double t = 0; t < 50; t += 0.001)
+    worst = std::max(worst, std::fabs(DeterministicAtan(t) - std::atan(t)));
+  for (double t : {0.0, 1e-9, 0.41421356237309503, 1.0, 1e6, 1e300}) {
+    worst = std::max(worst, std::fabs(DeterministicAtan(t) - std::atan(t)));
+  }
+  EXPECT_LT(worst, 1e-7);
+}
+
+// Version 4's layout: the same values per corner, merged values coded once, and far fewer bytes
+// on smooth normals, which the group normal predicts.
+TEST(CornerAttributes, TwoPassRoundTripMergesAndPredictsSmoothNormals) {
+  const Sphere sphere = UvSphere(40, 64);
+  const CornerLayout layout = Layout(sphere);
+  for (uint32_t bits : {0u, 8u, 10u, 16u}) {
+    size_t sizes[2] = {0, 0};
+    for (int two_pass = 0; two_pass < 2; ++two_pass) {
+      for (int merge = 0; merge < 2; ++merge) {
+        CornerAttribute coded = sphere.f.attr;
+        CornerEncodeOptions options;
+        options.two_pass = two_pass;
+        options.merge_equal_values = merge;
+        codec::ByteWriter w;
+        ASSERT_TRUE(EncodeCornerAttribute(layout, bits, &coded, &w, options).ok());
+        codec::ByteReader r(w.bytes().data(), w.size());
+        auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, two_pass);
+        ASSERT_TRUE(back.ok()) << back.status().ToString();
+        EXPECT_EQ(r.remaining(), 0u);
+        EXPECT_EQ(back->values, coded.values);
+        EXPECT_EQ(back->corner_values, coded.corner_values);
+        const double step = bits == 0 ? 0.0 : 2.0 / double((1u << bits) - 1);
+        for (size_t c = 0; c < sphere.f.positions.size(); ++c) {
+          for (int d = 0; d < 3; ++d) {
+            const float want = sphere.f.attr.values[size_t(sphere.f.attr.corner_values[c]) * 3 + d];
+            const float got = back->values[size_t(back->corner_values[c]) * 3 + d];
+            ASSERT_LE(std::fabs(double(want) - got), step / 2 + 1e-6) << bits << " " << c;
+          }
+        }
+        const size_t corners = sphere.f.positions.size();
+        if (merge) {
+          // Every position's corners carry one normal: one value per position remains.
+          EXPECT_EQ(back->values.size() / 3, sphere.f.position_count) << bits;
+          EXPECT_EQ(coded.merged_values, corners - back->values.size() / 3);
+          sizes[two_pass] = w.size();
+        } else {
+          EXPECT_EQ(back->values.size() / 3, corners);
+          EXPECT_EQ(coded.merged_values, 0u);
+        }
+      }
+    }
+    // The group normal (angle-weighted face normals) is within a few steps of a sphere's
+    // normal; version 3 predicts from one face's normal.
+    std::printf("%u bits: merged values, version 4 %zu bytes, version 3 %zu\n", bits, sizes[1],
+                sizes[0]);
+    if (bits == 10) {
+      EXPECT_LT(sizes[1] * 2, sizes[0]);
+    }
+  }
+}
+
+TEST(CornerAttributes, TwoPassHostileBlocksFailCleanly) {
+  const Sphere sphere = UvSphere(8, 12);
+  const CornerLayout layout = Layout(sphere);
+  CornerAttribute coded = sphere.f.attr;
+  CornerEncodeOptions options;
+  options.two_pass = options.merge_equal_values = true;
+  codec::ByteWriter w;
+  ASSERT_TRUE(EncodeCornerAttribute(layout, 10, &coded, &w, options).ok());
+  const std::vector<uint8_t> good = w.bytes();
+  std::mt19937 rng(11);
+  int decoded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    if (trial % 3 == 0) {
+      bad.resize(rng() % bad.size());
+    } else {
+      for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
+    }
+    codec::ByteReader r(bad.data(), bad.size());
+    auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, true);
+    if (!back.ok()) {
+      EXPECT_FALSE(back.status().message().empty());
+      continue;
+    }
+    ++decoded;
+    ASSERT_EQ(back->corner_values.size(), sphere.f.positions.size());
+    for (int32_t v : back->corner_values) {
+      ASSERT_GE(v, 0);
+      ASSERT_LT(size_t(v) * 3, back->values.size());
+    }
+    for (float x : back->values) ASSERT_TRUE(std::isfinite(x));
+  }
+  EXPECT_LT(decoded, 3000);
+  // Without positions a group-normal prediction cannot be made: refused, not guessed.
+  CornerLayout blind = layout;
+  blind.position_xyz = nullptr;
+  codec::ByteReader r(good.data(), good.size());
+  auto st = DecodeCornerAttribute(blind, 3, DecodeLimits(), &r, true).status();
+  EXPECT_EQ(st.code(), StatusCode::kCorruptData) << st.ToString();
+  // Read as version 3 the same bytes mean something else: no crash either way.
+  codec::ByteReader r3(good.data(), good.size());
+  (void)DecodeCornerAttribute(layout, 3, DecodeLimits(), &r3, false);
+}
+
 // A flat-shaded cube as OBJ gives it: 8 positions, 6 normals, per-corner normal indices.
 scene::Mesh FlatCube() {
   scene::Mesh m;
@@ -208,7 +363,7 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
   const std::vector<uint8_t>& b = *bytes;
   ASSERT_TRUE(DecodeMeshSample(b.data(), b.size(), DecodeLimits()).ok());
   const size_t side = info.sc3dmc_bytes;
-  ASSERT_EQ(b[side + 4], 3);      // version 3
+  ASSERT_EQ(b[side + 4], 4);      // version 4
   ASSERT_EQ(b[side + 5] & 8, 8);  // welded
   for (size_t n = 0; n < b.size(); ++n) {
     EXPECT_FALSE(DecodeMeshSample(b.data(), n, DecodeLimits()).ok()) << n;
@@ -218,7 +373,9 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
     x[at] = value;
     return DecodeMeshSample(x.data(), x.size(), DecodeLimits()).status();
   };
-  // Version 2 does not know bit3; welded and unwelded together; flip every byte of the side info.
+  // Version 2 does not know bit3, version 5 is unknown; welded and unwelded together; flip every
+  // byte of the side info.
+  EXPECT_EQ(with(side + 4, 5).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 4, 2).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 5, b[side + 5] | 1).code(), StatusCode::kCorruptData);
   for (size_t at = side; at < b.size(); ++at) {
