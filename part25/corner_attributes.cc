@@ -283,10 +283,14 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
         const int32_t pos = (*layout.corner_positions)[corner];
         int32_t& v = a->corner_values[corner];
         dry.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-        for (int32_t c : candidates) {
-          if (same(c, v)) {
-            v = c;
-            break;
+        // The corner's own value when it is a candidate (so that corners sharing a value keep
+        // sharing it), else the first candidate that quantizes alike.
+        if (std::find(candidates.begin(), candidates.end(), v) == candidates.end()) {
+          for (int32_t c : candidates) {
+            if (same(c, v)) {
+              v = c;
+              break;
+            }
           }
         }
         used_after[size_t(v)] = 1;
