@@ -10,6 +10,7 @@
 #include "codec/sc3dmc_header.h"
 #include "part25/corner_attributes.h"
 #include "part25/mesh_adapter.h"
+#include "part25/skin_influences.h"
 #include "part25/unweld_map.h"
 
 namespace p25::part25 {
@@ -25,6 +26,7 @@ constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
 constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in the side info
 constexpr uint8_t kFlagWelded = 1 << 3;    // version 3: corner-attribute blocks follow
+constexpr uint8_t kFlagSkin = 1 << 4;      // version 4: a skin-influence block ends the sample
 constexpr uint32_t kMaxNameLength = 1024;
 // Coded vertices per position of the unwelded form below which welding is not tried for a mesh
 // of more than kWeldAlwaysTryPositions positions.
@@ -39,7 +41,8 @@ namespace {
 // the SC3DMC part's decoded arrays.
 StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint8_t* data,
                                             size_t size, size_t sc3dmc_bytes,
-                                            const DecodeLimits& limits) {
+                                            const DecodeLimits& limits,
+                                            SkinInfluences* influences) {
   P25_RETURN_IF_ERROR(codec::RestoreInputVertexOrder(&arrays));
   codec::ByteReader r(data + sc3dmc_bytes, size - sc3dmc_bytes, sc3dmc_bytes);
   const uint8_t* magic = nullptr;
@@ -53,7 +56,7 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
   const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0) |
-                        (version >= 3 ? kFlagWelded : 0);
+                        (version >= 3 ? kFlagWelded : 0) | (version >= 4 ? kFlagSkin : 0);
   if (flags & ~known) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
   if ((flags & kFlagWelded) && (flags & kFlagUnwelded)) {
     return r.Corrupt("p25 mesh side info flags", "a mesh both welded and unwelded");
@@ -132,11 +135,25 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     map.values = std::move(values);
     arrays.int_attributes.push_back(std::move(map));
   }
-  if (!(flags & kFlagWelded)) {
+  // The skin block, last in the sample, lists the decoded mesh's positions.
+  auto read_skin = [&](const scene::Mesh& mesh) -> Status {
+    if (influences) *influences = SkinInfluences();
+    if (flags & kFlagSkin) {
+      const int pa = mesh.position_attribute();
+      const size_t positions = pa < 0 ? 0 : mesh.attributes[static_cast<size_t>(pa)].count();
+      P25_ASSIGN_OR_RETURN(SkinInfluences s, DecodeSkinInfluences(positions, limits, &r));
+      if (influences) *influences = std::move(s);
+    }
     if (r.remaining() != 0) {
       return r.Corrupt("p25 mesh sample", "trailing bytes after the side info");
     }
-    return ArraysToMesh(std::move(arrays), face_sizes, flags & kFlagUnwelded, descriptor);
+    return Status::Ok();
+  };
+  if (!(flags & kFlagWelded)) {
+    P25_ASSIGN_OR_RETURN(scene::Mesh mesh, ArraysToMesh(std::move(arrays), face_sizes,
+                                                        flags & kFlagUnwelded, descriptor));
+    P25_RETURN_IF_ERROR(read_skin(mesh));
+    return mesh;
   }
   // Welded: the listed per-corner attributes follow as blocks coded against the decoded mesh.
   uint8_t blocks = 0;
@@ -198,14 +215,14 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     }
   }
   mesh.attributes = std::move(attributes);
-  if (r.remaining() != 0) return r.Corrupt("p25 mesh sample", "trailing bytes after the side info");
+  P25_RETURN_IF_ERROR(read_skin(mesh));
   return mesh;
 }
 
 }  // namespace
 
-StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size,
-                                       const DecodeLimits& limits) {
+StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const DecodeLimits& limits,
+                                       SkinInfluences* influences) {
   // The SC3DMC part's length comes from its own header.
   codec::ByteReader hr(data, size);
   codec::Sc3dmcHeader header;
@@ -216,7 +233,25 @@ StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size,
   const size_t sc3dmc_bytes = header.stream_size;
   if (sc3dmc_bytes > size) return TruncatedError("p25 mesh sample: SC3DMC stream is truncated");
   P25_ASSIGN_OR_RETURN(codec::MeshArrays arrays, codec::DecodeSc3dmc(data, sc3dmc_bytes, limits));
-  return MeshFromDecodedArrays(std::move(arrays), data, size, sc3dmc_bytes, limits);
+  return MeshFromDecodedArrays(std::move(arrays), data, size, sc3dmc_bytes, limits, influences);
+}
+
+Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
+                            std::vector<uint8_t>* sample) {
+  codec::ByteReader hr(sample->data(), sample->size());
+  codec::Sc3dmcHeader header;
+  P25_RETURN_IF_ERROR(codec::ReadSc3dmcHeader(hr, DecodeLimits(), &header));
+  const size_t side = header.stream_size;
+  if (side + 6 > sample->size() || std::memcmp(sample->data() + side, kMagic, 4) != 0 ||
+      ((*sample)[side + 5] & kFlagSkin)) {
+    return InvalidArgumentError("p25 mesh sample: no side info to add skin influences to");
+  }
+  codec::ByteWriter w;
+  P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w));
+  (*sample)[side + 4] = kVersion;  // the flag needs version 4; the rest reads the same
+  (*sample)[side + 5] |= kFlagSkin;
+  sample->insert(sample->end(), w.bytes().begin(), w.bytes().end());
+  return Status::Ok();
 }
 
 namespace {
@@ -312,7 +347,7 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
   if (want_decoded) {
     P25_ASSIGN_OR_RETURN(*info->decoded,
                          MeshFromDecodedArrays(std::move(decoded), bytes.data(), bytes.size(),
-                                               sc3dmc_bytes, DecodeLimits()));
+                                               sc3dmc_bytes, DecodeLimits(), nullptr));
   }
   if (info) {
     info->sc3dmc_bytes = sc3dmc_bytes;

@@ -27,6 +27,7 @@
 #include "base/limits.h"
 #include "base/status.h"
 #include "codec/sc3dmc_encoder.h"
+#include "part25/skin_influences.h"
 #include "scene/scene.h"
 
 namespace p25::part25 {
@@ -62,7 +63,16 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
 // Decodes a sample into a mesh with its attributes, faces and corner indices (metadata such as
 // id, name and material come from the scene description). Safe for untrusted input: every count
 // is checked against the bytes left and `limits`; trailing bytes are refused.
-StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size,
-                                       const DecodeLimits& limits);
+// A sample may end with a skin's influences over its decoded positions (flags bit4, docs/
+// bitstream.md §2.4): they go to `influences` when given (else they are checked and dropped);
+// without the block `influences` is left empty.
+StatusOr<scene::Mesh> DecodeMeshSample(const uint8_t* data, size_t size, const DecodeLimits& limits,
+                                       SkinInfluences* influences = nullptr);
+
+// Adds a skin's influences (one entry per decoded position of the sample's mesh, in decoded
+// order; weights quantized at `bits`) to an encoded sample: the block goes at its end, flags bit4
+// is set and the version becomes 4. On return influences->weights is what the decoder gives.
+Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
+                            std::vector<uint8_t>* sample);
 
 }  // namespace p25::part25

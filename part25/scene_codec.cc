@@ -14,6 +14,7 @@
 #include "part25/gzip.h"
 #include "part25/mesh_sample.h"
 #include "part25/motion_streams.h"
+#include "part25/skin_influences.h"
 #include "scene/stream_split.h"
 
 namespace p25::part25 {
@@ -565,6 +566,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     t.stream_url = OdUrl(od);
   }
   // Skins and animations travel in the scene description until the BBA streams land.
+  std::map<int, int> skins_per_geometry;
+  for (const scene::Skin& k : s.skins) ++skins_per_geometry[k.geometry];
   for (scene::SkinPayload& sp : payloads.skins) {
     scene::Skin& k = s.skins[static_cast<size_t>(sp.skin)];
     k.inverse_bind_matrices = std::move(sp.inverse_bind_matrices);
@@ -574,6 +577,45 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     k.stream = -1;
     auto it = position_renumbering.find(k.geometry);
     if (it != position_renumbering.end()) RenumberInfluences(it->second, &k);
+    // Into the mesh's sample: the influences then list the sample's decoded positions.
+    if (!settings.skin_streams || df != scene::SourceFormat::kCollada || k.geometry < 0 ||
+        skins_per_geometry[k.geometry] != 1) {
+      continue;
+    }
+    const scene::Geometry& g = s.geometries[static_cast<size_t>(k.geometry)];
+    if (g.primitives.size() != 1 || g.primitives[0].stream_url.empty()) continue;
+    const size_t positions = it != position_renumbering.end() ? it->second.decoded_count
+                                                              : g.primitives[0].vertex_count();
+    const uint16_t od = ParseOdUrl(g.primitives[0].stream_url);
+    auto es = std::find_if(file.streams.begin(), file.streams.end(),
+                           [&](const mp4::ElementaryStream& e) { return e.od_id == od; });
+    if (k.influence_counts.size() != positions || es == file.streams.end() ||
+        es->samples.size() != 1) {
+      continue;  // the influences do not list the mesh's positions: they stay in the XML
+    }
+    SkinInfluences si;
+    si.joint_count = static_cast<uint32_t>(std::max(k.joints.size(), k.joint_names.size()));
+    si.counts = k.influence_counts;
+    si.joints = k.influence_joints;
+    si.weights = k.influence_weights;
+    std::vector<uint8_t>& sample = es->samples[0].data;
+    const size_t before = sample.size();
+    Status st = AppendSkinInfluences(settings.other.quant_bits, &si, &sample);
+    if (!st.ok()) {
+      rep.warnings.push_back("skin '" + k.id + "' stays in the scene description: " + st.message());
+      continue;
+    }
+    for (StreamReport& sr : rep.streams) {
+      if (sr.od_id != od) continue;
+      sr.coded_bytes = sample.size();
+      sr.raw_bytes += k.influence_counts.size() * 4 + k.influence_joints.size() * 8;
+      sr.detail += ", skin '" + k.id + "': " + std::to_string(si.joints.size()) +
+                   " influences in " + std::to_string(sample.size() - before) + " bytes";
+    }
+    k.influence_counts.clear();
+    k.influence_joints.clear();
+    k.influence_weights.clear();
+    k.stream_url = g.primitives[0].stream_url;
   }
   for (scene::AnimationPayload& ap : payloads.animations) {
     scene::Animation& a = s.animations[static_cast<size_t>(ap.animation)];
@@ -678,6 +720,8 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
       return CorruptDataError(who + ": stream " + url + " has no sample");
     return it->second;
   };
+  // Skin influences found in mesh samples, by stream: the geometry decoded from it, and them.
+  std::map<uint16_t, std::pair<int, SkinInfluences>> skin_influences;
   for (scene::Geometry& g : s.geometries) {
     for (size_t p = 0; p < g.primitives.size(); ++p) {
       scene::Mesh& m = g.primitives[p];
@@ -689,9 +733,14 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
         return CorruptDataError(who + ": stream " + m.stream_url + " is not an SC3DMC stream");
       }
       const std::vector<uint8_t>& data = es->samples[0].data;
-      auto decoded = DecodeMeshSample(data.data(), data.size(), limits);
+      SkinInfluences influences;
+      auto decoded = DecodeMeshSample(data.data(), data.size(), limits, &influences);
       if (!decoded.ok())
         return decoded.status().WithContext(who + " (stream " + m.stream_url + ")");
+      if (!influences.counts.empty()) {
+        const int geometry = static_cast<int>(&g - s.geometries.data());
+        skin_influences[ParseOdUrl(m.stream_url)] = {geometry, std::move(influences)};
+      }
       scene::Mesh d = std::move(decoded).value();
       m.face_sizes = std::move(d.face_sizes);
       m.corner_indices = std::move(d.corner_indices);
@@ -700,6 +749,31 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
       m.crease_angle = d.crease_angle;
       m.stream_url.clear();
     }
+  }
+  for (scene::Skin& k : s.skins) {
+    if (k.stream_url.empty()) continue;
+    const std::string who = "skin '" + k.id + "'";
+    auto it = skin_influences.find(ParseOdUrl(k.stream_url));
+    if (it == skin_influences.end()) {
+      return CorruptDataError(who + " names stream " + k.stream_url +
+                              ", which carries no skin influences (or not for a second skin)");
+    }
+    if (it->second.first != k.geometry) {
+      return CorruptDataError(who + " names stream " + k.stream_url +
+                              ", which is not the stream of the skin's geometry");
+    }
+    SkinInfluences& si = it->second.second;
+    const size_t joints = std::max(k.joints.size(), k.joint_names.size());
+    if (si.joint_count != joints) {
+      return CorruptDataError(who + ": stream " + k.stream_url + " has influences for " +
+                              std::to_string(si.joint_count) + " joints, the skin lists " +
+                              std::to_string(joints));
+    }
+    k.influence_counts = std::move(si.counts);
+    k.influence_joints = std::move(si.joints);
+    k.influence_weights = std::move(si.weights);
+    k.stream_url.clear();
+    skin_influences.erase(it);  // one skin per stream
   }
   for (scene::Texture& t : s.textures) {
     if (t.stream_url.empty()) continue;

@@ -46,6 +46,11 @@ struct SceneEncodeSettings {
   // X3D for glTF/OBJ/PLY/OFF input.
   scene::SourceFormat description = scene::SourceFormat::kUnknown;
   bool gzip = true;
+  // With a COLLADA description: a skin alone on a one-mesh geometry whose mesh gets a stream has
+  // its influences coded in that mesh's sample (docs/bitstream.md §2.4), weights at other.bits;
+  // the description's <vertex_weights> then names the stream (docs/binding.md). False: every
+  // skin's influences stay in the description.
+  bool skin_streams = true;
   // kBba: the scene's joint animations (every channel aimed at a joint) become one clip in one
   // BBA stream (AFX 0x07), referenced by one animation of the description (COLLADA
   // descriptions only in this version; others keep them inline, with a warning). kInline: they

@@ -197,6 +197,9 @@ struct Skin {
   std::vector<int32_t> influence_joints;  // indices into `joints`
   std::vector<float> influence_weights;
   int stream = -1;
+  // "od:N": the influences travel in the sample of that mesh stream (MPEG-4 Part 25 files,
+  // docs/binding.md); the influence arrays are then empty until the stream is decoded.
+  std::string stream_url;
   std::vector<Extra> extras;
 };
 

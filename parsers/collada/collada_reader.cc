@@ -1324,6 +1324,18 @@ Status Reader::ReadSkin(xmlNode* controller, xmlNode* skin, scene::Skin* out) {
       !weights) return Corrupt(vw, "<vertex_weights> needs JOINT and WEIGHT inputs");
   uint64_t count = 0;
   if (!ParseU64(AttrView(vw, "count"), &count)) return Corrupt(vw, "<vertex_weights> has no count");
+  for (xmlNode* c = skin->children; c; c = c->next) {
+    if (Named(c, "extra")) {
+      out->extras.push_back(MakeExtra(c, "extra"));
+      Kept(c, "of skin kept as extra");
+    }
+  }
+  // The p25 stream binding (docs/binding.md): the influences travel in the mesh's stream, and
+  // <vertex_weights> has no <vcount>/<v> (with them it is read as usual and keeps the reference).
+  if (const xmlNode* st = FindStreamExtra(vw)) {
+    P25_ASSIGN_OR_RETURN(out->stream_url, StreamUrl(st));
+    if (!FirstChild(vw, "vcount") && !FirstChild(vw, "v")) return Status::Ok();
+  }
   std::vector<int32_t> vcount, v;
   std::string buf, bad;
   bool too_many = false;
@@ -1380,12 +1392,6 @@ Status Reader::ReadSkin(xmlNode* controller, xmlNode* skin, scene::Skin* out) {
     if (!g.primitives.empty() && g.primitives[0].vertex_count() != count) {
       Warn(vw, "skin has weights for " + std::to_string(count) + " vertices, the mesh has " +
                    std::to_string(g.primitives[0].vertex_count()));
-    }
-  }
-  for (xmlNode* c = skin->children; c; c = c->next) {
-    if (Named(c, "extra")) {
-      out->extras.push_back(MakeExtra(c, "extra"));
-      Kept(c, "of skin kept as extra");
     }
   }
   return Status::Ok();

@@ -1026,6 +1026,13 @@ void Writer::WriteControllers() {
       AppendInt(&out_, static_cast<int64_t>(k));
     }
     out_ += "</v>\n";
+    if (!sk.stream_url.empty()) {
+      // The p25 stream binding (docs/binding.md): the influences are in the mesh's stream, and
+      // <vcount>/<v> are left out (an empty pair would be read as no influences).
+      if (sk.influence_counts.empty()) out_.resize(out_.rfind(pad + "<vcount>"));
+      Line("<extra><technique profile=\"p25\"><stream url=\"" + Escape(sk.stream_url) +
+           "\"/></technique></extra>");
+    }
     Close("vertex_weights");
     for (const Extra& e : sk.extras) {
       if (e.format == SourceFormat::kCollada && e.tag == "extra") Line(e.text);

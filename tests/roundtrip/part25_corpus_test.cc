@@ -181,7 +181,16 @@ Outcome RoundTrip(const scene::Scene& in, bool renumbered = false) {
   o.normal_tolerance =
       std::max(0.01, HalfStep(MaxExtent(in, scene::AttributeSemantic::kNormal), kNormalBits));
   o.color_tolerance = HalfStep(MaxExtent(in, scene::AttributeSemantic::kColor), kColorBits);
-  o.weight_tolerance = HalfStep(MaxExtent(in, scene::AttributeSemantic::kJointWeights), kOtherBits);
+  // Skin weights travel in the mesh stream at the same bits (docs/binding.md), over their range.
+  double skin_extent = 0;
+  for (const scene::Skin& k : in.skins) {
+    if (k.influence_weights.empty()) continue;
+    const auto [lo, hi] =
+        std::minmax_element(k.influence_weights.begin(), k.influence_weights.end());
+    skin_extent = std::max(skin_extent, double(*hi) - double(*lo));
+  }
+  o.weight_tolerance = HalfStep(
+      std::max(MaxExtent(in, scene::AttributeSemantic::kJointWeights), skin_extent), kOtherBits);
   o.attribute_tolerance = HalfStep(std::max(MaxExtent(in, scene::AttributeSemantic::kTangent),
                                             MaxExtent(in, scene::AttributeSemantic::kGeneric)),
                                    kOtherBits);

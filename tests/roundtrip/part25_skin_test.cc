@@ -1,5 +1,6 @@
 // Skinned meshes through MPEG-4 Part 25 files: the skin's influences index the mesh's positions,
-// which the SC3DMC stream may renumber; every corner must keep the influences of its position.
+// which the SC3DMC stream may renumber; every corner must keep the influences of its position
+// (weights within half a quantization step: they travel in the mesh's stream).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
+#include "part25/gzip.h"
 #include "part25/scene_codec.h"
 #include "tests/testing/shared_data.h"
 
@@ -98,6 +100,14 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
         return d;
       };
       ASSERT_EQ(ma.face_sizes, mb.face_sizes);
+      // Weights travel in the mesh stream at SceneEncodeSettings::other's bits over their range.
+      double weight_tolerance = 0;
+      if (!a.influence_weights.empty()) {
+        const auto [lo, hi] =
+            std::minmax_element(a.influence_weights.begin(), a.influence_weights.end());
+        weight_tolerance =
+            (double(*hi) - double(*lo)) / ((1u << ss.other.quant_bits) - 1) * 0.5 * 1.001 + 1e-7;
+      }
       size_t wrong = 0, at = 0;
       for (uint32_t n : ma.face_sizes) {
         uint32_t best = 0;
@@ -111,14 +121,19 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
         for (uint32_t i = 0; i < n; ++i) {
           const int32_t p = ma.corner_indices[at + i], q = mb.corner_indices[at + (i + best) % n];
           const auto ia = Influences(*in, a, p), ib = Influences(*out, b, q);
-          if (ia != ib && wrong < 2) {
+          bool same = ia.size() == ib.size();
+          for (size_t x = 0; same && x < ia.size(); ++x) {
+            same = ia[x].first == ib[x].first &&
+                   std::fabs(double(ia[x].second) - ib[x].second) <= weight_tolerance;
+          }
+          if (!same && wrong < 2) {
             std::string t;
             for (auto& x : ia) t += x.first + ":" + std::to_string(x.second) + " ";
             t += " vs ";
             for (auto& x : ib) t += x.first + ":" + std::to_string(x.second) + " ";
             ADD_FAILURE() << "corner " << at + i << " position " << p << " -> " << q << ": " << t;
           }
-          wrong += ia != ib;
+          wrong += !same;
         }
         at += n;
       }
@@ -128,6 +143,54 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
   }
   std::printf("%zu skinned corpus scenes, %zu corners\n", skinned, corners);
   EXPECT_GE(skinned, 10u);
+}
+
+// The stormtrooper (one skinned mesh, 65 joints): its influences travel in the mesh's sample, not
+// in the description, which names the stream instead; the file is much smaller for it, and the
+// same scene comes back with or without skin streams.
+TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
+  P25_REQUIRE_SHARED();
+  auto in = parsers::ReadScene(
+      testing::SharedPath("corpus/collada/threejs/stormtrooper/stormtrooper.dae"), {}, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  ASSERT_EQ(in->skins.size(), 1u);
+  size_t sizes[2] = {0, 0};
+  std::vector<std::string> descriptions(2);
+  std::vector<scene::Skin> skins(2);
+  for (int streams = 0; streams < 2; ++streams) {
+    part25::SceneEncodeSettings ss;
+    ss.animations = part25::SceneEncodeSettings::Animations::kBba;  // as p25enc does
+    ss.skin_streams = streams;
+    auto file = part25::EncodeScene(*in, ss);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    auto bytes = mp4::WritePart25File(*file);
+    ASSERT_TRUE(bytes.ok());
+    sizes[streams] = bytes->size();
+    auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
+    ASSERT_TRUE(back.ok());
+    auto out = part25::DecodeScene(*back, {});
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    ASSERT_EQ(out->skins.size(), 1u);
+    skins[streams] = out->skins[0];
+    const std::vector<uint8_t>& stored = back->scene.samples[0].data;
+    auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
+    ASSERT_TRUE(xml.ok());
+    descriptions[streams].assign(xml->begin(), xml->end());
+  }
+  std::printf("stormtrooper: %zu bytes with the influences in the XML, %zu in the stream\n",
+              sizes[0], sizes[1]);
+  EXPECT_LT(sizes[1] * 3, sizes[0] * 2);  // at least a third smaller (117 KB -> 64 KB here)
+  EXPECT_NE(descriptions[0].find("<vcount>"), std::string::npos);
+  EXPECT_EQ(descriptions[1].find("<vcount>"), std::string::npos);
+  EXPECT_NE(descriptions[1].find("<stream url=\"od:"), std::string::npos);
+  // Same influences either way: counts and joints exactly, weights within half an 8-bit step.
+  EXPECT_EQ(skins[0].influence_counts, skins[1].influence_counts);
+  EXPECT_EQ(skins[0].influence_joints, skins[1].influence_joints);
+  ASSERT_EQ(skins[0].influence_weights.size(), skins[1].influence_weights.size());
+  for (size_t i = 0; i < skins[0].influence_weights.size(); ++i) {
+    ASSERT_NEAR(skins[0].influence_weights[i], skins[1].influence_weights[i], 0.5 / 255 + 1e-6)
+        << i;
+  }
 }
 
 }  // namespace

@@ -346,3 +346,45 @@ TEST(ColladaBinding, IndexDataBesideAStreamReferenceIsReadAndKeepsTheReference) 
 
 }  // namespace
 }  // namespace p25::parsers
+
+namespace p25::parsers {
+namespace {
+
+// A skin whose influences travel in its mesh's stream: the writer leaves out <vcount>/<v> and
+// names the stream in <vertex_weights>; the reader gives the reference back without influences,
+// the description validates, and a reference that is not od:N is refused with its line.
+TEST(ColladaBinding, SkinInfluencesNameTheirStream) {
+  const std::string src =
+      std::string(std::getenv("P25_SOURCE_DIR") ? std::getenv("P25_SOURCE_DIR") : ".") +
+      "/conformance/sources/skinned_column.dae";
+  auto in = Load(src);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  ASSERT_EQ(in->skins.size(), 1u);
+  ASSERT_EQ(in->skins[0].influence_counts.size(), 16u);
+  scene::Scene d = *in;
+  d.skins[0].influence_counts.clear();
+  d.skins[0].influence_joints.clear();
+  d.skins[0].influence_weights.clear();
+  d.skins[0].stream_url = "od:10";
+  auto text = WriteColladaString(d, "", WriteOptions{});
+  ASSERT_TRUE(text.ok()) << text.status().ToString();
+  EXPECT_EQ(text->find("<vcount>"), std::string::npos);
+  EXPECT_NE(text->find("<stream url=\"od:10\"/>"), std::string::npos);
+  ExpectSchemaValid(*text, "skin_stream");
+  auto back = Parse(*text);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->skins.size(), 1u);
+  EXPECT_EQ(back->skins[0].stream_url, "od:10");
+  EXPECT_TRUE(back->skins[0].influence_counts.empty());
+  EXPECT_EQ(back->skins[0].joint_names, in->skins[0].joint_names);
+  // Not od:N: refused, naming the line.
+  std::string bad = *text;
+  bad.replace(bad.find("od:10"), 5, "file:x");
+  auto refused = Parse(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("binding.dae:"), std::string::npos)
+      << refused.status().ToString();
+}
+
+}  // namespace
+}  // namespace p25::parsers

@@ -1,0 +1,326 @@
+#include "part25/skin_influences.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "codec/attributes/attribute_encoder.h"
+#include "codec/attributes/attribute_shared.h"
+#include "codec/entropy/arithmetic_decoder.h"
+#include "codec/entropy/arithmetic_encoder.h"
+
+namespace p25::part25 {
+namespace {
+
+using codec::AdaptiveBitModel;
+using codec::AdaptiveDataModel;
+
+constexpr uint32_t kCountEscape = 16;   // AC/EGC threshold of the influence counts
+constexpr uint32_t kCountContexts = 9;  // min(previous position's count, 8)
+constexpr uint32_t kRecentJoints = 32;  // length of the move-to-front list
+constexpr uint32_t kSlotContexts = 4;   // min(influence index within the position, 3)
+constexpr uint32_t kWeightEscape = 32;  // AC/EGC threshold of the weight residuals
+constexpr uint32_t kMaxJoints = 1u << 20;
+constexpr uint8_t kFlagSumToOne = 1;  // a position's last weight is predicted by 1 - the others
+
+uint64_t ZigZag(int64_t v) { return v >= 0 ? uint64_t(v) << 1 : ((uint64_t(-(v + 1)) << 1) | 1); }
+int64_t UnZigZag(uint64_t u) { return (u & 1) ? -int64_t(u >> 1) - 1 : int64_t(u >> 1); }
+
+struct Models {
+  Models()
+      : count(kCountContexts, AdaptiveDataModel(kCountEscape + 2)),
+        joint(kSlotContexts, AdaptiveDataModel(kRecentJoints + 1)),
+        weight(2 * kSlotContexts + 1, AdaptiveDataModel(kWeightEscape + 2)) {}
+  std::vector<AdaptiveDataModel> count;
+  AdaptiveBitModel count_unary;
+  std::vector<AdaptiveDataModel> joint;
+  AdaptiveBitModel joint_unary;
+  // (predicted by the same joint ? kSlotContexts : 0) + slot; the last model for a position's
+  // last weight, predicted by what makes the weights sum to one.
+  std::vector<AdaptiveDataModel> weight;
+  AdaptiveBitModel weight_unary;
+};
+
+// The move-to-front list of recently used joints, identical on both sides.
+class RecentJoints {
+ public:
+  int Find(int32_t joint) const {
+    for (size_t i = 0; i < list_.size(); ++i) {
+      if (list_[i] == joint) return int(i);
+    }
+    return -1;
+  }
+  int32_t At(size_t i) const { return list_[i]; }
+  size_t size() const { return list_.size(); }
+  void Use(int32_t joint) {
+    int at = Find(joint);
+    if (at < 0) {
+      if (list_.size() < kRecentJoints) list_.push_back(joint);
+      at = int(list_.size()) - 1;
+    }
+    for (int i = at; i > 0; --i) list_[size_t(i)] = list_[size_t(i) - 1];
+    list_[0] = joint;
+  }
+
+ private:
+  std::vector<int32_t> list_;
+};
+
+// The previous position's (joint, quantized weight) pairs: a weight is predicted by what its
+// joint had there, else by the weight at the same index there, else 0.
+struct Previous {
+  std::vector<int32_t> joints;
+  std::vector<int64_t> weights;
+  int64_t Predict(int32_t joint, size_t slot, bool* same_joint) const {
+    for (size_t i = 0; i < joints.size(); ++i) {
+      if (joints[i] == joint) {
+        *same_joint = true;
+        return weights[i];
+      }
+    }
+    *same_joint = false;
+    return slot < weights.size() ? weights[slot] : 0;
+  }
+};
+
+uint32_t SlotContext(size_t slot) { return uint32_t(std::min<size_t>(slot, kSlotContexts - 1)); }
+
+// How the quantized weights of a block dequantize (as the decoder gives them).
+struct WeightGrid {
+  uint32_t bits;
+  float mn, mx;
+  int64_t top;
+  float Value(int64_t q) const {
+    float out = 0;
+    if (bits == 0) {
+      codec::OrderedIntToFloat(q, &out);
+    } else {
+      out = float(q) * codec::DequantStep(mn, mx, bits) + mn;
+    }
+    return out;
+  }
+  // The quantized weight that makes a position's weights sum to one, given the others: IEEE
+  // double sums in order, then the same quantization as the values (every platform alike).
+  int64_t SumToOne(const int64_t* others, size_t n) const {
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i) sum += double(Value(others[i]));
+    const float rest = float(1.0 - sum);
+    if (!std::isfinite(rest)) return 0;
+    if (bits == 0) return std::clamp<int64_t>(codec::FloatToOrderedInt(rest), 0, top);
+    const float x = (rest - mn) * codec::QuantScale(mn, mx, bits) + 0.5f;
+    return !(x > 0) ? 0 : x >= float(top) ? top : int64_t(x);
+  }
+};
+
+}  // namespace
+
+namespace {
+
+// The arithmetic-coded payload of `s` with its weights quantized as `q`.
+std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<int64_t>& q,
+                                   const WeightGrid& grid, bool sum_to_one) {
+  codec::ArithmeticEncoder ac;
+  Models m;
+  RecentJoints recent;
+  Previous prev, cur;
+  uint32_t prev_count = 0;
+  size_t k = 0;
+  for (uint32_t c : s.counts) {
+    codec::EncodeUIntAcEgc(ac, m.count[std::min<uint32_t>(prev_count, kCountContexts - 1)],
+                           m.count_unary, kCountEscape, c);
+    cur.joints.clear();
+    cur.weights.clear();
+    for (uint32_t i = 0; i < c; ++i, ++k) {
+      const int32_t joint = s.joints[k];
+      AdaptiveDataModel& jm = m.joint[SlotContext(i)];
+      const int at = recent.Find(joint);
+      if (at >= 0) {
+        ac.EncodeSymbol(uint32_t(at), jm);
+      } else {
+        ac.EncodeSymbol(kRecentJoints, jm);
+        ac.EncodeExpGolomb(uint64_t(int64_t(joint) + 1), 0, m.joint_unary);
+      }
+      recent.Use(joint);
+      bool same = false;
+      const bool last = sum_to_one && i + 1 == c;
+      const int64_t pred = last ? grid.SumToOne(&q[k - i], i) : prev.Predict(joint, i, &same);
+      const uint32_t ctx = last ? 2 * kSlotContexts : (same ? kSlotContexts : 0) + SlotContext(i);
+      codec::EncodeUIntAcEgc(ac, m.weight[ctx], m.weight_unary, kWeightEscape, ZigZag(q[k] - pred));
+      cur.joints.push_back(joint);
+      cur.weights.push_back(q[k]);
+    }
+    std::swap(prev, cur);
+    prev_count = c;
+  }
+  return ac.Finish();
+}
+
+}  // namespace
+
+Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter* w) {
+  uint64_t total = 0;
+  for (uint32_t c : s->counts) total += c;
+  if (bits > 31 || total != s->joints.size() || total != s->weights.size() ||
+      s->joint_count > kMaxJoints || total > 0xFFFFFFFFu) {
+    return InvalidArgumentError("skin influences: inconsistent input");
+  }
+  for (int32_t j : s->joints) {
+    if (j < -1 || j >= int64_t(s->joint_count)) {
+      return InvalidArgumentError("skin influences: joint out of range");
+    }
+  }
+  float mn = 0, mx = 0;
+  if (!s->weights.empty()) {
+    mn = mx = s->weights[0];
+    for (float x : s->weights) mn = std::min(mn, x), mx = std::max(mx, x);
+  }
+  std::vector<int64_t> q;
+  codec::QuantizeFloats(s->weights.data(), nullptr, uint32_t(total), 1, &mn, &mx, bits, &q);
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  for (int64_t& x : q) x = std::clamp<int64_t>(x, 0, top);
+  const WeightGrid grid{bits, mn, mx, top};
+  // Normalized skins (weights summing to one) code their last weights almost for free; others
+  // (the Khronos 4-influence test skin sums to 0.54-1) do better without: the smaller is kept.
+  std::vector<uint8_t> payload = EncodePayload(*s, q, grid, false);
+  std::vector<uint8_t> summed = EncodePayload(*s, q, grid, true);
+  const bool sum_to_one = summed.size() < payload.size();
+  if (sum_to_one) payload = std::move(summed);
+
+  w->WriteUInt32(s->joint_count);
+  w->WriteUInt32(uint32_t(total));
+  w->WriteUChar(uint8_t(bits));
+  w->WriteUChar(sum_to_one ? kFlagSumToOne : 0);
+  if (bits > 0) {
+    w->WriteFloat32(mn);
+    w->WriteFloat32(mx);
+  }
+  w->WriteUInt32(uint32_t(payload.size()));
+  w->WriteBytes(payload.data(), payload.size());
+  for (size_t i = 0; i < total; ++i) s->weights[i] = grid.Value(q[i]);
+  return Status::Ok();
+}
+
+StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimits& limits,
+                                              codec::ByteReader* r) {
+  SkinInfluences s;
+  uint32_t total = 0;
+  uint8_t bits = 0;
+  P25_RETURN_IF_ERROR(r->ReadUInt32("skin influences joint count", &s.joint_count));
+  if (s.joint_count > kMaxJoints) {
+    return r->Corrupt("skin influences joint count", "above " + std::to_string(kMaxJoints));
+  }
+  P25_RETURN_IF_ERROR(r->ReadUInt32("skin influences total", &total));
+  P25_RETURN_IF_ERROR(CheckLimit(total, limits.max_array_elements, "skin influences"));
+  P25_RETURN_IF_ERROR(CheckLimit(uint64_t(total) * 8, limits.max_bytes, "skin influence bytes"));
+  P25_RETURN_IF_ERROR(r->ReadUChar("skin influences weight bits", &bits));
+  if (bits > 31) return r->Corrupt("skin influences weight bits", "above 31");
+  uint8_t flags = 0;
+  P25_RETURN_IF_ERROR(r->ReadUChar("skin influences flags", &flags));
+  if (flags & ~kFlagSumToOne) return r->Corrupt("skin influences flags", "reserved bits set");
+  const bool sum_to_one = flags & kFlagSumToOne;
+  float mn = 0, mx = 0;
+  if (bits > 0) {
+    P25_RETURN_IF_ERROR(r->ReadFloat32("skin influences weight min", &mn));
+    P25_RETURN_IF_ERROR(r->ReadFloat32("skin influences weight max", &mx));
+    if (!std::isfinite(mn) || !std::isfinite(mx) || mx < mn) {
+      return r->Corrupt("skin influences weight range", "not a finite range");
+    }
+  }
+  uint32_t payload_size = 0;
+  P25_RETURN_IF_ERROR(r->ReadUInt32("skin influences payload size", &payload_size));
+  const uint8_t* payload = nullptr;
+  P25_RETURN_IF_ERROR(r->ReadSpan(payload_size, "skin influences payload", &payload));
+
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  const WeightGrid grid{bits, mn, mx, top};
+  codec::ArithmeticDecoder ac(payload, payload_size);
+  Models m;
+  RecentJoints recent;
+  Previous prev, cur;
+  std::vector<int64_t> q;
+  // Grown as decoded, so a total the payload cannot back fails at an overrun check first.
+  const size_t guess = std::min<size_t>(total, positions * 4 + 16);
+  q.reserve(guess);
+  s.joints.reserve(guess);
+  s.counts.resize(positions);
+  uint32_t prev_count = 0;
+  uint64_t decoded = 0;
+  for (size_t v = 0; v < positions; ++v) {
+    uint64_t c = 0;
+    if (!codec::DecodeUIntAcEgc(ac, m.count[std::min<uint32_t>(prev_count, kCountContexts - 1)],
+                                m.count_unary, 0, kCountEscape, &c) ||
+        c > uint64_t(total) - decoded) {
+      return r->Corrupt("skin influences",
+                        "position " + std::to_string(v) + " has more influences than the total");
+    }
+    s.counts[v] = uint32_t(c);
+    cur.joints.clear();
+    cur.weights.clear();
+    for (uint32_t i = 0; i < c; ++i) {
+      const uint32_t sym = ac.DecodeSymbol(m.joint[SlotContext(i)]);
+      int32_t joint = 0;
+      if (sym < kRecentJoints) {
+        if (sym >= recent.size()) {
+          return r->Corrupt("skin influences", "position " + std::to_string(v) + ": recent joint " +
+                                                   std::to_string(sym) + " of " +
+                                                   std::to_string(recent.size()));
+        }
+        joint = recent.At(sym);
+      } else {
+        uint64_t j1 = 0;
+        if (!ac.DecodeExpGolomb(0, m.joint_unary, &j1) || j1 > s.joint_count) {
+          return r->Corrupt("skin influences", "position " + std::to_string(v) +
+                                                   ": joint beyond the " +
+                                                   std::to_string(s.joint_count) + " joints");
+        }
+        joint = int32_t(int64_t(j1) - 1);
+      }
+      recent.Use(joint);
+      bool same = false;
+      const bool last = sum_to_one && i + 1 == c;
+      const int64_t pred =
+          last ? grid.SumToOne(q.data() + q.size() - i, i) : prev.Predict(joint, i, &same);
+      const uint32_t ctx = last ? 2 * kSlotContexts : (same ? kSlotContexts : 0) + SlotContext(i);
+      uint64_t u = 0;
+      if (!codec::DecodeUIntAcEgc(ac, m.weight[ctx], m.weight_unary, 0, kWeightEscape, &u) ||
+          u > (uint64_t{1} << 34)) {
+        return r->Corrupt("skin influences", "position " + std::to_string(v) + ": bad weight");
+      }
+      const int64_t x = pred + UnZigZag(u);
+      if (x < 0 || x > top) {
+        return r->Corrupt("skin influences",
+                          "position " + std::to_string(v) + ": weight outside its range");
+      }
+      s.joints.push_back(joint);
+      q.push_back(x);
+      cur.joints.push_back(joint);
+      cur.weights.push_back(x);
+    }
+    decoded += c;
+    std::swap(prev, cur);
+    prev_count = uint32_t(c);
+    if ((v & 1023) == 0 && ac.overran()) {
+      return TruncatedError("p25 skin influences: payload ends early");
+    }
+  }
+  if (ac.overran()) return TruncatedError("p25 skin influences: payload ends early");
+  if (decoded != total) {
+    return r->Corrupt("skin influences", std::to_string(decoded) + " influences, the block says " +
+                                             std::to_string(total));
+  }
+  s.weights.resize(q.size());
+  for (size_t i = 0; i < q.size(); ++i) {
+    float out = 0;
+    if (bits == 0) {
+      if (!codec::OrderedIntToFloat(q[i], &out) || !std::isfinite(out)) {
+        return r->Corrupt("skin influences", "weight is not a finite float");
+      }
+    } else {
+      out = float(q[i]) * codec::DequantStep(mn, mx, bits) + mn;
+    }
+    s.weights[i] = out;
+  }
+  return s;
+}
+
+}  // namespace p25::part25

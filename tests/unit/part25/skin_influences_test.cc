@@ -1,0 +1,116 @@
+// Skin-influence blocks of p25 mesh samples (part25/skin_influences.h): counts and joints come
+// back exactly, weights within half a quantization step, and hostile blocks fail cleanly.
+#include "part25/skin_influences.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace p25::part25 {
+namespace {
+
+// A tube-like skin: positions along a chain of `joints` joints, each influenced by the nearest
+// two or three joints with smoothly varying weights that sum to one; a few bind-shape (-1) ones.
+SkinInfluences Chain(size_t positions, uint32_t joints) {
+  SkinInfluences s;
+  s.joint_count = joints;
+  for (size_t p = 0; p < positions; ++p) {
+    const double t = double(p) / double(positions) * (joints - 1);
+    const int32_t j = int32_t(t);
+    const double f = t - j;
+    if (p % 97 == 0) {
+      s.counts.push_back(1);
+      s.joints.push_back(-1);
+      s.weights.push_back(1.0f);
+      continue;
+    }
+    const bool three = (p / 50) % 2 == 0 && j + 2 < int32_t(joints);  // in runs, as skins are
+    s.counts.push_back(three ? 3 : 2);
+    s.joints.push_back(j);
+    s.weights.push_back(float(three ? (1 - f) * 0.8 : 1 - f));
+    s.joints.push_back(std::min<int32_t>(j + 1, int32_t(joints) - 1));
+    s.weights.push_back(float(three ? f * 0.8 : f));
+    if (three) {
+      s.joints.push_back(j + 2);
+      s.weights.push_back(0.2f);
+    }
+  }
+  return s;
+}
+
+TEST(SkinInfluences, RoundTripKeepsJointsExactlyAndWeightsWithinHalfAStep) {
+  const SkinInfluences in = Chain(5000, 40);
+  for (uint32_t bits : {0u, 8u, 12u, 16u, 31u}) {
+    SkinInfluences coded = in;
+    codec::ByteWriter w;
+    ASSERT_TRUE(EncodeSkinInfluences(bits, &coded, &w).ok());
+    codec::ByteReader r(w.bytes().data(), w.size());
+    auto back = DecodeSkinInfluences(in.counts.size(), DecodeLimits(), &r);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(r.remaining(), 0u);
+    EXPECT_EQ(back->joint_count, in.joint_count);
+    EXPECT_EQ(back->counts, in.counts);
+    EXPECT_EQ(back->joints, in.joints);
+    EXPECT_EQ(back->weights, coded.weights);  // what the encoder said the decoder gives
+    const double step = bits == 0 ? 0 : 1.0 / double((uint64_t{1} << std::min(bits, 30u)) - 1);
+    for (size_t i = 0; i < in.weights.size(); ++i) {
+      ASSERT_LE(std::fabs(double(in.weights[i]) - back->weights[i]), step / 2 + 1e-7)
+          << bits << " " << i;
+    }
+    if (bits == 8) {
+      // Spatially coherent joints and weights: far below the 5 bytes an influence costs raw
+      // (one joint index and one 8-bit weight... plus a count per position).
+      EXPECT_LT(w.size(), in.joints.size()) << w.size();
+    }
+  }
+}
+
+TEST(SkinInfluences, HostileBlocksFailCleanly) {
+  SkinInfluences coded = Chain(300, 12);
+  codec::ByteWriter w;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &coded, &w).ok());
+  const std::vector<uint8_t> good = w.bytes();
+  for (size_t n = 0; n < good.size(); ++n) {
+    codec::ByteReader r(good.data(), n);
+    EXPECT_FALSE(DecodeSkinInfluences(300, DecodeLimits(), &r).ok()) << n;
+  }
+  std::mt19937 rng(3);
+  int decoded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
+    codec::ByteReader r(bad.data(), bad.size());
+    auto back = DecodeSkinInfluences(300, DecodeLimits(), &r);
+    if (!back.ok()) {
+      EXPECT_FALSE(back.status().message().empty());
+      continue;
+    }
+    ++decoded;
+    ASSERT_EQ(back->counts.size(), 300u);
+    size_t total = 0;
+    for (uint32_t c : back->counts) total += c;
+    ASSERT_EQ(total, back->joints.size());
+    ASSERT_EQ(total, back->weights.size());
+    for (int32_t j : back->joints) {
+      ASSERT_GE(j, -1);
+      ASSERT_LT(j, int64_t(back->joint_count));
+    }
+    for (float x : back->weights) ASSERT_TRUE(std::isfinite(x));
+  }
+  EXPECT_LT(decoded, 3000);
+  // A block for another mesh (fewer positions than it lists) is refused.
+  codec::ByteReader r(good.data(), good.size());
+  EXPECT_FALSE(DecodeSkinInfluences(299, DecodeLimits(), &r).ok());
+  // A total the limits refuse is refused before allocating.
+  std::vector<uint8_t> huge = good;
+  huge[4] = huge[5] = huge[6] = 0xff;
+  huge[7] = 0x7f;
+  codec::ByteReader rh(huge.data(), huge.size());
+  DecodeLimits tight;
+  tight.max_array_elements = 1 << 20;
+  EXPECT_EQ(DecodeSkinInfluences(300, tight, &rh).status().code(), StatusCode::kResourceLimit);
+}
+
+}  // namespace
+}  // namespace p25::part25
