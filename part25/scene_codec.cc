@@ -456,6 +456,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
   std::set<int> skinned_geometries;
   for (const scene::Skin& k : s.skins) skinned_geometries.insert(k.geometry);
   std::map<int, PositionRenumbering> position_renumbering;  // geometry -> its mesh's
+  std::map<int, size_t> coded_positions;  // geometry -> its (last) mesh's positions
   for (scene::MeshPayload& mp : payloads.meshes) {
     scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)]
                          .primitives[static_cast<size_t>(mp.primitive)];
@@ -533,6 +534,7 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
         mp4::MakeAfxStream(next_track++, od, mp4::kAfxSc3dmc, std::move(sample).value()));
     m.stream = -1;
     m.stream_url = OdUrl(od);
+    coded_positions[mp.geometry] = mp.mesh.vertex_count();  // decoded count when order is kept
   }
   for (const auto& [gp, url] : foreign_mesh_refs) {
     const scene::Mesh& m = s.geometries[gp.first].primitives[gp.second];
@@ -584,8 +586,9 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     }
     const scene::Geometry& g = s.geometries[static_cast<size_t>(k.geometry)];
     if (g.primitives.size() != 1 || g.primitives[0].stream_url.empty()) continue;
-    const size_t positions = it != position_renumbering.end() ? it->second.decoded_count
-                                                              : g.primitives[0].vertex_count();
+    const size_t positions = it != position_renumbering.end()    ? it->second.decoded_count
+                             : coded_positions.count(k.geometry) ? coded_positions[k.geometry]
+                                                                 : 0;
     const uint16_t od = ParseOdUrl(g.primitives[0].stream_url);
     auto es = std::find_if(file.streams.begin(), file.streams.end(),
                            [&](const mp4::ElementaryStream& e) { return e.od_id == od; });

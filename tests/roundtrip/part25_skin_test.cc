@@ -154,13 +154,18 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
       testing::SharedPath("corpus/collada/threejs/stormtrooper/stormtrooper.dae"), {}, nullptr);
   ASSERT_TRUE(in.ok()) << in.status().ToString();
   ASSERT_EQ(in->skins.size(), 1u);
-  size_t sizes[2] = {0, 0};
+  size_t sizes[3] = {0, 0, 0};
   std::vector<std::string> descriptions(2);
   std::vector<scene::Skin> skins(2);
-  for (int streams = 0; streams < 2; ++streams) {
+  sizes[2] = 0;
+  descriptions.resize(3);
+  skins.resize(3);
+  for (int streams = 0; streams < 3; ++streams) {
     part25::SceneEncodeSettings ss;
     ss.animations = part25::SceneEncodeSettings::Animations::kBba;  // as p25enc does
-    ss.skin_streams = streams;
+    ss.skin_streams = streams > 0;
+    // 2: the file's own vertex order (--keep-order): the block lists the input's positions.
+    ss.mesh.keep_vertex_order = ss.mesh.keep_triangle_order = streams == 2;
     auto file = part25::EncodeScene(*in, ss);
     ASSERT_TRUE(file.ok()) << file.status().ToString();
     auto bytes = mp4::WritePart25File(*file);
@@ -183,6 +188,10 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
   EXPECT_NE(descriptions[0].find("<vcount>"), std::string::npos);
   EXPECT_EQ(descriptions[1].find("<vcount>"), std::string::npos);
   EXPECT_NE(descriptions[1].find("<stream url=\"od:"), std::string::npos);
+  EXPECT_EQ(descriptions[2].find("<vcount>"), std::string::npos);
+  // Kept order: the same influences as the input's, position by position.
+  EXPECT_EQ(skins[2].influence_counts, in->skins[0].influence_counts);
+  EXPECT_EQ(skins[2].influence_joints, in->skins[0].influence_joints);
   // Same influences either way: counts and joints exactly, weights within half an 8-bit step.
   EXPECT_EQ(skins[0].influence_counts, skins[1].influence_counts);
   EXPECT_EQ(skins[0].influence_joints, skins[1].influence_joints);
