@@ -983,15 +983,28 @@ void Writer::WriteControllers() {
     }
     NameSource(id + "-joints", names, idrefs, "JOINT");
     // Inverse bind matrices are doubles in the model; written through float they round-trip only
-    // to float precision, so write them as doubles text instead.
+    // to float precision, so write them as doubles text instead -- unless every value is a float
+    // (they came from a COLLADA float_array, which the reader reads as floats): then the shortest
+    // float text reads back to the same doubles, at half the length.
     {
       Open("source id=\"" + id + "-bind_poses\"");
+      bool floats = true;
+      for (const scene::Mat4& m : sk.inverse_bind_matrices) {
+        for (double x : m) floats = floats && std::isfinite(x) && double(float(x)) == x;
+      }
       std::string text;
       for (size_t j = 0; j < nj; ++j) {
         scene::Mat4 m = j < sk.inverse_bind_matrices.size() ? sk.inverse_bind_matrices[j]
                                                               : scene::IdentityMat4();
         if (j) text += ' ';
-        text += MatrixText(m.data());
+        if (floats) {
+          float row[16];
+          for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) row[r * 4 + c] = float(m[size_t(c * 4 + r)]);
+          AppendFloats(&text, row, 16);
+        } else {
+          text += MatrixText(m.data());
+        }
       }
       Line("<float_array id=\"" + id + "-bind_poses-array\" count=\"" + std::to_string(nj * 16) +
            "\">" + text + "</float_array>");

@@ -189,6 +189,8 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
   EXPECT_EQ(descriptions[1].find("<vcount>"), std::string::npos);
   EXPECT_NE(descriptions[1].find("<stream url=\"od:"), std::string::npos);
   EXPECT_EQ(descriptions[2].find("<vcount>"), std::string::npos);
+  // The bind poses come back bit for bit (written as the shortest float text: they were floats).
+  EXPECT_TRUE(skins[1].inverse_bind_matrices == in->skins[0].inverse_bind_matrices);
   // Kept order: the same influences as the input's, position by position.
   EXPECT_EQ(skins[2].influence_counts, in->skins[0].influence_counts);
   EXPECT_EQ(skins[2].influence_joints, in->skins[0].influence_joints);

@@ -377,6 +377,15 @@ TEST(ColladaBinding, SkinInfluencesNameTheirStream) {
   EXPECT_EQ(back->skins[0].stream_url, "od:10");
   EXPECT_TRUE(back->skins[0].influence_counts.empty());
   EXPECT_EQ(back->skins[0].joint_names, in->skins[0].joint_names);
+  EXPECT_TRUE(back->skins[0].inverse_bind_matrices == in->skins[0].inverse_bind_matrices);
+  // Bind poses that are not floats are written as doubles text; the reader holds a float_array
+  // as floats, so they come back as the nearest float.
+  d.skins[0].inverse_bind_matrices[1][13] = 0.1;  // a double that no float equals
+  auto text2 = WriteColladaString(d, "", WriteOptions{});
+  ASSERT_TRUE(text2.ok());
+  auto back2 = Parse(*text2);
+  ASSERT_TRUE(back2.ok()) << back2.status().ToString();
+  EXPECT_EQ(back2->skins[0].inverse_bind_matrices[1][13], double(0.1f));
   // Not od:N: refused, naming the line.
   std::string bad = *text;
   bad.replace(bad.find("od:10"), 5, "file:x");
