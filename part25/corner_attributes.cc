@@ -349,125 +349,88 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     }
   };
   auto value_of = [&](int32_t id) { return id >= 0 ? &q[size_t(id) * dim] : nullptr; };
-  if (options.two_pass) {
-    // Pass 1: per corner its choice (context: position seen before, candidates); a new value's
-    // prediction is chosen here, its residuals wait for pass 2, where every value's corners are
-    // known (the group normal needs them).
-    std::vector<int32_t> corner_ids(a->corner_values.size());
-    for (size_t c = 0; c < corner_ids.size(); ++c)
-      corner_ids[c] = new_id[size_t(a->corner_values[c])];
-    std::vector<int64_t> group;
-    std::vector<uint8_t> has_group(count, 0);
-    if (dim == 3 && layout.position_xyz != nullptr) {
-      GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), &group, &has_group);
-    }
-    std::vector<int32_t> pred_of(used, -1);  // value id, -1 none (0), kGroupPrediction
-    size_t corner = 0;
-    for (uint32_t n : *layout.face_sizes) {
-      face_values.clear();
-      for (uint32_t k = 0; k < n; ++k, ++corner) {
-        const int32_t pos = (*layout.corner_positions)[corner];
-        const int32_t id = corner_ids[corner];
-        h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-        AdaptiveDataModel& choice = m.choice_ctx[ChoiceContext(h, pos, candidates.size())];
-        if (id == next_new) {
-          const int32_t pp =
-              Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
-          const int32_t pf =
-              Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
-          auto cost = [&](const int64_t* pred) {
-            uint64_t c = 0;
-            for (uint32_t d = 0; d < dim; ++d) {
-              c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
-            }
-            return c;
-          };
-          uint32_t symbol = kSymbolNew;
-          int32_t pred = pp;
-          uint64_t best = cost(value_of(pp));
-          if (pf != pp && cost(value_of(pf)) < best) {
-            symbol = kSymbolNewFace;
-            pred = pf;
-            best = cost(value_of(pf));
+  // One loop for both layouts. Version 3 (interleaved) codes a new value's residuals at once,
+  // its third prediction the face's normal; version 4 (two_pass) codes the choices with
+  // contexts first and the values after, its third prediction the value's group normal (known
+  // once every value's corners are).
+  const bool two_pass = options.two_pass;
+  std::vector<int32_t> corner_ids(a->corner_values.size());
+  for (size_t c = 0; c < corner_ids.size(); ++c) {
+    corner_ids[c] = new_id[size_t(a->corner_values[c])];
+  }
+  std::vector<int64_t> group;
+  std::vector<uint8_t> has_group(count, 0);
+  if (two_pass && dim == 3 && layout.position_xyz != nullptr) {
+    GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), &group, &has_group);
+  }
+  std::vector<int32_t> pred_of(two_pass ? used : 0, -1);  // value id, -1 none, kGroupPrediction
+  size_t corner = 0;
+  int64_t geometric[3];
+  for (uint32_t n : *layout.face_sizes) {
+    face_values.clear();
+    const bool have_geometric =
+        !two_pass && GeometricNormal(layout, corner, n, dim, bits, mn.data(), mx.data(), geometric);
+    for (uint32_t k = 0; k < n; ++k, ++corner) {
+      const int32_t pos = (*layout.corner_positions)[corner];
+      const int32_t id = corner_ids[corner];
+      if (two_pass) h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+      AdaptiveDataModel& choice =
+          two_pass ? m.choice_ctx[ChoiceContext(h, pos, candidates.size())] : m.choice;
+      if (id == next_new) {
+        // The prediction with the smallest residuals; ties take the position's, then the face's.
+        const int32_t pp =
+            Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
+        const int32_t pf =
+            Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
+        auto cost = [&](const int64_t* pred) {
+          uint64_t c = 0;
+          for (uint32_t d = 0; d < dim; ++d) {
+            c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
           }
-          if (has_group[size_t(id)] && cost(&group[size_t(id) * 3]) < best) {
-            symbol = kSymbolNewGeometric;
-            pred = kGroupPrediction;
-          }
-          ac.EncodeSymbol(symbol, choice);
-          pred_of[size_t(id)] = pred;
-          ++next_new;
-        } else {
-          auto it = std::find(candidates.begin(), candidates.end(), id);
-          if (it != candidates.end()) {
-            ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, choice);
-          } else {
-            ac.EncodeSymbol(kSymbolFar, choice);
-            ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
-          }
+          return c;
+        };
+        const int64_t* third = two_pass ? (has_group[size_t(id)] ? &group[size_t(id) * 3] : nullptr)
+                                        : (have_geometric ? geometric : nullptr);
+        uint32_t symbol = kSymbolNew;
+        int32_t pred_id = pp;
+        const int64_t* pred = value_of(pp);
+        uint64_t best = cost(pred);
+        if (pf != pp && cost(value_of(pf)) < best) {
+          symbol = kSymbolNewFace;
+          pred_id = pf;
+          pred = value_of(pf);
+          best = cost(pred);
         }
-        h.Use(pos, id);
-        face_values.push_back(id);
-      }
-    }
-    // Pass 2: the values in first-use order.
-    for (size_t id = 0; id < used; ++id) {
-      const int32_t p = pred_of[id];
-      code_value(int32_t(id), p == kGroupPrediction ? &group[id * 3] : value_of(p));
-    }
-  } else {
-    size_t corner = 0;
-    int64_t geometric[3];
-    for (uint32_t s : *layout.face_sizes) {
-      face_values.clear();
-      const size_t face_first = corner;
-      const bool have_geometric =
-          GeometricNormal(layout, face_first, s, dim, bits, mn.data(), mx.data(), geometric);
-      for (uint32_t k = 0; k < s; ++k, ++corner) {
-        const int32_t pos = (*layout.corner_positions)[corner];
-        const int32_t id = new_id[size_t(a->corner_values[corner])];
-        if (id == next_new) {
-          // The prediction with the smallest residuals; ties take the position's, then the face's.
-          const int32_t pp =
-              Predictor(false, face_values.data(), face_values.size(), h, pos, next_new - 1);
-          const int32_t pf =
-              Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
-          auto cost = [&](const int64_t* pred) {
-            uint64_t c = 0;
-            for (uint32_t d = 0; d < dim; ++d) {
-              c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
-            }
-            return c;
-          };
-          uint32_t symbol = kSymbolNew;
-          const int64_t* pred = value_of(pp);
-          uint64_t best = cost(pred);
-          if (pf != pp && cost(value_of(pf)) < best) {
-            symbol = kSymbolNewFace;
-            pred = value_of(pf);
-            best = cost(pred);
-          }
-          if (have_geometric && cost(geometric) < best) {
-            symbol = kSymbolNewGeometric;
-            pred = geometric;
-          }
-          ac.EncodeSymbol(symbol, m.choice);
+        if (third && cost(third) < best) {
+          symbol = kSymbolNewGeometric;
+          pred_id = kGroupPrediction;
+          pred = third;
+        }
+        ac.EncodeSymbol(symbol, choice);
+        if (two_pass) {
+          pred_of[size_t(id)] = pred_id;
+        } else {
           code_value(id, pred);
-          ++next_new;
-        } else {
-          h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-          auto it = std::find(candidates.begin(), candidates.end(), id);
-          if (it != candidates.end()) {
-            ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, m.choice);
-          } else {
-            ac.EncodeSymbol(kSymbolFar, m.choice);
-            ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
-          }
         }
-        h.Use(pos, id);
-        face_values.push_back(id);
+        ++next_new;
+      } else {
+        if (!two_pass) h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+        auto it = std::find(candidates.begin(), candidates.end(), id);
+        if (it != candidates.end()) {
+          ac.EncodeSymbol(uint32_t(it - candidates.begin()) + 1, choice);
+        } else {
+          ac.EncodeSymbol(kSymbolFar, choice);
+          ac.EncodeExpGolomb(uint64_t(next_new - 1 - id), 0, m.far_unary);
+        }
       }
+      h.Use(pos, id);
+      face_values.push_back(id);
     }
+  }
+  // Version 4's pass 2: the values in first-use order.
+  for (size_t id = 0; id < pred_of.size(); ++id) {
+    const int32_t p = pred_of[id];
+    code_value(int32_t(id), p == kGroupPrediction ? &group[id * 3] : value_of(p));
   }
   // Values no corner uses, each predicted by the previous one.
   for (size_t i = used; i < count; ++i) code_value(int32_t(i), value_of(int32_t(i) - 1));
@@ -556,99 +519,40 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     }
     return q.size() == size_t(id + 1) * dim;
   };
-  if (two_pass) {
-    std::vector<int32_t> pred_of;  // per new value: value id, -1 (none), kGroupPrediction
-    bool any_group = false;
-    size_t corner = 0;
-    for (uint32_t s : *layout.face_sizes) {
-      face_values.clear();
-      if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
-      for (uint32_t k = 0; k < s; ++k, ++corner) {
-        const int32_t pos = (*layout.corner_positions)[corner];
-        if (pos < 0 || size_t(pos) >= layout.positions) {
-          return r->Corrupt("corner attribute", "corner position out of range");
+  // One loop for both layouts (see EncodeCornerAttribute): version 3 reads a new value's
+  // residuals at once, version 4 (two_pass) after all the choices.
+  std::vector<int32_t> pred_of;  // version 4, per new value: value id, -1 (none), kGroupPrediction
+  bool any_group = false;
+  int64_t geometric[3];
+  size_t corner = 0;
+  for (uint32_t s : *layout.face_sizes) {
+    face_values.clear();
+    if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
+    bool geometric_known = false, have_geometric = false;
+    const size_t face_first = corner;
+    for (uint32_t k = 0; k < s; ++k, ++corner) {
+      const int32_t pos = (*layout.corner_positions)[corner];
+      if (pos < 0 || size_t(pos) >= layout.positions) {
+        return r->Corrupt("corner attribute", "corner position out of range");
+      }
+      if (two_pass) h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+      const uint32_t sym = ac.DecodeSymbol(
+          two_pass ? m.choice_ctx[ChoiceContext(h, pos, candidates.size())] : m.choice);
+      int64_t id = -1;
+      if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
+        if (next_new >= int64_t(count)) {
+          return r->Corrupt("corner attribute", "more new values than the value count");
         }
-        h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-        const uint32_t sym =
-            ac.DecodeSymbol(m.choice_ctx[ChoiceContext(h, pos, candidates.size())]);
-        int64_t id = -1;
-        if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
-          if (next_new >= int64_t(count)) {
-            return r->Corrupt("corner attribute", "more new values than the value count");
+        const int32_t pred = Predictor(sym == kSymbolNewFace, face_values.data(),
+                                       face_values.size(), h, pos, int32_t(next_new) - 1);
+        id = next_new++;
+        if (two_pass) {
+          if (sym == kSymbolNewGeometric && (dim != 3 || layout.position_xyz == nullptr)) {
+            return r->Corrupt("corner attribute", "a group-normal prediction where there is none");
           }
-          int32_t pred = kGroupPrediction;
-          if (sym == kSymbolNewGeometric) {
-            if (dim != 3 || layout.position_xyz == nullptr) {
-              return r->Corrupt("corner attribute",
-                                "a group-normal prediction where there is none");
-            }
-            any_group = true;
-          } else {
-            pred = Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(), h, pos,
-                             int32_t(next_new) - 1);
-          }
-          pred_of.push_back(pred);
-          id = next_new++;
-        } else if (sym == kSymbolFar) {
-          uint64_t back = 0;
-          if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
-            return r->Corrupt("corner attribute", "reference to a value not yet decoded");
-          }
-          id = next_new - 1 - int64_t(back);
+          any_group |= sym == kSymbolNewGeometric;
+          pred_of.push_back(sym == kSymbolNewGeometric ? kGroupPrediction : pred);
         } else {
-          if (sym - 1 >= candidates.size()) {
-            return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
-                                                      std::to_string(candidates.size()));
-          }
-          id = candidates[sym - 1];
-        }
-        h.Use(pos, int32_t(id));
-        face_values.push_back(int32_t(id));
-        a.corner_values[corner] = int32_t(id);
-        if ((corner & 4095) == 0 && ac.overran()) {
-          return TruncatedError("p25 corner attribute: payload ends early");
-        }
-      }
-    }
-    if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
-    std::vector<int64_t> group;
-    std::vector<uint8_t> has_group;
-    if (any_group) {
-      GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), &group,
-                   &has_group);
-    }
-    for (int64_t id = 0; id < next_new; ++id) {
-      const int32_t p = pred_of[size_t(id)];
-      if (p == kGroupPrediction && !has_group[size_t(id)]) {
-        return r->Corrupt("corner attribute",
-                          "value " + std::to_string(id) + " has no group normal to predict it");
-      }
-      if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * 3] : nullptr)) {
-        return r->Corrupt("corner attribute", "value " + std::to_string(id) + " out of range");
-      }
-      if ((id & 4095) == 0 && ac.overran()) {
-        return TruncatedError("p25 corner attribute: payload ends early");
-      }
-    }
-  } else {
-    int64_t geometric[3];
-    size_t corner = 0;
-    for (uint32_t s : *layout.face_sizes) {
-      face_values.clear();
-      if (corner + s > corners) return r->Corrupt("corner attribute", "more corners than the mesh");
-      bool geometric_known = false, have_geometric = false;
-      const size_t face_first = corner;
-      for (uint32_t k = 0; k < s; ++k, ++corner) {
-        const int32_t pos = (*layout.corner_positions)[corner];
-        if (pos < 0 || size_t(pos) >= layout.positions) {
-          return r->Corrupt("corner attribute", "corner position out of range");
-        }
-        const uint32_t sym = ac.DecodeSymbol(m.choice);
-        int64_t id = -1;
-        if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
-          if (next_new >= int64_t(count)) {
-            return r->Corrupt("corner attribute", "more new values than the value count");
-          }
           const int64_t* fixed = nullptr;
           if (sym == kSymbolNewGeometric) {
             if (!geometric_known) {
@@ -663,37 +567,53 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
             }
             fixed = geometric;
           }
-          id = next_new++;
-          if (!read_value(id,
-                          Predictor(sym == kSymbolNewFace, face_values.data(), face_values.size(),
-                                    h, pos, int32_t(id) - 1),
-                          fixed)) {
+          if (!read_value(id, pred, fixed)) {
             return r->Corrupt("corner attribute",
                               "value out of range at corner " + std::to_string(corner));
           }
-        } else if (sym == kSymbolFar) {
-          uint64_t back = 0;
-          if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
-            return r->Corrupt("corner attribute", "reference to a value not yet decoded");
-          }
-          id = next_new - 1 - int64_t(back);
-        } else {
-          h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
-          if (sym - 1 >= candidates.size()) {
-            return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
-                                                      std::to_string(candidates.size()));
-          }
-          id = candidates[sym - 1];
         }
-        h.Use(pos, int32_t(id));
-        face_values.push_back(int32_t(id));
-        a.corner_values[corner] = int32_t(id);
-        if ((corner & 4095) == 0 && ac.overran()) {
-          return TruncatedError("p25 corner attribute: payload ends early");
+      } else if (sym == kSymbolFar) {
+        uint64_t back = 0;
+        if (!ac.DecodeExpGolomb(0, m.far_unary, &back) || back >= uint64_t(next_new)) {
+          return r->Corrupt("corner attribute", "reference to a value not yet decoded");
         }
+        id = next_new - 1 - int64_t(back);
+      } else {
+        if (!two_pass) h.Candidates(face_values.data(), face_values.size(), pos, &candidates);
+        if (sym - 1 >= candidates.size()) {
+          return r->Corrupt("corner attribute", "candidate " + std::to_string(sym - 1) + " of " +
+                                                    std::to_string(candidates.size()));
+        }
+        id = candidates[sym - 1];
+      }
+      h.Use(pos, int32_t(id));
+      face_values.push_back(int32_t(id));
+      a.corner_values[corner] = int32_t(id);
+      if ((corner & 4095) == 0 && ac.overran()) {
+        return TruncatedError("p25 corner attribute: payload ends early");
       }
     }
-    if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
+  }
+  if (corner != corners) return r->Corrupt("corner attribute", "fewer corners than the mesh");
+  // Version 4's pass 2: the values in first-use order.
+  std::vector<int64_t> group;
+  std::vector<uint8_t> has_group;
+  if (any_group) {
+    GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), &group,
+                 &has_group);
+  }
+  for (int64_t id = 0; id < int64_t(pred_of.size()); ++id) {
+    const int32_t p = pred_of[size_t(id)];
+    if (p == kGroupPrediction && !has_group[size_t(id)]) {
+      return r->Corrupt("corner attribute",
+                        "value " + std::to_string(id) + " has no group normal to predict it");
+    }
+    if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * 3] : nullptr)) {
+      return r->Corrupt("corner attribute", "value " + std::to_string(id) + " out of range");
+    }
+    if ((id & 4095) == 0 && ac.overran()) {
+      return TruncatedError("p25 corner attribute: payload ends early");
+    }
   }
   for (int64_t i = next_new; i < int64_t(count); ++i) {
     if (!read_value(i, int32_t(i) - 1, nullptr)) {

@@ -101,6 +101,17 @@ TEST(CornerAttributes, FlatSharingIsCheap) {
   EXPECT_LT(w.size(), f.face_sizes.size() * 2);  // under 2 bytes a face
 }
 
+// Hostile variants of a block: every third trial a truncation, else 1-4 bytes changed.
+std::vector<uint8_t> Damaged(const std::vector<uint8_t>& good, int trial, std::mt19937& rng) {
+  std::vector<uint8_t> bad = good;
+  if (trial % 3 == 0) {
+    bad.resize(rng() % bad.size());
+  } else {
+    for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
+  }
+  return bad;
+}
+
 TEST(CornerAttributes, HostileBlocksFailCleanly) {
   Fixture f = FlatStrip(20);
   CornerAttribute coded = f.attr;
@@ -109,12 +120,7 @@ TEST(CornerAttributes, HostileBlocksFailCleanly) {
   const std::vector<uint8_t> good = w.bytes();
   std::mt19937 rng(7);
   for (int trial = 0; trial < 3000; ++trial) {
-    std::vector<uint8_t> bad = good;
-    if (trial % 3 == 0) {
-      bad.resize(rng() % bad.size());
-    } else {
-      for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
-    }
+    const std::vector<uint8_t> bad = Damaged(good, trial, rng);
     codec::ByteReader r(bad.data(), bad.size());
     auto back = DecodeCornerAttribute(Layout(f), 3, DecodeLimits(), &r);
     if (back.ok()) {
@@ -259,12 +265,7 @@ TEST(CornerAttributes, TwoPassHostileBlocksFailCleanly) {
   std::mt19937 rng(11);
   int decoded = 0;
   for (int trial = 0; trial < 3000; ++trial) {
-    std::vector<uint8_t> bad = good;
-    if (trial % 3 == 0) {
-      bad.resize(rng() % bad.size());
-    } else {
-      for (int k = 0; k < 1 + trial % 4; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
-    }
+    const std::vector<uint8_t> bad = Damaged(good, trial, rng);
     codec::ByteReader r(bad.data(), bad.size());
     auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, true);
     if (!back.ok()) {
