@@ -1025,24 +1025,25 @@ void Writer::WriteControllers() {
     Open("vertex_weights count=\"" + std::to_string(sk.influence_counts.size()) + "\"");
     Line("<input semantic=\"JOINT\" source=\"#" + id + "-joints\" offset=\"0\"/>");
     Line("<input semantic=\"WEIGHT\" source=\"#" + id + "-weights\" offset=\"1\"/>");
-    const std::string pad(static_cast<size_t>(indent_) * 2, ' ');
-    out_ += pad + "<vcount>";
-    for (size_t v = 0; v < sk.influence_counts.size(); ++v) {
-      if (v) out_ += ' ';
-      AppendInt(&out_, sk.influence_counts[v]);
+    // The p25 stream binding (docs/binding.md): when the influences are in the mesh's stream,
+    // <vcount>/<v> are left out (an empty pair would be read as no influences).
+    if (sk.stream_url.empty() || !sk.influence_counts.empty()) {
+      const std::string pad(static_cast<size_t>(indent_) * 2, ' ');
+      out_ += pad + "<vcount>";
+      for (size_t v = 0; v < sk.influence_counts.size(); ++v) {
+        if (v) out_ += ' ';
+        AppendInt(&out_, sk.influence_counts[v]);
+      }
+      out_ += "</vcount>\n" + pad + "<v>";
+      for (size_t k = 0; k < sk.influence_joints.size(); ++k) {
+        if (k) out_ += ' ';
+        AppendInt(&out_, sk.influence_joints[k]);
+        out_ += ' ';
+        AppendInt(&out_, static_cast<int64_t>(k));
+      }
+      out_ += "</v>\n";
     }
-    out_ += "</vcount>\n" + pad + "<v>";
-    for (size_t k = 0; k < sk.influence_joints.size(); ++k) {
-      if (k) out_ += ' ';
-      AppendInt(&out_, sk.influence_joints[k]);
-      out_ += ' ';
-      AppendInt(&out_, static_cast<int64_t>(k));
-    }
-    out_ += "</v>\n";
     if (!sk.stream_url.empty()) {
-      // The p25 stream binding (docs/binding.md): the influences are in the mesh's stream, and
-      // <vcount>/<v> are left out (an empty pair would be read as no influences).
-      if (sk.influence_counts.empty()) out_.resize(out_.rfind(pad + "<vcount>"));
       Line("<extra><technique profile=\"p25\"><stream url=\"" + Escape(sk.stream_url) +
            "\"/></technique></extra>");
     }
