@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 
@@ -524,7 +525,161 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
   if (renumbered && position_map) *position_map = std::move(a_to_b[0]);
 }
 
+// The order of b's faces that pairs them with a's (CompareOptions::any_face_order): face i of
+// the result is the face of b paired with a's face i; unpaired faces of b follow in order.
+std::vector<size_t> PairFaces(const Mesh& a, const Mesh& b, double tol) {
+  const size_t nb = b.face_sizes.size();
+  std::vector<size_t> order;
+  const int pa = a.position_attribute(), pb = b.position_attribute();
+  if (pa < 0 || pb < 0) {
+    order.resize(nb);
+    for (size_t f = 0; f < nb; ++f) order[f] = f;
+    return order;
+  }
+  const Attribute& xa = a.attributes[static_cast<size_t>(pa)];
+  const Attribute& xb = b.attributes[static_cast<size_t>(pb)];
+  auto first_corners = [](const Mesh& m) {
+    std::vector<size_t> first(m.face_sizes.size() + 1, 0);
+    for (size_t f = 0; f < m.face_sizes.size(); ++f) first[f + 1] = first[f] + m.face_sizes[f];
+    return first;
+  };
+  const std::vector<size_t> fa = first_corners(a), fb = first_corners(b);
+  // Position component d of corner c of m, NaN when out of range.
+  auto at = [](const Mesh& m, const Attribute& x, size_t c, size_t d) -> double {
+    if (c >= m.corner_indices.size()) return NAN;
+    const size_t k = static_cast<size_t>(m.corner_indices[c]) * 3 + d;
+    return m.corner_indices[c] >= 0 && k < x.floats.size() ? x.floats[k] : NAN;
+  };
+  double extent = 0;
+  for (float v : xa.floats) extent = std::max(extent, std::fabs(double(v)));
+  const double cell = std::max({tol, extent * 1e-9, 1e-30});
+  using Cell = std::tuple<int64_t, int64_t, int64_t>;
+  auto cell_of = [&](const Mesh& m, const Attribute& x, const std::vector<size_t>& first,
+                     size_t f) -> Cell {
+    double c[3] = {0, 0, 0};
+    const uint32_t n = m.face_sizes[f];
+    for (uint32_t k = 0; k < n; ++k) {
+      for (size_t d = 0; d < 3; ++d) c[d] += at(m, x, first[f] + k, d);
+    }
+    int64_t i[3];
+    for (size_t d = 0; d < 3; ++d) {
+      const double q = std::floor(c[d] / std::max<uint32_t>(n, 1) / cell);
+      i[d] = std::isfinite(q) ? static_cast<int64_t>(std::clamp(q, -1e15, 1e15)) : 0;
+    }
+    return {i[0], i[1], i[2]};
+  };
+  std::map<Cell, std::vector<size_t>> cells;
+  for (size_t g = 0; g < nb; ++g) cells[cell_of(b, xb, fb, g)].push_back(g);
+  std::vector<bool> used(nb, false);
+  // The largest corner deviation of b's face g from a's face f under the best rotation, or -1
+  // when none keeps every corner within the tolerance.
+  auto deviation = [&](size_t f, size_t g) -> double {
+    const uint32_t n = a.face_sizes[f];
+    if (b.face_sizes[g] != n) return -1;
+    double best = -1;
+    for (uint32_t r = 0; r < n; ++r) {
+      double worst = 0;
+      for (uint32_t k = 0; k < n && worst >= 0; ++k) {
+        for (size_t d = 0; d < 3 && worst >= 0; ++d) {
+          const double x = at(a, xa, fa[f] + k, d), y = at(b, xb, fb[g] + (k + r) % n, d);
+          if (x == y) continue;
+          worst = std::fabs(x - y) <= tol ? std::max(worst, std::fabs(x - y)) : -1;
+        }
+      }
+      if (worst >= 0 && (best < 0 || worst < best)) best = worst;
+    }
+    return best;
+  };
+  for (size_t f = 0; f < a.face_sizes.size(); ++f) {
+    const auto [cx, cy, cz] = cell_of(a, xa, fa, f);
+    // The closest unused face of b (faces thinner than the tolerance can pair more than one way).
+    size_t found = nb;
+    double found_deviation = 0;
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          auto it = cells.find({cx + dx, cy + dy, cz + dz});
+          if (it == cells.end()) continue;
+          for (size_t g : it->second) {
+            if (used[g]) continue;
+            const double dev = deviation(f, g);
+            if (dev >= 0 && (found == nb || dev < found_deviation)) {
+              found = g;
+              found_deviation = dev;
+            }
+          }
+        }
+      }
+    }
+    if (found < nb) {
+      used[found] = true;
+      order.push_back(found);
+    }
+  }
+  if (order.size() != a.face_sizes.size()) {
+    // Some face has no partner: keep b's order, so the comparison reports where they part.
+    order.clear();
+    for (size_t g = 0; g < nb; ++g) order.push_back(g);
+    return order;
+  }
+  for (size_t g = 0; g < nb; ++g) {
+    if (!used[g]) order.push_back(g);
+  }
+  return order;
+}
+
 }  // namespace
+
+Mesh PermuteFaces(const Mesh& m, const std::vector<size_t>& order) {
+  Mesh out = m;
+  const size_t nf = m.face_sizes.size();
+  std::vector<size_t> first(nf + 1, 0);
+  for (size_t f = 0; f < nf; ++f) first[f + 1] = first[f] + m.face_sizes[f];
+  if (order.size() != nf || first[nf] != m.corner_indices.size()) return out;
+  out.face_sizes.clear();
+  out.corner_indices.clear();
+  // New corner k comes from old corner corner_from[k].
+  std::vector<size_t> corner_from;
+  corner_from.reserve(first[nf]);
+  for (size_t g : order) {
+    if (g >= nf) return m;
+    out.face_sizes.push_back(m.face_sizes[g]);
+    for (size_t c = first[g]; c < first[g + 1]; ++c) {
+      out.corner_indices.push_back(m.corner_indices[c]);
+      corner_from.push_back(c);
+    }
+  }
+  if (m.holes.size() == nf) {
+    for (size_t f = 0; f < nf; ++f) out.holes[f] = m.holes[order[f]];
+  }
+  for (Attribute& at : out.attributes) {
+    if (at.binding == AttributeBinding::kPerVertex) continue;
+    const bool corner = at.binding == AttributeBinding::kPerCorner;
+    const std::vector<size_t>* from = corner ? &corner_from : &order;
+    const size_t comps = static_cast<size_t>(std::max(at.components, 0));
+    if (!at.indices.empty()) {
+      std::vector<int32_t> idx;
+      for (size_t k : *from) idx.push_back(k < at.indices.size() ? at.indices[k] : -1);
+      at.indices = std::move(idx);
+      continue;
+    }
+    auto move_values = [&](auto& values) {
+      auto copy = values;
+      for (size_t k = 0; k < from->size(); ++k) {
+        for (size_t c = 0; c < comps; ++c) {
+          const size_t src = (*from)[k] * comps + c, dst = k * comps + c;
+          if (src < copy.size() && dst < values.size()) values[dst] = copy[src];
+        }
+      }
+    };
+    if (at.is_int) {
+      move_values(at.ints);
+    } else {
+      move_values(at.floats);
+    }
+  }
+  return out;
+}
 
 void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
                    const std::string& where, std::vector<std::string>* out,
@@ -540,6 +695,11 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
     pa = &ta;
     pb = &tb;
   }
+  Mesh paired;
+  if (o.any_face_order) {
+    paired = PermuteFaces(*pb, PairFaces(*pa, *pb, ToleranceFor(AttributeSemantic::kPosition, o)));
+    pb = &paired;
+  }
   const Mesh& a = *pa;
   const Mesh& b = *pb;
   auto add = [&](const std::string& s) {
@@ -554,7 +714,7 @@ void CompareMeshes(const Mesh& a0, const Mesh& b0, const CompareOptions& o,
         std::to_string(b.face_sizes.size()) + " faces)");
     return;
   }
-  if (o.allow_face_rotation) {
+  if (o.allow_face_rotation || o.any_face_order) {
     CompareRotatedFaces(a, b, o, add, position_map);
     return;
   }

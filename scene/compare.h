@@ -41,6 +41,12 @@ struct CompareOptions {
   // fewer values and gain an index array, and their value numbers are not compared, only every
   // corner's value (within the tolerance). Positions and int attributes stay one-to-one.
   bool merged_values = false;
+  // Faces may come back in another order (TFAN's own triangle order, P25M polygon edges): each
+  // face of a is paired with an unused face of b of the same size whose corners' positions agree
+  // under some rotation (within the position tolerance), and b's faces are compared in that
+  // order. Implies allow_face_rotation. Faces left unpaired keep their order and are reported
+  // by the comparison that follows.
+  bool any_face_order = false;
   bool compare_names = true;    // node/mesh/material ids and names
   bool compare_extras = true;   // Extra elements (only meaningful within one format)
   bool compare_vertex_order = true;  // false: codec round trips renumber vertices (compares
@@ -61,6 +67,10 @@ std::vector<std::string> CompareScenes(const Scene& a, const Scene& b,
 void CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options,
                    const std::string& where, std::vector<std::string>* out,
                    std::unordered_map<int64_t, int64_t>* position_map = nullptr);
+
+// `mesh` with its faces in the order `order` (a permutation of the face numbers): corner
+// indices, per-corner and per-face index arrays or direct values, and holes move with their face.
+Mesh PermuteFaces(const Mesh& mesh, const std::vector<size_t>& order);
 
 // Fan-triangulates polygon faces in place (faces of 1-2 corners are kept; per-corner and
 // per-face attributes are re-indexed to follow).

@@ -173,6 +173,42 @@ TEST(CompareScenes, FaceRotationOptionAcceptsCyclicRotationsOnly) {
   EXPECT_NE(d[0].find("every rotation"), std::string::npos) << d[0];
 }
 
+TEST(CompareScenes, AnyFaceOrderPairsFacesByTheirPositions) {
+  Scene a = TwoQuadScene();
+  // Direct per-corner texcoords (one value per corner, in corner order).
+  Attribute& uva = a.geometries[0].primitives[0].attributes[1];
+  uva.floats = {0, 0, 1, 0, 1, 1, 0, 1, 0, 0, 1, 1, 1, 0};
+  uva.indices.clear();
+  Scene b = a;
+  Mesh& m = b.geometries[0].primitives[0];
+  // The triangle first, then the quad: corners and their texcoords move with their face.
+  m = PermuteFaces(a.geometries[0].primitives[0], {1, 0});
+  EXPECT_EQ(m.face_sizes, (std::vector<uint32_t>{3, 4}));
+  EXPECT_EQ(m.corner_indices, (std::vector<int32_t>{0, 2, 4, 0, 1, 2, 3}));
+  EXPECT_EQ(m.attributes[1].floats, (std::vector<float>{0, 0, 1, 1, 1, 0, 0, 0, 1, 0, 1, 1, 0, 1}));
+  // And the quad rotated by one.
+  m.corner_indices = {0, 2, 4, 1, 2, 3, 0};
+  m.attributes[1].floats = {0, 0, 1, 1, 1, 0, 1, 0, 1, 1, 0, 1, 0, 0};
+  CompareOptions o;
+  o.allow_face_rotation = true;
+  EXPECT_FALSE(CompareScenes(a, b, o).empty());
+  o.any_face_order = true;
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+  o.renumbered_connectivity = true;  // as codec round trips compare
+  EXPECT_TRUE(CompareScenes(a, b, o).empty());
+  // A texcoord that moved to another corner, or a position off by more than the tolerance, is
+  // still a difference.
+  Scene c = b;
+  std::swap(c.geometries[0].primitives[0].attributes[1].floats[6],
+            c.geometries[0].primitives[0].attributes[1].floats[10]);
+  EXPECT_FALSE(CompareScenes(a, c, o).empty());
+  c = b;
+  c.geometries[0].primitives[0].attributes[0].floats[14] = 0.01f;  // vertex 4's z
+  EXPECT_FALSE(CompareScenes(a, c, o).empty());
+  o.position_tolerance = 0.02;
+  EXPECT_TRUE(CompareScenes(a, c, o).empty());
+}
+
 TEST(CompareScenes, ExactConnectivityAlsoComparesIndices) {
   Scene a = TwoQuadScene();
   Scene b = TwoQuadScene();
