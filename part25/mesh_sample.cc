@@ -10,6 +10,7 @@
 #include "codec/sc3dmc_header.h"
 #include "part25/corner_attributes.h"
 #include "part25/mesh_adapter.h"
+#include "part25/polygon_edges.h"
 #include "part25/skin_influences.h"
 #include "part25/unweld_map.h"
 
@@ -18,15 +19,17 @@ namespace {
 
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // Version 2 is written for every sample that is not welded (so that their bytes stay those of
-// the golden streams); version 4 for welded samples. Version 3 (welded, interleaved corner
-// blocks) is read, no longer written.
-constexpr uint8_t kVersion = 4;
+// the golden streams); version 4 for welded samples; version 5 for samples with polygon edges.
+// Version 3 (welded, interleaved corner blocks) is read, no longer written.
+constexpr uint8_t kVersion = 5;
+constexpr uint8_t kVersionWelded = 4;  // also the least version with skin influences
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
 constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in the side info
 constexpr uint8_t kFlagWelded = 1 << 3;    // version 3: corner-attribute blocks follow
 constexpr uint8_t kFlagSkin = 1 << 4;      // version 4: a skin-influence block ends the sample
+constexpr uint8_t kFlagPolygonEdges = 1 << 5;  // version 5: polygons over reordered triangles
 constexpr uint32_t kMaxNameLength = 1024;
 // Coded vertices per position of the unwelded form below which welding is not tried for a mesh
 // of more than kWeldAlwaysTryPositions positions.
@@ -52,12 +55,16 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info version", &version));
   if (version < 1 || version > kVersion) {
     return UnsupportedError("p25 mesh side info version " + std::to_string(version) +
-                            " (this p25 reads 1 to 4)");
+                            " (this p25 reads 1 to 5)");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
   const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0) |
-                        (version >= 3 ? kFlagWelded : 0) | (version >= 4 ? kFlagSkin : 0);
+                        (version >= 3 ? kFlagWelded : 0) | (version >= 4 ? kFlagSkin : 0) |
+                        (version >= 5 ? kFlagPolygonEdges : 0);
   if (flags & ~known) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
+  if ((flags & kFlagPolygonEdges) && (flags & kFlagFaceSizes)) {
+    return r.Corrupt("p25 mesh side info flags", "both face sizes and polygon edges");
+  }
   if ((flags & kFlagWelded) && (flags & kFlagUnwelded)) {
     return r.Corrupt("p25 mesh side info flags", "a mesh both welded and unwelded");
   }
@@ -115,6 +122,10 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     if (faces > arrays.num_triangles()) return r.Corrupt("face sizes", "more faces than triangles");
     face_sizes.reserve(static_cast<size_t>(faces));
     for (auto& x : rl) face_sizes.insert(face_sizes.end(), x.second, x.first);
+  }
+  // Polygon edges regroup the triangles into fans; what follows is coded against those.
+  if (flags & kFlagPolygonEdges) {
+    P25_RETURN_IF_ERROR(DecodePolygonEdges(&r, arrays.positions, &arrays.triangles, &face_sizes));
   }
   if (flags & kFlagCodedMap) {
     uint8_t dim = 0;
@@ -248,7 +259,8 @@ Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
   }
   codec::ByteWriter w;
   P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w));
-  (*sample)[side + 4] = kVersion;  // the flag needs version 4; the rest reads the same
+  // The flag needs version 4; the rest reads the same.
+  (*sample)[side + 4] = std::max((*sample)[side + 4], kVersionWelded);
   (*sample)[side + 5] |= kFlagSkin;
   sample->insert(sample->end(), w.bytes().begin(), w.bytes().end());
   return Status::Ok();
@@ -290,11 +302,53 @@ void WriteSideInfoHeader(uint8_t version, uint8_t flags, const scene::Mesh& mesh
   }
 }
 
-// Version 1/2 samples: every attribute in the SC3DMC stream, unwelded meshes with their map.
+// Whether a polygon mesh's triangles take the stream's order, polygon edges rebuilding the faces
+// (version 5); otherwise the stream keeps the triangle order and face-size runs do.
+bool UsePolygonEdges(const AdaptedMesh& adapted, const codec::EncodeSettings& settings) {
+  return !adapted.face_sizes.empty() && !settings.keep_triangle_order &&
+         settings.mode == codec::EncodingMode::kTfan &&
+         settings.flavour == codec::StreamFlavour::kBinary;
+}
+
+// The input face of each stream triangle.
+StatusOr<std::vector<uint32_t>> TriangleFaces(const std::vector<uint32_t>& face_sizes,
+                                              const codec::EncodeInfo& encode_info) {
+  std::vector<uint32_t> face_of_input;
+  for (size_t f = 0; f < face_sizes.size(); ++f) {
+    face_of_input.insert(face_of_input.end(), face_sizes[f] - 2, static_cast<uint32_t>(f));
+  }
+  std::vector<uint32_t> out;
+  out.reserve(encode_info.decoded_to_input_triangle.size());
+  for (uint32_t t : encode_info.decoded_to_input_triangle) {
+    if (t >= face_of_input.size()) {
+      return InvalidArgumentError("p25 mesh sample: the encoder's triangle order does not match");
+    }
+    out.push_back(face_of_input[t]);
+  }
+  return out;
+}
+
+// The polygon-edge block for a decoded stream (`triangles` become the fans), or kUnsupported.
+StatusOr<std::vector<uint8_t>> PolygonEdges(const std::vector<uint32_t>& face_sizes,
+                                            const codec::EncodeInfo& encode_info,
+                                            const std::vector<float>& xyz,
+                                            std::vector<int32_t>* triangles,
+                                            std::vector<uint32_t>* decoded_face_sizes) {
+  P25_ASSIGN_OR_RETURN(std::vector<uint32_t> faces, TriangleFaces(face_sizes, encode_info));
+  codec::ByteWriter w;
+  std::vector<int32_t> fans;
+  P25_RETURN_IF_ERROR(EncodePolygonEdges(*triangles, xyz, faces, &w, &fans, decoded_face_sizes));
+  *triangles = std::move(fans);
+  return w.Release();
+}
+
+// Version 1/2 samples: every attribute in the SC3DMC stream, unwelded meshes with their map
+// (version 5 with polygon edges).
 StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMesh adapted,
                                               codec::EncodeSettings settings,
                                               MeshSampleInfo* info) {
-  if (!adapted.face_sizes.empty()) settings.keep_triangle_order = true;
+  const bool polygon_edges = UsePolygonEdges(adapted, settings);
+  if (!adapted.face_sizes.empty() && !polygon_edges) settings.keep_triangle_order = true;
   // Unless the input vertex order is kept (which gives the file's own indices back through the
   // map as an SC3DMC int attribute), the map leaves the SC3DMC stream and is coded in the side
   // info in first-use order over the decoded vertices (part25/unweld_map.h).
@@ -305,15 +359,31 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
     adapted.arrays.int_attributes.pop_back();
   }
   codec::EncodeInfo encode_info;
-  P25_ASSIGN_OR_RETURN(
-      std::vector<uint8_t> bytes,
-      codec::EncodeSc3dmc(adapted.arrays, settings, coded_map ? &encode_info : nullptr));
+  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
+                       codec::EncodeSc3dmc(adapted.arrays, settings,
+                                           coded_map || polygon_edges ? &encode_info : nullptr));
   const size_t sc3dmc_bytes = bytes.size();
   const bool want_decoded = info && info->decoded;
   // What the decoder will see; decoded once for the coded map and for the caller.
   codec::MeshArrays decoded;
-  if (coded_map || want_decoded) {
+  if (coded_map || want_decoded || polygon_edges) {
     P25_ASSIGN_OR_RETURN(decoded, codec::DecodeSc3dmc(bytes.data(), bytes.size(), DecodeLimits()));
+  }
+  std::vector<uint8_t> edges;
+  std::vector<int32_t> stream_triangles;  // the decoder regroups them when it reads the block
+  if (polygon_edges) {
+    if (want_decoded) stream_triangles = decoded.triangles;
+    std::vector<uint32_t> decoded_face_sizes;
+    auto block = PolygonEdges(adapted.face_sizes, encode_info, decoded.positions,
+                              &decoded.triangles, &decoded_face_sizes);
+    if (!block.ok()) {
+      if (block.status().code() != StatusCode::kUnsupported) return block.status();
+      // Faces the flags cannot rebuild: the stream keeps the triangle order instead.
+      if (coded_map) adapted.arrays.int_attributes.push_back(std::move(map));
+      settings.keep_triangle_order = true;
+      return EncodeUnwelded(mesh, std::move(adapted), settings, info);
+    }
+    edges = std::move(block).value();
   }
   std::vector<uint8_t> map_block;
   if (coded_map) {
@@ -332,11 +402,14 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
     P25_ASSIGN_OR_RETURN(map_block, EncodeUnweldMap(decoded, map.dim, rows));
   }
   codec::ByteWriter w;
-  WriteSideInfoHeader(kVersionUnwelded,
+  WriteSideInfoHeader(polygon_edges ? kVersion : kVersionUnwelded,
                       static_cast<uint8_t>((adapted.unwelded ? kFlagUnwelded : 0) |
-                                           (adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) |
+                                           (polygon_edges                ? kFlagPolygonEdges
+                                            : adapted.face_sizes.empty() ? 0
+                                                                         : kFlagFaceSizes) |
                                            (coded_map ? kFlagCodedMap : 0)),
-                      mesh, adapted.face_sizes, &w);
+                      mesh, polygon_edges ? std::vector<uint32_t>() : adapted.face_sizes, &w);
+  w.WriteBytes(edges.data(), edges.size());
   if (coded_map) {
     w.WriteUChar(static_cast<uint8_t>(map.dim));
     w.WriteUInt32(static_cast<uint32_t>(map_block.size()));
@@ -345,6 +418,7 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
   const std::vector<uint8_t>& side = w.bytes();
   bytes.insert(bytes.end(), side.begin(), side.end());
   if (want_decoded) {
+    if (polygon_edges) decoded.triangles = std::move(stream_triangles);
     P25_ASSIGN_OR_RETURN(*info->decoded,
                          MeshFromDecodedArrays(std::move(decoded), bytes.data(), bytes.size(),
                                                sc3dmc_bytes, DecodeLimits(), nullptr));
@@ -411,21 +485,41 @@ codec::EncodeSettings WeldedSettings(const scene::Mesh& mesh, const std::vector<
   return settings;
 }
 
-// Version 3: one SC3DMC vertex per position; the per-corner attributes as corner blocks.
+// Version 4: one SC3DMC vertex per position; the per-corner attributes as corner blocks
+// (version 5 with polygon edges).
 StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh adapted,
                                             const codec::EncodeSettings& input_settings,
                                             MeshSampleInfo* info) {
   codec::EncodeSettings settings = WeldedSettings(mesh, adapted.corner_attributes, input_settings);
-  if (!adapted.face_sizes.empty()) settings.keep_triangle_order = true;
+  bool polygon_edges = UsePolygonEdges(adapted, settings);
+  if (!adapted.face_sizes.empty() && !polygon_edges) settings.keep_triangle_order = true;
   codec::EncodeInfo encode_info;
   P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
                        codec::EncodeSc3dmc(adapted.arrays, settings, &encode_info));
-  const size_t sc3dmc_bytes = bytes.size();
   P25_ASSIGN_OR_RETURN(codec::MeshArrays decoded_arrays,
                        codec::DecodeSc3dmc(bytes.data(), bytes.size(), DecodeLimits()));
+  std::vector<uint8_t> edges;
+  std::vector<uint32_t> decoded_face_sizes = adapted.face_sizes;
+  if (polygon_edges) {
+    auto block = PolygonEdges(adapted.face_sizes, encode_info, decoded_arrays.positions,
+                              &decoded_arrays.triangles, &decoded_face_sizes);
+    if (!block.ok()) {
+      if (block.status().code() != StatusCode::kUnsupported) return block.status();
+      // Faces the flags cannot rebuild: the stream keeps the triangle order instead.
+      polygon_edges = false;
+      settings.keep_triangle_order = true;
+      decoded_face_sizes = adapted.face_sizes;
+      P25_ASSIGN_OR_RETURN(bytes, codec::EncodeSc3dmc(adapted.arrays, settings, &encode_info));
+      P25_ASSIGN_OR_RETURN(decoded_arrays,
+                           codec::DecodeSc3dmc(bytes.data(), bytes.size(), DecodeLimits()));
+    } else {
+      edges = std::move(block).value();
+    }
+  }
+  const size_t sc3dmc_bytes = bytes.size();
   const scene::Mesh stripped = WithoutAttributes(mesh, adapted.corner_attributes);
   P25_ASSIGN_OR_RETURN(scene::Mesh decoded, ArraysToMesh(std::move(decoded_arrays),
-                                                         adapted.face_sizes, false, stripped));
+                                                         decoded_face_sizes, false, stripped));
   // Each decoded face and corner is an input face and corner: in order when the triangle order
   // is kept, else found by the input positions of its corners (faces repeat no position, so the
   // rotation is unique; equal faces are taken in order).
@@ -495,10 +589,13 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     layout.position_xyz = &decoded.attributes[static_cast<size_t>(decoded_pa)].floats;
   }
   codec::ByteWriter w;
-  WriteSideInfoHeader(
-      kVersion,
-      static_cast<uint8_t>((adapted.face_sizes.empty() ? 0 : kFlagFaceSizes) | kFlagWelded), mesh,
-      adapted.face_sizes, &w);
+  WriteSideInfoHeader(polygon_edges ? kVersion : kVersionWelded,
+                      static_cast<uint8_t>((polygon_edges                ? kFlagPolygonEdges
+                                            : adapted.face_sizes.empty() ? 0
+                                                                         : kFlagFaceSizes) |
+                                           kFlagWelded),
+                      mesh, polygon_edges ? std::vector<uint32_t>() : adapted.face_sizes, &w);
+  w.WriteBytes(edges.data(), edges.size());
   w.WriteUChar(static_cast<uint8_t>(adapted.corner_attributes.size()));
   for (int ai : adapted.corner_attributes) w.WriteUChar(static_cast<uint8_t>(ai));
   uint64_t merged_values = 0;

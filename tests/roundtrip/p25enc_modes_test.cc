@@ -73,6 +73,7 @@ TEST(P25encModes, EveryModeAndBinarizationComesBack) {
     ASSERT_TRUE(back.ok()) << back.status().ToString();
     scene::CompareOptions opt;
     opt.allow_face_rotation = true;
+    opt.any_face_order = true;  // TFAN's own order (the duck's quads as polygon edges)
     opt.renumbered_connectivity = true;
     opt.merged_values = true;  // welded samples (P25M version 4)
     opt.transform_tolerance = 1e-5;

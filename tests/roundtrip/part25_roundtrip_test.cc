@@ -13,6 +13,7 @@
 #include "parsers/scene_io.h"
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
+#include "tests/testing/face_cycles.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25 {
@@ -168,8 +169,13 @@ TEST(Part25RoundTrip, EachInputIsStoredInItsOwnSchema) {
     ASSERT_TRUE(back.ok()) << back.status().ToString();
     ASSERT_EQ(back->textures.size(), 1u);
     EXPECT_EQ(back->textures[0].bytes, in->textures[0].bytes) << scene::SourceFormatName(want);
-    EXPECT_EQ(back->geometries[0].primitives[0].face_sizes,
-              in->geometries[0].primitives[0].face_sizes);
+    // The same polygons, in the stream's order (polygon edges, docs/bitstream.md §2.5).
+    std::vector<uint32_t> got = back->geometries[0].primitives[0].face_sizes;
+    std::vector<uint32_t> want_sizes = in->geometries[0].primitives[0].face_sizes;
+    std::sort(got.begin(), got.end());
+    std::sort(want_sizes.begin(), want_sizes.end());
+    EXPECT_EQ(got, want_sizes);
+    EXPECT_NE(std::count(want_sizes.begin(), want_sizes.end(), 4u), 0);
   }
   part25::SceneEncodeSettings gltf;
   gltf.description = F::kGltf;
@@ -328,6 +334,69 @@ TEST(Part25RoundTrip, DefaultOrderUnweldedMeshKeepsEveryValueAndCorner) {
   ASSERT_TRUE(dist.ok());
   const double step = MaxExtent(*in, scene::AttributeSemantic::kPosition) / 4095;
   EXPECT_LE(dist->symmetric_hausdorff(), step * 0.5 * std::sqrt(3.0) * 1.001);
+  // Face by face, whatever their order: every face, its corners' positions within half a step
+  // and its normals and texture coordinates within theirs, the index arrays renumberings of the
+  // input's (values that quantize alike merged).
+  scene::CompareOptions o;
+  o.any_face_order = true;
+  o.renumbered_connectivity = true;
+  o.merged_values = true;
+  o.transform_tolerance = 1e-5;
+  o.position_tolerance = step * 0.5 * 1.001;
+  o.texcoord_tolerance = MaxExtent(*in, scene::AttributeSemantic::kTexCoord) / 1023 * 0.5 * 1.001;
+  o.normal_tolerance = 0.01;
+  const std::vector<std::string> diffs = scene::CompareScenes(*in, *out, o);
+  EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, first: " << diffs[0];
+}
+
+// Polygon meshes in TFAN's own triangle order (P25M version 5 polygon edges): every mesh comes
+// back with the faces the kept order gives, same quantized positions at each face's corners,
+// in another order. The duck (README example) is a polylist of quads and triangles; COLLADA.dae
+// has one quad among 6,718 triangles; collada_polygons is all quads.
+TEST(Part25RoundTrip, PolygonsInTheStreamsOrderAreTheKeptOrdersFaces) {
+  std::vector<std::string> paths = {testing::RepoPath("examples/duck/duck.dae")};
+  if (!testing::SharedDir().empty()) {
+    paths.push_back(testing::SharedPath("corpus/collada/assimp/COLLADA.dae"));
+    paths.push_back(testing::SharedPath(
+        "corpus/collada/khronos_cts/StandardDataSets/collada/library_geometries/geometry/mesh/"
+        "polygons/collada_polygons/collada_polygons.dae"));
+  }
+  size_t polygon_meshes = 0;
+  for (const std::string& path : paths) {
+    SCOPED_TRACE(path);
+    parsers::ReadOptions ro;
+    auto in = parsers::ReadScene(path, ro, nullptr);
+    ASSERT_TRUE(in.ok()) << in.status().ToString();
+    part25::SceneEncodeSettings keep;
+    keep.mesh.keep_triangle_order = true;
+    auto own = part25::EncodeScene(*in, part25::SceneEncodeSettings());
+    auto kept = part25::EncodeScene(*in, keep);
+    ASSERT_TRUE(own.ok() && kept.ok());
+    auto a = part25::DecodeScene(*own, DecodeLimits());
+    auto b = part25::DecodeScene(*kept, DecodeLimits());
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->geometries.size(), b->geometries.size());
+    for (size_t g = 0; g < a->geometries.size(); ++g) {
+      ASSERT_EQ(a->geometries[g].primitives.size(), b->geometries[g].primitives.size());
+      for (size_t p = 0; p < a->geometries[g].primitives.size(); ++p) {
+        const scene::Mesh& x = a->geometries[g].primitives[p];
+        const scene::Mesh& y = b->geometries[g].primitives[p];
+        const scene::Mesh& input = in->geometries[g].primitives[p];
+        EXPECT_EQ(y.face_sizes, input.face_sizes);
+        const auto cx = testing::PositionCycles(x);
+        EXPECT_EQ(cx.size(), input.face_sizes.size());
+        EXPECT_TRUE(cx == testing::PositionCycles(y)) << g << " " << p;
+        polygon_meshes += std::count_if(input.face_sizes.begin(), input.face_sizes.end(),
+                                        [](uint32_t n) { return n > 3; }) > 0;
+      }
+    }
+    // The stream's order is the smaller file.
+    auto own_bytes = mp4::WritePart25File(*own);
+    auto kept_bytes = mp4::WritePart25File(*kept);
+    ASSERT_TRUE(own_bytes.ok() && kept_bytes.ok());
+    EXPECT_LT(own_bytes->size(), kept_bytes->size());
+  }
+  EXPECT_GE(polygon_meshes, paths.size());
 }
 
 // The fuzz seeds (a textured quad with per-corner normals and texcoords, stored with each

@@ -13,6 +13,7 @@
 #include "part25/mesh_adapter.h"
 #include "part25/mesh_sample.h"
 #include "scene/compare.h"
+#include "tests/testing/face_cycles.h"
 
 namespace p25::part25 {
 namespace {
@@ -328,14 +329,30 @@ TEST(WeldedSample, FlatCubeComesBackWeldedAndSmaller) {
   auto unwelded = MeshToArrays(m, false);
   ASSERT_TRUE(unwelded.ok());
   EXPECT_EQ(unwelded->arrays.num_vertices(), 24u);
+  // Kept triangle order, so that the faces compare in order (TFAN's own order gives the same
+  // faces in another order: checked below).
+  codec::EncodeSettings keep;
+  keep.keep_triangle_order = true;
   scene::Mesh mine;
   MeshSampleInfo info;
   info.decoded = &mine;
-  auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+  auto bytes = EncodeMeshSample(m, keep, &info);
   ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
   auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(mine.corner_indices, back->corner_indices);
+  {
+    scene::Mesh own_decoded;
+    MeshSampleInfo own_info;
+    own_info.decoded = &own_decoded;
+    auto own = EncodeMeshSample(m, codec::EncodeSettings(), &own_info);
+    ASSERT_TRUE(own.ok());
+    auto own_back = DecodeMeshSample(own->data(), own->size(), DecodeLimits());
+    ASSERT_TRUE(own_back.ok());
+    EXPECT_EQ(own_decoded.corner_indices, own_back->corner_indices);
+    EXPECT_EQ(testing::PositionCycles(*own_back), testing::PositionCycles(*back));
+    EXPECT_EQ(own_back->attributes[1].count(), 6u);
+  }
   scene::CompareOptions o;
   o.allow_face_rotation = true;
   o.renumbered_connectivity = true;
@@ -364,8 +381,9 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
   const std::vector<uint8_t>& b = *bytes;
   ASSERT_TRUE(DecodeMeshSample(b.data(), b.size(), DecodeLimits()).ok());
   const size_t side = info.sc3dmc_bytes;
-  ASSERT_EQ(b[side + 4], 4);      // version 4
-  ASSERT_EQ(b[side + 5] & 8, 8);  // welded
+  ASSERT_EQ(b[side + 4], 5);        // version 5: the cube's quads travel as polygon edges
+  ASSERT_EQ(b[side + 5] & 8, 8);    // welded
+  ASSERT_EQ(b[side + 5] & 32, 32);  // polygon edges
   for (size_t n = 0; n < b.size(); ++n) {
     EXPECT_FALSE(DecodeMeshSample(b.data(), n, DecodeLimits()).ok()) << n;
   }
@@ -374,10 +392,12 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
     x[at] = value;
     return DecodeMeshSample(x.data(), x.size(), DecodeLimits()).status();
   };
-  // Version 2 does not know bit3, version 5 is unknown; welded and unwelded together; flip every
-  // byte of the side info.
-  EXPECT_EQ(with(side + 4, 5).code(), StatusCode::kUnsupported);
+  // Version 2 does not know bit3, version 4 not bit5, version 6 is unknown; welded and unwelded
+  // together; face sizes and polygon edges together; flip every byte of the side info.
+  EXPECT_EQ(with(side + 4, 6).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 4, 2).code(), StatusCode::kCorruptData);
+  EXPECT_EQ(with(side + 4, 4).code(), StatusCode::kCorruptData);
+  EXPECT_EQ(with(side + 5, b[side + 5] | 2).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 5, b[side + 5] | 1).code(), StatusCode::kCorruptData);
   for (size_t at = side; at < b.size(); ++at) {
     for (uint8_t flip : {0x01, 0x80, 0xff}) {
