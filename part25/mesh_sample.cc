@@ -360,8 +360,7 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
   }
   codec::EncodeInfo encode_info;
   P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
-                       codec::EncodeSc3dmc(adapted.arrays, settings,
-                                           coded_map || polygon_edges ? &encode_info : nullptr));
+                       codec::EncodeSc3dmc(adapted.arrays, settings, &encode_info));
   const size_t sc3dmc_bytes = bytes.size();
   const bool want_decoded = info && info->decoded;
   // What the decoder will see; decoded once for the coded map and for the caller.
@@ -386,6 +385,20 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
     edges = std::move(block).value();
   }
   std::vector<uint8_t> map_block;
+  std::vector<int32_t> decoded_position;  // per input position (MeshSampleInfo)
+  const size_t input_positions = mesh.vertex_count();
+  if (!adapted.unwelded && !settings.keep_vertex_order) {
+    // Coded vertex = input position, in the stream's order.
+    const std::vector<uint32_t>& order = encode_info.decoded_to_input_vertex;
+    decoded_position.assign(input_positions, -1);
+    for (size_t i = 0; i < order.size(); ++i) {
+      if (order[i] < input_positions) decoded_position[order[i]] = static_cast<int32_t>(i);
+    }
+  } else if (!coded_map) {
+    // The input's own numbering comes back (kept vertex order, or the map with the file's ids).
+    decoded_position.resize(input_positions);
+    for (size_t p = 0; p < input_positions; ++p) decoded_position[p] = static_cast<int32_t>(p);
+  }
   if (coded_map) {
     // The map is coded against the stream's decoded positions (equal inputs can quantize alike)
     // and triangles, in its vertex order.
@@ -399,6 +412,14 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
       std::copy_n(&map.values[static_cast<size_t>(order[i]) * dim], dim, &rows[i * dim]);
     }
     NumberInFirstUseOrder(map.dim, &rows);
+    // Column 0 is the position: the file's id before renumbering, the decoded one after.
+    decoded_position.assign(input_positions, -1);
+    for (size_t i = 0; i < order.size(); ++i) {
+      const int32_t p = map.values[static_cast<size_t>(order[i]) * dim];
+      if (p >= 0 && static_cast<size_t>(p) < input_positions) {
+        decoded_position[static_cast<size_t>(p)] = rows[i * dim];
+      }
+    }
     P25_ASSIGN_OR_RETURN(map_block, EncodeUnweldMap(decoded, map.dim, rows));
   }
   codec::ByteWriter w;
@@ -427,6 +448,11 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
     info->sc3dmc_bytes = sc3dmc_bytes;
     info->side_info_bytes = side.size();
     info->dropped_values = adapted.dropped_values;
+    info->decoded_positions = 0;
+    for (int32_t d : decoded_position) {
+      info->decoded_positions = std::max(info->decoded_positions, static_cast<size_t>(d + 1));
+    }
+    info->decoded_position = std::move(decoded_position);
   }
   return bytes;
 }
@@ -626,6 +652,14 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     info->side_info_bytes = side.size();
     info->dropped_values = 0;
     info->merged_values = merged_values;
+    // Coded vertex = input position (a welded mesh never keeps the vertex order).
+    info->decoded_position.assign(mesh.vertex_count(), -1);
+    for (size_t i = 0; i < to_input.size(); ++i) {
+      if (to_input[i] < info->decoded_position.size()) {
+        info->decoded_position[to_input[i]] = static_cast<int32_t>(i);
+      }
+    }
+    info->decoded_positions = to_input.size();
   }
   return bytes;
 }

@@ -42,17 +42,21 @@ struct MeshSampleInfo {
   // When set, receives what DecodeMeshSample gives for the sample (the encoder decodes its own
   // stream once anyway for an unwelded mesh's map, so a caller needing the decode asks here).
   scene::Mesh* decoded = nullptr;
+  // Where each input position went: decoded_position[p] = the position id the decoded mesh
+  // gives input position p (-1 for none), and the decoded mesh's position count. Exact (from the
+  // encoder's own vertex order), whatever order the faces come back in.
+  std::vector<int32_t> decoded_position;
+  size_t decoded_positions = 0;
 };
 
 // Encodes the arrays of `mesh` (a stream-split payload mesh: faces, corners, attribute arrays
-// and descriptors). Polygon meshes keep their triangle order in the stream so that polygons come
-// back; `settings.keep_vertex_order` is honoured as given: with it an unwelded mesh's index arrays
-// come back with the file's own values (the map travels as an SC3DMC int attribute), without it
-// positions and indexed values come back renumbered in first-use order (the map is coded in the
-// side info, much smaller).
-// Which form EncodeMeshSample writes for a mesh with per-corner attributes (docs/bitstream.md
-// §2.1, §2.3): the smaller of the two, or one of them (the welded one only when the mesh
-// qualifies, else the unwelded one).
+// and descriptors). Polygon meshes come back as polygons (face-size runs over the kept triangle
+// order, or polygon edges over TFAN's own order); `settings.keep_vertex_order` is honoured as
+// given: with it an unwelded mesh's index arrays come back with the file's own values (the map
+// travels as an SC3DMC int attribute), without it positions and indexed values come back renumbered
+// in first-use order (the map is coded in the side info, much smaller). Which form EncodeMeshSample
+// writes for a mesh with per-corner attributes (docs/bitstream.md §2.1, §2.3): the smaller of the
+// two, or one of them (the welded one only when the mesh qualifies, else the unwelded one).
 enum class SampleForm { kSmallest, kUnwelded, kWelded };
 
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,

@@ -171,62 +171,6 @@ struct PositionRenumbering {
   size_t decoded_count = 0;
 };
 
-// Matches the faces of our own decoded mesh sample `out` to the input's (the stream keeps the face
-// order; a face's corners may come back rotated, found by the nearest decoded positions).
-StatusOr<PositionRenumbering> DecodedPositionIds(const scene::Mesh& in, const scene::Mesh& out) {
-  const int pa = in.position_attribute(), pb = out.position_attribute();
-  if (pa < 0 || pb < 0 || in.face_sizes != out.face_sizes ||
-      in.corner_indices.size() != out.corner_indices.size()) {
-    return CorruptDataError("skinned mesh: decoded faces do not match the input's");
-  }
-  const std::vector<float>& va = in.attributes[static_cast<size_t>(pa)].floats;
-  const std::vector<float>& vb = out.attributes[static_cast<size_t>(pb)].floats;
-  PositionRenumbering r;
-  r.decoded.assign(va.size() / 3, -1);
-  r.decoded_count = vb.size() / 3;
-  auto dist = [&](int32_t a, int32_t b) {
-    double d = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double x =
-          double{va[static_cast<size_t>(a) * 3 + c]} - vb[static_cast<size_t>(b) * 3 + c];
-      d += x * x;
-    }
-    return d;
-  };
-  size_t at = 0;
-  for (uint32_t n : in.face_sizes) {
-    const int32_t* fa = &in.corner_indices[at];
-    const int32_t* fb = &out.corner_indices[at];
-    for (uint32_t i = 0; i < n; ++i) {
-      if (fa[i] < 0 || static_cast<size_t>(fa[i]) >= r.decoded.size() || fb[i] < 0 ||
-          static_cast<size_t>(fb[i]) >= r.decoded_count) {
-        return CorruptDataError("skinned mesh: corner index out of range");
-      }
-    }
-    uint32_t best = 0;
-    double best_d = 1e300;
-    for (uint32_t rot = 0; rot < n; ++rot) {
-      double d = 0;
-      for (uint32_t i = 0; i < n; ++i) d += dist(fa[i], fb[(i + rot) % n]);
-      if (d < best_d) {
-        best_d = d;
-        best = rot;
-      }
-    }
-    for (uint32_t i = 0; i < n; ++i) {
-      int32_t& slot = r.decoded[static_cast<size_t>(fa[i])];
-      const int32_t want = fb[(i + best) % n];
-      if (slot >= 0 && slot != want) {
-        return CorruptDataError("skinned mesh: input position " + std::to_string(fa[i]) +
-                                " decodes to two positions");
-      }
-      slot = want;
-    }
-    at += n;
-  }
-  return r;
-}
-
 // Rewrites a skin's per-position influences in the decoded position order (positions no face
 // uses get none).
 void RenumberInfluences(const PositionRenumbering& r, scene::Skin* k) {
@@ -471,36 +415,24 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     mp.mesh.convex = m.convex;
     mp.mesh.crease_angle = m.crease_angle;
     MeshSampleInfo info;
-    scene::Mesh decoded;
     codec::EncodeSettings mesh_settings = MeshEncodeSettings(mp.mesh, settings);
     // A skin's influences index its mesh's positions, which the stream renumbers: a one-mesh
-    // skinned geometry gets its skins renumbered below (from the stream's own decode); a
-    // skinned geometry of several meshes shares one numbering the meshes' streams cannot all
-    // keep, so each of its meshes keeps the input order.
+    // skinned geometry gets its skins renumbered below (the encoder says where each position
+    // went); a skinned geometry of several meshes shares one numbering the meshes' streams
+    // cannot all keep, so each of its meshes keeps the input order.
     const bool skinned = skinned_geometries.count(mp.geometry) != 0;
     const bool shared_numbering =
         skinned && s.geometries[static_cast<size_t>(mp.geometry)].primitives.size() > 1;
     if (shared_numbering) mesh_settings.keep_vertex_order = true;
-    // The renumbering is found by matching faces, so they must stay in order.
-    if (skinned) mesh_settings.keep_triangle_order = true;
     const bool renumber = skinned && !shared_numbering && !mesh_settings.keep_vertex_order;
-    if (renumber) info.decoded = &decoded;
     StatusOr<std::vector<uint8_t>> sample =
         m.kind == scene::PrimitiveKind::kPolygons && !mp.mesh.face_sizes.empty()
             ? EncodeMeshSample(mp.mesh, mesh_settings, &info)
             : StatusOr<std::vector<uint8_t>>(UnsupportedError("not a non-empty polygon mesh"));
     if (sample.ok() && renumber) {
-      info.decoded = nullptr;
-      auto renumbering = DecodedPositionIds(mp.mesh, decoded);
-      if (!renumbering.ok()) {
-        // Should not happen (our own stream): keep the input order instead.
-        rep.warnings.push_back(owner + ": " + renumbering.status().message() +
-                               "; coded in input order");
-        mesh_settings.keep_vertex_order = mesh_settings.keep_triangle_order = true;
-        sample = EncodeMeshSample(mp.mesh, mesh_settings, &info);
-      } else {
-        position_renumbering[mp.geometry] = std::move(renumbering).value();
-      }
+      PositionRenumbering& r = position_renumbering[mp.geometry];
+      r.decoded = std::move(info.decoded_position);
+      r.decoded_count = info.decoded_positions;
     }
     if (!sample.ok()) {
       rep.warnings.push_back(owner +

@@ -525,8 +525,8 @@ void CompareRotatedFaces(const Mesh& a, const Mesh& b, const CompareOptions& o, 
   if (renumbered && position_map) *position_map = std::move(a_to_b[0]);
 }
 
-// The order of b's faces that pairs them with a's (CompareOptions::any_face_order): face i of
-// the result is the face of b paired with a's face i; unpaired faces of b follow in order.
+}  // namespace
+
 std::vector<size_t> PairFaces(const Mesh& a, const Mesh& b, double tol) {
   const size_t nb = b.face_sizes.size();
   std::vector<size_t> order;
@@ -627,8 +627,6 @@ std::vector<size_t> PairFaces(const Mesh& a, const Mesh& b, double tol) {
   }
   return order;
 }
-
-}  // namespace
 
 Mesh PermuteFaces(const Mesh& m, const std::vector<size_t>& order) {
   Mesh out = m;

@@ -68,6 +68,12 @@ void CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options,
                    const std::string& where, std::vector<std::string>* out,
                    std::unordered_map<int64_t, int64_t>* position_map = nullptr);
 
+// The order of b's faces that pairs them with a's (CompareOptions::any_face_order): face i of
+// the result is the closest unused face of b of a's face i's size whose corners' positions all
+// agree under some rotation within `position_tolerance` (per component). When some face of a
+// has no partner, b's own order (identity).
+std::vector<size_t> PairFaces(const Mesh& a, const Mesh& b, double position_tolerance);
+
 // `mesh` with its faces in the order `order` (a permutation of the face numbers): corner
 // indices, per-corner and per-face index arrays or direct values, and holes move with their face.
 Mesh PermuteFaces(const Mesh& mesh, const std::vector<size_t>& order);

@@ -16,6 +16,7 @@
 #include "parsers/scene_io.h"
 #include "part25/gzip.h"
 #include "part25/scene_codec.h"
+#include "scene/compare.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25 {
@@ -83,11 +84,20 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
       const scene::Skin& a = in->skins[k];
       const scene::Skin& b = out->skins[k];
       const scene::Mesh& ma = in->geometries[static_cast<size_t>(a.geometry)].primitives[0];
-      const scene::Mesh& mb = out->geometries[static_cast<size_t>(b.geometry)].primitives[0];
-      ASSERT_EQ(ma.corner_indices.size(), mb.corner_indices.size());
-      // Faces come back in order, each maybe with its corners rotated: align them by position.
+      const scene::Mesh& mb0 = out->geometries[static_cast<size_t>(b.geometry)].primitives[0];
+      ASSERT_EQ(ma.corner_indices.size(), mb0.corner_indices.size());
+      // Faces come back in TFAN's order, each maybe with its corners rotated: pair them with
+      // the input's by position (within a 12-bit step), then align the corners.
       const std::vector<float>& pa =
           ma.attributes[static_cast<size_t>(ma.position_attribute())].floats;
+      double extent = 0;
+      for (int c = 0; c < 3; ++c) {
+        float lo = 1e30f, hi = -1e30f;
+        for (size_t v = size_t(c); v < pa.size(); v += 3)
+          lo = std::min(lo, pa[v]), hi = std::max(hi, pa[v]);
+        extent = std::max(extent, double(hi) - double(lo));
+      }
+      const scene::Mesh mb = scene::PermuteFaces(mb0, scene::PairFaces(ma, mb0, extent / 4095));
       const std::vector<float>& pb =
           mb.attributes[static_cast<size_t>(mb.position_attribute())].floats;
       auto d2 = [&](int32_t x, int32_t y) {
