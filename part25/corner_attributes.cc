@@ -34,6 +34,46 @@ double DeterministicAtan(double t) {
   return offset + sign * (inner + t * series);
 }
 
+// Octahedral map (the unit sphere onto the square |u| + |v| <= 1, the lower half folded over its
+// diagonals), each coordinate in [-1, 1] quantized to [0, 2^bits - 2]: an even top, so that 0
+// (the axes: flat, axis-aligned faces are common) is a grid point.
+void OctahedralQuantize(const double* v, uint32_t bits, int64_t* out) {
+  const double l1 = std::fabs(v[0]) + std::fabs(v[1]) + std::fabs(v[2]);
+  double u = 0, w = 0;
+  if (l1 > 0 && std::isfinite(l1)) {
+    u = v[0] / l1;
+    w = v[1] / l1;
+    if (v[2] < 0) {
+      const double fu = (1 - std::fabs(w)) * (u < 0 ? -1 : 1);
+      const double fw = (1 - std::fabs(u)) * (w < 0 ? -1 : 1);
+      u = fu;
+      w = fw;
+    }
+  }
+  const double top = double(OctahedralTop(bits));
+  const double c[2] = {u, w};
+  for (int d = 0; d < 2; ++d) {
+    const double x = (c[d] + 1) * 0.5 * top + 0.5;
+    out[d] = !(x > 0) ? 0 : x >= top ? int64_t(top) : int64_t(x);
+  }
+}
+
+void OctahedralDequantize(const int64_t* q, uint32_t bits, float* out) {
+  const double top = double(OctahedralTop(bits));
+  double u = double(q[0]) / top * 2 - 1, w = double(q[1]) / top * 2 - 1;
+  const double z = 1 - std::fabs(u) - std::fabs(w);
+  if (z < 0) {
+    const double fu = (1 - std::fabs(w)) * (u < 0 ? -1 : 1);
+    const double fw = (1 - std::fabs(u)) * (w < 0 ? -1 : 1);
+    u = fu;
+    w = fw;
+  }
+  const double len = std::sqrt(u * u + w * w + z * z);  // >= 1/sqrt(3): never 0
+  out[0] = float(u / len);
+  out[1] = float(w / len);
+  out[2] = float(z / len);
+}
+
 namespace {
 
 using codec::AdaptiveBitModel;
@@ -46,6 +86,7 @@ constexpr uint32_t kSymbolNewGeometric = kCornerCandidates + 3;  // ... from the
 constexpr uint32_t kChoiceSymbols = kCornerCandidates + 4;
 constexpr uint32_t kResidualEscape = 32;  // AC/EGC threshold of the residual models
 constexpr uint32_t kMaxDim = 16;
+constexpr uint8_t kBitsOctahedral = 0x80;  // version 5: the block's bits byte, octahedral values
 
 uint64_t ZigZag(int64_t v) { return v >= 0 ? uint64_t(v) << 1 : ((uint64_t(-(v + 1)) << 1) | 1); }
 int64_t UnZigZag(uint64_t u) { return (u & 1) ? -int64_t(u >> 1) - 1 : int64_t(u >> 1); }
@@ -120,8 +161,14 @@ uint32_t ChoiceContext(const History& h, int32_t position, size_t candidates) {
   return (h.Latest(position) >= 0 ? 4 : 0) + uint32_t(std::min<size_t>(candidates, 3));
 }
 
-// Quantizes the unit vector `v` like the block's values (3 components) into `out`.
-void QuantizeUnit(const double* v, uint32_t bits, const float* mn, const float* mx, int64_t* out) {
+// Quantizes the unit vector `v` like the block's values into `out`: 3 components over the
+// ranges, or (oct) 2 octahedral ones.
+void QuantizeUnit(const double* v, uint32_t bits, const float* mn, const float* mx, bool oct,
+                  int64_t* out) {
+  if (oct) {
+    OctahedralQuantize(v, bits, out);
+    return;
+  }
   const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
   for (int d = 0; d < 3; ++d) {
     const float f = float(v[d]);
@@ -167,7 +214,7 @@ bool GeometricNormal(const CornerLayout& layout, size_t first, uint32_t n, uint3
   const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   if (!(len > 0) || !std::isfinite(len)) return false;
   const double u[3] = {v[0] / len, v[1] / len, v[2] / len};
-  QuantizeUnit(u, bits, mn, mx, out);
+  QuantizeUnit(u, bits, mn, mx, false, out);
   return true;
 }
 
@@ -190,11 +237,12 @@ double CornerAngle(const float* a, const float* b, const float* c) {
 
 // Group normals of the two-pass layout: per value id (< count), the sum over the corners that
 // use it of the corner's angle times its face's unit normal (Newell), normalized and quantized
-// into group[3 * id ..]; has[id] = 0 when the value has no such normal (not 3-component, no
-// positions, degenerate faces only, or a zero sum).
+// into group[stride * id ..] (stride 3, or 2 octahedral); has[id] = 0 when the value has no such
+// normal (not 3-component, no positions, degenerate faces only, or a zero sum).
 void GroupNormals(const CornerLayout& layout, const std::vector<int32_t>& corner_values,
-                  size_t count, uint32_t bits, const float* mn, const float* mx,
+                  size_t count, uint32_t bits, const float* mn, const float* mx, bool oct,
                   std::vector<int64_t>* group, std::vector<uint8_t>* has) {
+  const size_t stride = oct ? 2 : 3;
   std::vector<double> sum(count * 3, 0.0);
   const std::vector<float>& p = *layout.position_xyz;
   size_t corner = 0;
@@ -216,14 +264,14 @@ void GroupNormals(const CornerLayout& layout, const std::vector<int32_t>& corner
     }
     corner += n;
   }
-  group->assign(count * 3, 0);
+  group->assign(count * stride, 0);
   has->assign(count, 0);
   for (size_t id = 0; id < count; ++id) {
     const double* s = &sum[id * 3];
     const double len = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
     if (!(len > 0) || !std::isfinite(len)) continue;
     const double u[3] = {s[0] / len, s[1] / len, s[2] / len};
-    QuantizeUnit(u, bits, mn, mx, &(*group)[id * 3]);
+    QuantizeUnit(u, bits, mn, mx, oct, &(*group)[id * stride]);
     (*has)[id] = 1;
   }
 }
@@ -254,11 +302,29 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     }
   }
   const int64_t top = bits == 0 ? 0 : int64_t((uint64_t{1} << bits) - 1);
+  // Octahedral when asked and every value is a unit vector; qdim components per coded value.
+  bool oct = options.octahedral && options.two_pass && dim == 3 && bits >= 2;
+  for (size_t i = 0; oct && i < input_count; ++i) {
+    const float* v = &a->values[i * 3];
+    const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
+    oct = std::fabs(len - 1) <= kOctahedralUnitTolerance;
+  }
+  const uint32_t qdim = oct ? 2 : dim;
   std::vector<int64_t> input_q;
-  codec::QuantizeFloats(a->values.data(), nullptr, uint32_t(input_count), dim, mn.data(), mx.data(),
-                        bits, &input_q);
-  if (bits > 0) {
-    for (int64_t& x : input_q) x = std::clamp<int64_t>(x, 0, top);
+  if (oct) {
+    input_q.resize(input_count * 2);
+    for (size_t i = 0; i < input_count; ++i) {
+      const float* v = &a->values[i * 3];
+      const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
+      const double u[3] = {v[0] / len, v[1] / len, v[2] / len};
+      OctahedralQuantize(u, bits, &input_q[i * 2]);
+    }
+  } else {
+    codec::QuantizeFloats(a->values.data(), nullptr, uint32_t(input_count), dim, mn.data(),
+                          mx.data(), bits, &input_q);
+    if (bits > 0) {
+      for (int64_t& x : input_q) x = std::clamp<int64_t>(x, 0, top);
+    }
   }
   // Merging: a corner whose value quantizes like one of its candidates (an earlier corner of
   // its face, or a value used at its position) uses that candidate instead, so that it costs one
@@ -269,8 +335,8 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   a->merged_values = 0;
   if (options.merge_equal_values && input_count > 1) {
     auto same = [&](int32_t x, int32_t y) {
-      return std::equal(&input_q[size_t(x) * dim], &input_q[size_t(x) * dim] + dim,
-                        &input_q[size_t(y) * dim]);
+      return std::equal(&input_q[size_t(x) * qdim], &input_q[size_t(x) * qdim] + qdim,
+                        &input_q[size_t(y) * qdim]);
     };
     std::vector<uint8_t> used_before(input_count, 0), used_after(input_count, 0);
     for (int32_t v : a->corner_values) used_before[size_t(v)] = 1;
@@ -323,32 +389,32 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   }
   const size_t count = order.size();
   std::vector<float> values(count * dim);
-  std::vector<int64_t> q(count * dim);
+  std::vector<int64_t> q(count * qdim);
   for (size_t i = 0; i < count; ++i) {
-    std::copy_n(&input_q[size_t(order[i]) * dim], dim, &q[i * dim]);
+    std::copy_n(&input_q[size_t(order[i]) * qdim], qdim, &q[i * qdim]);
   }
 
   w->WriteUInt32(uint32_t(count));
-  w->WriteUChar(uint8_t(bits));
-  if (bits > 0) {
+  w->WriteUChar(uint8_t(bits | (oct ? kBitsOctahedral : 0)));
+  if (bits > 0 && !oct) {
     for (uint32_t d = 0; d < dim; ++d) {
       w->WriteFloat32(mn[d]);
       w->WriteFloat32(mx[d]);
     }
   }
   codec::ArithmeticEncoder ac;
-  Models m(dim);
+  Models m(qdim);
   History h(layout.positions);
   std::vector<int32_t> candidates, face_values;
   int32_t next_new = 0;
-  // Residuals of value `id` against `pred` (dim quantized components; null: 0).
+  // Residuals of value `id` against `pred` (qdim quantized components; null: 0).
   auto code_value = [&](int32_t id, const int64_t* pred) {
-    for (uint32_t d = 0; d < dim; ++d) {
+    for (uint32_t d = 0; d < qdim; ++d) {
       codec::EncodeUIntAcEgc(ac, m.residual[d], m.unary[d], kResidualEscape,
-                             ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0)));
+                             ZigZag(q[size_t(id) * qdim + d] - (pred ? pred[d] : 0)));
     }
   };
-  auto value_of = [&](int32_t id) { return id >= 0 ? &q[size_t(id) * dim] : nullptr; };
+  auto value_of = [&](int32_t id) { return id >= 0 ? &q[size_t(id) * qdim] : nullptr; };
   // One loop for both layouts. Version 3 (interleaved) codes a new value's residuals at once,
   // its third prediction the face's normal; version 4 (two_pass) codes the choices with
   // contexts first and the values after, its third prediction the value's group normal (known
@@ -361,7 +427,7 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   std::vector<int64_t> group;
   std::vector<uint8_t> has_group(count, 0);
   if (two_pass && dim == 3 && layout.position_xyz != nullptr) {
-    GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), &group, &has_group);
+    GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), oct, &group, &has_group);
   }
   std::vector<int32_t> pred_of(two_pass ? used : 0, -1);  // value id, -1 none, kGroupPrediction
   size_t corner = 0;
@@ -384,13 +450,14 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
             Predictor(true, face_values.data(), face_values.size(), h, pos, next_new - 1);
         auto cost = [&](const int64_t* pred) {
           uint64_t c = 0;
-          for (uint32_t d = 0; d < dim; ++d) {
-            c += ZigZag(q[size_t(id) * dim + d] - (pred ? pred[d] : 0));
+          for (uint32_t d = 0; d < qdim; ++d) {
+            c += ZigZag(q[size_t(id) * qdim + d] - (pred ? pred[d] : 0));
           }
           return c;
         };
-        const int64_t* third = two_pass ? (has_group[size_t(id)] ? &group[size_t(id) * 3] : nullptr)
-                                        : (have_geometric ? geometric : nullptr);
+        const int64_t* third = two_pass
+                                   ? (has_group[size_t(id)] ? &group[size_t(id) * qdim] : nullptr)
+                                   : (have_geometric ? geometric : nullptr);
         uint32_t symbol = kSymbolNew;
         int32_t pred_id = pp;
         const int64_t* pred = value_of(pp);
@@ -430,7 +497,7 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   // Version 4's pass 2: the values in first-use order.
   for (size_t id = 0; id < pred_of.size(); ++id) {
     const int32_t p = pred_of[id];
-    code_value(int32_t(id), p == kGroupPrediction ? &group[id * 3] : value_of(p));
+    code_value(int32_t(id), p == kGroupPrediction ? &group[id * qdim] : value_of(p));
   }
   // Values no corner uses, each predicted by the previous one.
   for (size_t i = used; i < count; ++i) code_value(int32_t(i), value_of(int32_t(i) - 1));
@@ -439,7 +506,8 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   w->WriteBytes(payload.data(), payload.size());
 
   // What the decoder gives.
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = 0; i < count && oct; ++i) OctahedralDequantize(&q[i * 2], bits, &values[i * 3]);
+  for (size_t i = 0; i < count && !oct; ++i) {
     for (uint32_t d = 0; d < dim; ++d) {
       const int64_t x = q[i * dim + d];
       float out = 0;
@@ -458,8 +526,9 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
 
 StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
                                                 const DecodeLimits& limits, codec::ByteReader* r,
-                                                bool two_pass) {
+                                                uint32_t version) {
   if (dim < 1 || dim > kMaxDim) return r->Corrupt("corner attribute", "bad component count");
+  const bool two_pass = version >= 4;
   uint32_t count = 0;
   uint8_t bits = 0;
   P25_RETURN_IF_ERROR(r->ReadUInt32("corner attribute value count", &count));
@@ -468,9 +537,16 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   P25_RETURN_IF_ERROR(CheckLimit(elements, limits.max_array_elements, "corner attribute values"));
   P25_RETURN_IF_ERROR(CheckLimit(elements * 12, limits.max_bytes, "corner attribute bytes"));
   P25_RETURN_IF_ERROR(r->ReadUChar("corner attribute quantization bits", &bits));
+  const bool oct = (bits & kBitsOctahedral) != 0;
+  bits &= uint8_t(~kBitsOctahedral);
+  if (oct && (version < 5 || dim != 3 || bits < 2)) {
+    return r->Corrupt("corner attribute quantization bits",
+                      "octahedral values need version 5, 3 components and 2 to 31 bits");
+  }
   if (bits > 31) return r->Corrupt("corner attribute quantization bits", "above 31");
+  const uint32_t qdim = oct ? 2 : dim;
   std::vector<float> mn(dim, 0.0f), mx(dim, 0.0f);
-  if (bits > 0) {
+  if (bits > 0 && !oct) {
     for (uint32_t d = 0; d < dim; ++d) {
       P25_RETURN_IF_ERROR(r->ReadFloat32("corner attribute min", &mn[d]));
       P25_RETURN_IF_ERROR(r->ReadFloat32("corner attribute max", &mx[d]));
@@ -497,27 +573,29 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   std::vector<int64_t> q;
   q.reserve(std::min<uint64_t>(elements, uint64_t(corners) * dim + 1024));
   codec::ArithmeticDecoder ac(payload, payload_size);
-  Models m(dim);
+  Models m(qdim);
   History h(layout.positions);
   std::vector<int32_t> candidates, face_values;
   int64_t next_new = 0;
-  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  const int64_t top = oct         ? OctahedralTop(bits)
+                      : bits == 0 ? int64_t{0xFFFFFFFF}
+                                  : int64_t((uint64_t{1} << bits) - 1);
   // Appends value `id` from its residuals against `pred`: a value id (-1: 0) or, when `fixed`
   // is set, those components.
   auto read_value = [&](int64_t id, int32_t pred, const int64_t* fixed) -> bool {
-    if (q.size() != size_t(id) * dim) return false;
-    for (uint32_t d = 0; d < dim; ++d) {
+    if (q.size() != size_t(id) * qdim) return false;
+    for (uint32_t d = 0; d < qdim; ++d) {
       uint64_t u = 0;
       if (!codec::DecodeUIntAcEgc(ac, m.residual[d], m.unary[d], 0, kResidualEscape, &u)) {
         return false;
       }
-      const int64_t p = fixed ? fixed[d] : pred >= 0 ? q[size_t(pred) * dim + d] : 0;
+      const int64_t p = fixed ? fixed[d] : pred >= 0 ? q[size_t(pred) * qdim + d] : 0;
       if (u > (uint64_t{1} << 34)) return false;
       const int64_t x = p + UnZigZag(u);
       if (x < 0 || x > top) return false;
       q.push_back(x);
     }
-    return q.size() == size_t(id + 1) * dim;
+    return q.size() == size_t(id + 1) * qdim;
   };
   // One loop for both layouts (see EncodeCornerAttribute): version 3 reads a new value's
   // residuals at once, version 4 (two_pass) after all the choices.
@@ -599,7 +677,7 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   std::vector<int64_t> group;
   std::vector<uint8_t> has_group;
   if (any_group) {
-    GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), &group,
+    GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), oct, &group,
                  &has_group);
   }
   for (int64_t id = 0; id < int64_t(pred_of.size()); ++id) {
@@ -608,7 +686,7 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
       return r->Corrupt("corner attribute",
                         "value " + std::to_string(id) + " has no group normal to predict it");
     }
-    if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * 3] : nullptr)) {
+    if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * qdim] : nullptr)) {
       return r->Corrupt("corner attribute", "value " + std::to_string(id) + " out of range");
     }
     if ((id & 4095) == 0 && ac.overran()) {
@@ -624,8 +702,11 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     }
   }
   if (ac.overran()) return TruncatedError("p25 corner attribute: payload ends early");
-  a.values.resize(q.size());
-  for (size_t i = 0; i < size_t(count); ++i) {
+  a.values.resize(size_t(count) * dim);
+  for (size_t i = 0; i < size_t(count) && oct; ++i) {
+    OctahedralDequantize(&q[i * 2], bits, &a.values[i * 3]);
+  }
+  for (size_t i = 0; i < size_t(count) && !oct; ++i) {
     for (uint32_t d = 0; d < dim; ++d) {
       const int64_t x = q[i * dim + d];
       float out = 0;

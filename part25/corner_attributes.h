@@ -66,7 +66,20 @@ struct CornerEncodeOptions {
   // then the values, 3-component ones predictable by their group normal. Off: version 3's
   // interleaved layout.
   bool two_pass = false;
+  // Unit 3-vectors (normals) in octahedral coordinates, 2 components of `bits` each, when every
+  // value has length 1 within kOctahedralUnitTolerance (P25M version 5, docs/bitstream.md §2.3;
+  // needs two_pass and bits >= 2). Off, or values that are not unit: per-component ranges.
+  bool octahedral = false;
 };
+
+inline constexpr double kOctahedralUnitTolerance = 1e-3;
+
+// The octahedral coordinates of unit vector `v` quantized to [0, OctahedralTop(bits)] (bits
+// 2..31), and back (a unit vector as floats). IEEE double with +, -, *, /, sqrt only: every
+// platform alike. Each decoded component is within 2 steps (2 / OctahedralTop) of v's.
+inline int64_t OctahedralTop(uint32_t bits) { return int64_t((uint64_t{1} << bits) - 2); }
+void OctahedralQuantize(const double* v, uint32_t bits, int64_t* out);
+void OctahedralDequantize(const int64_t* q, uint32_t bits, float* out);
 
 // Writes the block of `attribute` (any value order; trusted input: indices in range, values
 // finite) quantized with `bits` (0..31). On return attribute.values / corner_values are what the
@@ -78,8 +91,10 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
 // Reads one block written by EncodeCornerAttribute for an attribute of `dim` components. Safe for
 // untrusted input: counts are checked against `limits` before allocating, every symbol against
 // what has been decoded, the arithmetic-coded payload must not overrun its length.
+// `version` is the sample's P25M version: 3 interleaved, 4 two-pass, 5 two-pass and octahedral
+// blocks allowed.
 StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint32_t dim,
                                                 const DecodeLimits& limits, codec::ByteReader* r,
-                                                bool two_pass = false);
+                                                uint32_t version = 3);
 
 }  // namespace p25::part25

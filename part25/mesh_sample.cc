@@ -19,8 +19,9 @@ namespace {
 
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // Version 2 is written for every sample that is not welded (so that their bytes stay those of
-// the golden streams); version 4 for welded samples; version 5 for samples with polygon edges.
-// Version 3 (welded, interleaved corner blocks) is read, no longer written.
+// the golden streams); version 5 for welded samples (octahedral normal blocks) and samples with
+// polygon edges. Versions 3 (welded, interleaved corner blocks) and 4 (welded, no octahedral
+// blocks) are read, no longer written.
 constexpr uint8_t kVersion = 5;
 constexpr uint8_t kVersionWelded = 4;  // also the least version with skin influences
 constexpr uint8_t kVersionUnwelded = 2;
@@ -197,8 +198,7 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     const scene::Attribute& a = descriptor.attributes[static_cast<size_t>(slot)];
     P25_ASSIGN_OR_RETURN(
         CornerAttribute block,
-        DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r,
-                              /*two_pass=*/version >= 4));
+        DecodeCornerAttribute(layout, static_cast<uint32_t>(a.components), limits, &r, version));
     blocks_read.push_back(std::move(block));
   }
   std::vector<scene::Attribute> attributes;
@@ -615,7 +615,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     layout.position_xyz = &decoded.attributes[static_cast<size_t>(decoded_pa)].floats;
   }
   codec::ByteWriter w;
-  WriteSideInfoHeader(polygon_edges ? kVersion : kVersionWelded,
+  WriteSideInfoHeader(kVersion,
                       static_cast<uint8_t>((polygon_edges                ? kFlagPolygonEdges
                                             : adapted.face_sizes.empty() ? 0
                                                                          : kFlagFaceSizes) |
@@ -637,7 +637,9 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     }
     CornerEncodeOptions corner_options;
     corner_options.merge_equal_values = true;  // a welded sample already renumbers the values
-    corner_options.two_pass = true;            // version 4
+    corner_options.two_pass = true;            // version >= 4
+    // Unit normals as octahedral coordinates (version 5).
+    corner_options.octahedral = a.semantic == scene::AttributeSemantic::kNormal;
     P25_RETURN_IF_ERROR(EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings),
                                               &block, &w, corner_options));
     merged_values += block.merged_values;

@@ -344,7 +344,9 @@ TEST(Part25RoundTrip, DefaultOrderUnweldedMeshKeepsEveryValueAndCorner) {
   o.transform_tolerance = 1e-5;
   o.position_tolerance = step * 0.5 * 1.001;
   o.texcoord_tolerance = MaxExtent(*in, scene::AttributeSemantic::kTexCoord) / 1023 * 0.5 * 1.001;
-  o.normal_tolerance = 0.01;
+  // Unit normals travel as octahedral coordinates (welded samples, version 5) at the library's
+  // default 8 bits: within two octahedral steps of the input per component.
+  o.normal_tolerance = 2 * 2.0 / 255 * 1.001;
   const std::vector<std::string> diffs = scene::CompareScenes(*in, *out, o);
   EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, first: " << diffs[0];
 }

@@ -219,7 +219,7 @@ TEST(CornerAttributes, TwoPassRoundTripMergesAndPredictsSmoothNormals) {
         codec::ByteWriter w;
         ASSERT_TRUE(EncodeCornerAttribute(layout, bits, &coded, &w, options).ok());
         codec::ByteReader r(w.bytes().data(), w.size());
-        auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, two_pass);
+        auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, two_pass ? 4 : 3);
         ASSERT_TRUE(back.ok()) << back.status().ToString();
         EXPECT_EQ(r.remaining(), 0u);
         EXPECT_EQ(back->values, coded.values);
@@ -268,7 +268,7 @@ TEST(CornerAttributes, TwoPassHostileBlocksFailCleanly) {
   for (int trial = 0; trial < 3000; ++trial) {
     const std::vector<uint8_t> bad = Damaged(good, trial, rng);
     codec::ByteReader r(bad.data(), bad.size());
-    auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, true);
+    auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, 4);
     if (!back.ok()) {
       EXPECT_FALSE(back.status().message().empty());
       continue;
@@ -286,11 +286,99 @@ TEST(CornerAttributes, TwoPassHostileBlocksFailCleanly) {
   CornerLayout blind = layout;
   blind.position_xyz = nullptr;
   codec::ByteReader r(good.data(), good.size());
-  auto st = DecodeCornerAttribute(blind, 3, DecodeLimits(), &r, true).status();
+  auto st = DecodeCornerAttribute(blind, 3, DecodeLimits(), &r, 4).status();
   EXPECT_EQ(st.code(), StatusCode::kCorruptData) << st.ToString();
   // Read as version 3 the same bytes mean something else: no crash either way.
   codec::ByteReader r3(good.data(), good.size());
-  (void)DecodeCornerAttribute(layout, 3, DecodeLimits(), &r3, false);
+  (void)DecodeCornerAttribute(layout, 3, DecodeLimits(), &r3, 3);
+}
+
+TEST(CornerAttributes, OctahedralCoordinatesStayWithinTwoSteps) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  for (uint32_t bits : {2u, 6u, 8u, 10u, 16u, 31u}) {
+    const double step = 2.0 / double(OctahedralTop(bits));
+    double worst = 0;
+    for (int i = 0; i < 20000; ++i) {
+      double v[3] = {g(rng), g(rng), g(rng)};
+      if (i < 6) v[0] = v[1] = v[2] = 0, v[i / 2] = i % 2 ? -1 : 1;  // the axes first
+      const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      for (double& x : v) x /= len;
+      int64_t q[2];
+      OctahedralQuantize(v, bits, q);
+      ASSERT_GE(std::min(q[0], q[1]), 0);
+      ASSERT_LE(std::max(q[0], q[1]), OctahedralTop(bits));
+      float back[3];
+      OctahedralDequantize(q, bits, back);
+      const double l = std::sqrt(double(back[0]) * back[0] + double(back[1]) * back[1] +
+                                 double(back[2]) * back[2]);
+      ASSERT_NEAR(l, 1.0, 1e-6);
+      for (int d = 0; d < 3; ++d) worst = std::max(worst, std::fabs(back[d] - v[d]));
+      if (i < 6 && bits >= 2) {
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(back[d], v[d], 1e-6) << bits << " axis " << i;
+      }
+    }
+    EXPECT_LE(worst, 2 * step + 1e-6) << bits;
+    std::printf("%u bits: worst component error %.3g (%.2f octahedral steps)\n", bits, worst,
+                worst / step);
+  }
+}
+
+// Version 5: unit normals as octahedral coordinates, 2 components instead of 3.
+TEST(CornerAttributes, OctahedralBlocksAreSmallerAndFailCleanly) {
+  const Sphere sphere = UvSphere(20, 32);
+  const CornerLayout layout = Layout(sphere);
+  CornerEncodeOptions options;
+  options.two_pass = true;
+  CornerAttribute xyz = sphere.f.attr, oct = sphere.f.attr;
+  codec::ByteWriter wx, wo;
+  ASSERT_TRUE(EncodeCornerAttribute(layout, 10, &xyz, &wx, options).ok());
+  options.octahedral = true;
+  ASSERT_TRUE(EncodeCornerAttribute(layout, 10, &oct, &wo, options).ok());
+  EXPECT_EQ(wx.bytes()[4], 10);         // the bits byte
+  EXPECT_EQ(wo.bytes()[4], 0x80 | 10);  // octahedral: no ranges follow
+  EXPECT_LT(wo.size() * 10, wx.size() * 8) << wo.size() << " vs " << wx.size();
+  codec::ByteReader r(wo.bytes().data(), wo.size());
+  auto back = DecodeCornerAttribute(layout, 3, DecodeLimits(), &r, 5);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(r.remaining(), 0u);
+  EXPECT_EQ(back->values, oct.values);
+  EXPECT_EQ(back->corner_values, oct.corner_values);
+  const double step = 2.0 / 1022;
+  for (size_t c = 0; c < sphere.f.positions.size(); ++c) {
+    for (int d = 0; d < 3; ++d) {
+      const float want = sphere.f.attr.values[size_t(sphere.f.attr.corner_values[c]) * 3 + d];
+      const float got = back->values[size_t(back->corner_values[c]) * 3 + d];
+      ASSERT_LE(std::fabs(double(want) - got), 2 * step) << c;
+    }
+  }
+  // Only version 5 knows the flag, only for 3 components.
+  codec::ByteReader r4(wo.bytes().data(), wo.size());
+  EXPECT_EQ(DecodeCornerAttribute(layout, 3, DecodeLimits(), &r4, 4).status().code(),
+            StatusCode::kCorruptData);
+  codec::ByteReader r2(wo.bytes().data(), wo.size());
+  EXPECT_EQ(DecodeCornerAttribute(layout, 2, DecodeLimits(), &r2, 5).status().code(),
+            StatusCode::kCorruptData);
+  std::vector<uint8_t> zero_bits = wo.bytes();
+  zero_bits[4] = 0x81;  // 1 bit: no octahedral grid
+  codec::ByteReader r0(zero_bits.data(), zero_bits.size());
+  EXPECT_EQ(DecodeCornerAttribute(layout, 3, DecodeLimits(), &r0, 5).status().code(),
+            StatusCode::kCorruptData);
+  // Values that are not unit vectors keep their ranges.
+  CornerAttribute scaled = sphere.f.attr;
+  for (float& x : scaled.values) x *= 2;
+  codec::ByteWriter ws;
+  ASSERT_TRUE(EncodeCornerAttribute(layout, 10, &scaled, &ws, options).ok());
+  EXPECT_EQ(ws.bytes()[4], 10);
+  // Damaged octahedral blocks: an error or finite values, never a crash.
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::vector<uint8_t> bad = Damaged(wo.bytes(), trial, rng);
+    codec::ByteReader rb(bad.data(), bad.size());
+    auto b = DecodeCornerAttribute(layout, 3, DecodeLimits(), &rb, 5);
+    if (!b.ok()) continue;
+    for (float x : b->values) ASSERT_TRUE(std::isfinite(x));
+  }
 }
 
 // A flat-shaded cube as OBJ gives it: 8 positions, 6 normals, per-corner normal indices.
