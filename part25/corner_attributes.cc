@@ -84,6 +84,10 @@ constexpr uint32_t kSymbolFar = kCornerCandidates + 1;
 constexpr uint32_t kSymbolNewFace = kCornerCandidates + 2;       // ... from the face first
 constexpr uint32_t kSymbolNewGeometric = kCornerCandidates + 3;  // ... from the face's normal
 constexpr uint32_t kChoiceSymbols = kCornerCandidates + 4;
+// Version 5: a 2-component value predicted from its triangle's geometry, the perpendicular on
+// one side or the other of the opposite edge (docs/bitstream.md §2.3).
+constexpr uint32_t kSymbolNewUvPlus = kChoiceSymbols, kSymbolNewUvMinus = kChoiceSymbols + 1;
+constexpr uint32_t kChoiceSymbolsV5 = kChoiceSymbols + 2;
 constexpr uint32_t kResidualEscape = 32;  // AC/EGC threshold of the residual models
 constexpr uint32_t kMaxDim = 16;
 constexpr uint8_t kBitsOctahedral = 0x80;  // version 5: the block's bits byte, octahedral values
@@ -131,9 +135,9 @@ class History {
 constexpr uint32_t kChoiceContexts = 8;
 
 struct Models {
-  explicit Models(uint32_t dim)
-      : choice(kChoiceSymbols),
-        choice_ctx(kChoiceContexts, AdaptiveDataModel(kChoiceSymbols)),
+  Models(uint32_t dim, uint32_t symbols)
+      : choice(symbols),
+        choice_ctx(kChoiceContexts, AdaptiveDataModel(symbols)),
         residual(dim, AdaptiveDataModel(kResidualEscape + 2)),
         unary(dim) {}
   AdaptiveDataModel choice;                   // interleaved layout
@@ -156,6 +160,89 @@ int32_t Predictor(bool face_first, const int32_t* face_values, size_t face_count
 }
 
 constexpr int32_t kGroupPrediction = -2;  // pass 2 predicts by the value's group normal
+constexpr int32_t kUvPlus = -3, kUvMinus = -4;  // ... by its triangle's geometry (version 5)
+
+// A quantized component back to its float, as the block's values decode.
+float Dequantize(int64_t x, uint32_t bits, float mn, float mx) {
+  float out = 0;
+  if (bits == 0) {
+    codec::OrderedIntToFloat(x, &out);
+  } else {
+    out = float(x) * codec::DequantStep(mn, mx, bits) + mn;
+  }
+  return out;
+}
+
+// Per value id (< count) of a 2-component block: the corner whose face's previous and next
+// corners use values of smaller ids (so decoded before it in pass 2), the first such corner in
+// corner order, or -1; `prev` and `next` get those corners.
+void UvCorners(const CornerLayout& layout, const std::vector<int32_t>& corner_values, size_t count,
+               std::vector<int64_t>* at, std::vector<int64_t>* prev, std::vector<int64_t>* next) {
+  at->assign(count, -1);
+  prev->assign(count, -1);
+  next->assign(count, -1);
+  size_t first = 0;
+  for (uint32_t n : *layout.face_sizes) {
+    for (uint32_t k = 0; k < n && n >= 3; ++k) {
+      const size_t c = first + k, p = first + (k + n - 1) % n, q = first + (k + 1) % n;
+      const int32_t id = corner_values[c];
+      if (id < 0 || size_t(id) >= count || (*at)[size_t(id)] >= 0) continue;
+      if (corner_values[p] < id && corner_values[q] < id && corner_values[p] >= 0 &&
+          corner_values[q] >= 0) {
+        (*at)[size_t(id)] = int64_t(c);
+        (*prev)[size_t(id)] = int64_t(p);
+        (*next)[size_t(id)] = int64_t(q);
+      }
+    }
+    first += n;
+  }
+}
+
+// The geometric prediction of corner c's 2-component value from corners a and b of its face
+// (their values `ua`, `ub` decoded): c's position projected on the edge a-b gives the point
+// along ua-ub, and the distance off the edge, scaled by |ub - ua| / |pb - pa|, goes
+// perpendicular to ua-ub on the side `sign` (+1: rotated counter-clockwise). IEEE double, +, -,
+// *, /, sqrt only. Quantized like the values into out[0..1]; false when a position is missing or
+// the edge a-b has zero length in space.
+bool UvPrediction(const CornerLayout& layout, size_t a, size_t b, size_t c, const float* ua,
+                  const float* ub, double sign, uint32_t bits, const float* mn, const float* mx,
+                  int64_t* out) {
+  const std::vector<float>& xyz = *layout.position_xyz;
+  const size_t ia = size_t((*layout.corner_positions)[a]) * 3;
+  const size_t ib = size_t((*layout.corner_positions)[b]) * 3;
+  const size_t ic = size_t((*layout.corner_positions)[c]) * 3;
+  if (ia + 3 > xyz.size() || ib + 3 > xyz.size() || ic + 3 > xyz.size()) return false;
+  double e[3], f[3];
+  for (int d = 0; d < 3; ++d) {
+    e[d] = double(xyz[ib + d]) - double(xyz[ia + d]);
+    f[d] = double(xyz[ic + d]) - double(xyz[ia + d]);
+  }
+  const double ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+  if (!(ee > 0) || !std::isfinite(ee)) return false;
+  const double t = (f[0] * e[0] + f[1] * e[1] + f[2] * e[2]) / ee;
+  double off = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double x = f[d] - t * e[d];
+    off += x * x;
+  }
+  const double scale = std::sqrt(off) / std::sqrt(ee);
+  const double du = double(ub[0]) - ua[0], dv = double(ub[1]) - ua[1];
+  const double pred[2] = {ua[0] + t * du - sign * scale * dv, ua[1] + t * dv + sign * scale * du};
+  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
+  for (int d = 0; d < 2; ++d) {
+    const float v = float(pred[d]);
+    if (!std::isfinite(pred[d]) || !std::isfinite(v)) return false;
+    int64_t q = 0;
+    if (bits == 0) {
+      q = codec::FloatToOrderedInt(v);
+    } else {
+      const float x = (v - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
+      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
+    }
+    out[d] = std::clamp<int64_t>(q, 0, top);
+  }
+  return true;
+}
 
 uint32_t ChoiceContext(const History& h, int32_t position, size_t candidates) {
   return (h.Latest(position) >= 0 ? 4 : 0) + uint32_t(std::min<size_t>(candidates, 3));
@@ -303,7 +390,8 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   }
   const int64_t top = bits == 0 ? 0 : int64_t((uint64_t{1} << bits) - 1);
   // Octahedral when asked and every value is a unit vector; qdim components per coded value.
-  bool oct = options.octahedral && options.two_pass && dim == 3 && bits >= 2;
+  const bool v5 = options.version5 && options.two_pass;  // version 5's symbol alphabet
+  bool oct = options.octahedral && v5 && dim == 3 && bits >= 2;
   for (size_t i = 0; oct && i < input_count; ++i) {
     const float* v = &a->values[i * 3];
     const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
@@ -403,7 +491,9 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     }
   }
   codec::ArithmeticEncoder ac;
-  Models m(qdim);
+  const bool uv = options.geometric_texcoords && v5 && dim == 2 && layout.position_xyz != nullptr;
+  // 2-component blocks of version 5 have the two geometric symbols.
+  Models m(qdim, v5 && dim == 2 ? kChoiceSymbolsV5 : kChoiceSymbols);
   History h(layout.positions);
   std::vector<int32_t> candidates, face_values;
   int32_t next_new = 0;
@@ -429,6 +519,20 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   if (two_pass && dim == 3 && layout.position_xyz != nullptr) {
     GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), oct, &group, &has_group);
   }
+  std::vector<int64_t> uv_at, uv_prev, uv_next;
+  if (uv) UvCorners(layout, corner_ids, count, &uv_at, &uv_prev, &uv_next);
+  // The geometric prediction of value `id` (side +1 or -1) into out, or false.
+  auto uv_prediction = [&](int32_t id, double sign, int64_t* out) {
+    if (!uv || uv_at[size_t(id)] < 0) return false;
+    const size_t pa = size_t(uv_prev[size_t(id)]), pb = size_t(uv_next[size_t(id)]);
+    float ua[2], ub[2];
+    for (int d = 0; d < 2; ++d) {
+      ua[d] = Dequantize(q[size_t(corner_ids[pa]) * 2 + d], bits, mn[d], mx[d]);
+      ub[d] = Dequantize(q[size_t(corner_ids[pb]) * 2 + d], bits, mn[d], mx[d]);
+    }
+    return UvPrediction(layout, pa, pb, size_t(uv_at[size_t(id)]), ua, ub, sign, bits, mn.data(),
+                        mx.data(), out);
+  };
   std::vector<int32_t> pred_of(two_pass ? used : 0, -1);  // value id, -1 none, kGroupPrediction
   size_t corner = 0;
   int64_t geometric[3];
@@ -472,6 +576,15 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
           symbol = kSymbolNewGeometric;
           pred_id = kGroupPrediction;
           pred = third;
+          best = cost(pred);
+        }
+        int64_t by_uv[2];
+        for (int side = 0; side < 2 && uv; ++side) {
+          if (uv_prediction(id, side == 0 ? 1.0 : -1.0, by_uv) && cost(by_uv) < best) {
+            symbol = side == 0 ? kSymbolNewUvPlus : kSymbolNewUvMinus;
+            pred_id = side == 0 ? kUvPlus : kUvMinus;
+            best = cost(by_uv);
+          }
         }
         ac.EncodeSymbol(symbol, choice);
         if (two_pass) {
@@ -497,6 +610,12 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   // Version 4's pass 2: the values in first-use order.
   for (size_t id = 0; id < pred_of.size(); ++id) {
     const int32_t p = pred_of[id];
+    int64_t by_uv[2];
+    if (p == kUvPlus || p == kUvMinus) {
+      uv_prediction(int32_t(id), p == kUvPlus ? 1.0 : -1.0, by_uv);
+      code_value(int32_t(id), by_uv);
+      continue;
+    }
     code_value(int32_t(id), p == kGroupPrediction ? &group[id * qdim] : value_of(p));
   }
   // Values no corner uses, each predicted by the previous one.
@@ -573,7 +692,7 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   std::vector<int64_t> q;
   q.reserve(std::min<uint64_t>(elements, uint64_t(corners) * dim + 1024));
   codec::ArithmeticDecoder ac(payload, payload_size);
-  Models m(qdim);
+  Models m(qdim, version >= 5 && dim == 2 ? kChoiceSymbolsV5 : kChoiceSymbols);
   History h(layout.positions);
   std::vector<int32_t> candidates, face_values;
   int64_t next_new = 0;
@@ -600,7 +719,7 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
   // One loop for both layouts (see EncodeCornerAttribute): version 3 reads a new value's
   // residuals at once, version 4 (two_pass) after all the choices.
   std::vector<int32_t> pred_of;  // version 4, per new value: value id, -1 (none), kGroupPrediction
-  bool any_group = false;
+  bool any_group = false, any_uv = false;
   int64_t geometric[3];
   size_t corner = 0;
   for (uint32_t s : *layout.face_sizes) {
@@ -617,7 +736,11 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
       const uint32_t sym = ac.DecodeSymbol(
           two_pass ? m.choice_ctx[ChoiceContext(h, pos, candidates.size())] : m.choice);
       int64_t id = -1;
-      if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric) {
+      const bool by_uv = sym == kSymbolNewUvPlus || sym == kSymbolNewUvMinus;
+      if (by_uv && (dim != 2 || layout.position_xyz == nullptr)) {
+        return r->Corrupt("corner attribute", "a geometric texture prediction where there is none");
+      }
+      if (sym == kSymbolNew || sym == kSymbolNewFace || sym == kSymbolNewGeometric || by_uv) {
         if (next_new >= int64_t(count)) {
           return r->Corrupt("corner attribute", "more new values than the value count");
         }
@@ -629,7 +752,11 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
             return r->Corrupt("corner attribute", "a group-normal prediction where there is none");
           }
           any_group |= sym == kSymbolNewGeometric;
-          pred_of.push_back(sym == kSymbolNewGeometric ? kGroupPrediction : pred);
+          any_uv |= by_uv;
+          pred_of.push_back(sym == kSymbolNewGeometric ? kGroupPrediction
+                            : sym == kSymbolNewUvPlus  ? kUvPlus
+                            : sym == kSymbolNewUvMinus ? kUvMinus
+                                                       : pred);
         } else {
           const int64_t* fixed = nullptr;
           if (sym == kSymbolNewGeometric) {
@@ -680,13 +807,37 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     GroupNormals(layout, a.corner_values, size_t(next_new), bits, mn.data(), mx.data(), oct, &group,
                  &has_group);
   }
+  std::vector<int64_t> uv_at, uv_prev, uv_next;
+  if (any_uv) UvCorners(layout, a.corner_values, size_t(next_new), &uv_at, &uv_prev, &uv_next);
   for (int64_t id = 0; id < int64_t(pred_of.size()); ++id) {
     const int32_t p = pred_of[size_t(id)];
     if (p == kGroupPrediction && !has_group[size_t(id)]) {
       return r->Corrupt("corner attribute",
                         "value " + std::to_string(id) + " has no group normal to predict it");
     }
-    if (!read_value(id, p, p == kGroupPrediction ? &group[size_t(id) * qdim] : nullptr)) {
+    int64_t uv_pred[2];
+    const int64_t* fixed = p == kGroupPrediction ? &group[size_t(id) * qdim] : nullptr;
+    if (p == kUvPlus || p == kUvMinus) {
+      // The triangle's other two values have smaller ids: decoded already.
+      const int64_t c = uv_at[size_t(id)];
+      bool ok = c >= 0;
+      if (ok) {
+        const size_t pa = size_t(uv_prev[size_t(id)]), pb = size_t(uv_next[size_t(id)]);
+        float ua[2], ub[2];
+        for (int d = 0; d < 2; ++d) {
+          ua[d] = Dequantize(q[size_t(a.corner_values[pa]) * 2 + d], bits, mn[d], mx[d]);
+          ub[d] = Dequantize(q[size_t(a.corner_values[pb]) * 2 + d], bits, mn[d], mx[d]);
+        }
+        ok = UvPrediction(layout, pa, pb, size_t(c), ua, ub, p == kUvPlus ? 1.0 : -1.0, bits,
+                          mn.data(), mx.data(), uv_pred);
+      }
+      if (!ok) {
+        return r->Corrupt("corner attribute",
+                          "value " + std::to_string(id) + " has no triangle to predict it from");
+      }
+      fixed = uv_pred;
+    }
+    if (!read_value(id, p, fixed)) {
       return r->Corrupt("corner attribute", "value " + std::to_string(id) + " out of range");
     }
     if ((id & 4095) == 0 && ac.overran()) {

@@ -66,10 +66,16 @@ struct CornerEncodeOptions {
   // then the values, 3-component ones predictable by their group normal. Off: version 3's
   // interleaved layout.
   bool two_pass = false;
+  // The block of a version-5 sample (needs two_pass): a 14-symbol choice alphabet, and the two
+  // options below allowed.
+  bool version5 = false;
   // Unit 3-vectors (normals) in octahedral coordinates, 2 components of `bits` each, when every
-  // value has length 1 within kOctahedralUnitTolerance (P25M version 5, docs/bitstream.md §2.3;
-  // needs two_pass and bits >= 2). Off, or values that are not unit: per-component ranges.
+  // value has length 1 within kOctahedralUnitTolerance (docs/bitstream.md §2.3; needs version5
+  // and bits >= 2). Off, or values that are not unit: per-component ranges.
   bool octahedral = false;
+  // 2-component values (texture coordinates) may be predicted from their triangle's geometry
+  // (needs version5 and decoded positions).
+  bool geometric_texcoords = false;
 };
 
 inline constexpr double kOctahedralUnitTolerance = 1e-3;

@@ -638,8 +638,10 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     CornerEncodeOptions corner_options;
     corner_options.merge_equal_values = true;  // a welded sample already renumbers the values
     corner_options.two_pass = true;            // version >= 4
+    corner_options.version5 = true;
     // Unit normals as octahedral coordinates (version 5).
     corner_options.octahedral = a.semantic == scene::AttributeSemantic::kNormal;
+    corner_options.geometric_texcoords = a.semantic == scene::AttributeSemantic::kTexCoord;
     P25_RETURN_IF_ERROR(EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings),
                                               &block, &w, corner_options));
     merged_values += block.merged_values;

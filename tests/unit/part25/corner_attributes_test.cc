@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 
 #include "part25/mesh_adapter.h"
@@ -329,7 +330,7 @@ TEST(CornerAttributes, OctahedralBlocksAreSmallerAndFailCleanly) {
   const Sphere sphere = UvSphere(20, 32);
   const CornerLayout layout = Layout(sphere);
   CornerEncodeOptions options;
-  options.two_pass = true;
+  options.two_pass = options.version5 = true;
   CornerAttribute xyz = sphere.f.attr, oct = sphere.f.attr;
   codec::ByteWriter wx, wo;
   ASSERT_TRUE(EncodeCornerAttribute(layout, 10, &xyz, &wx, options).ok());
@@ -379,6 +380,82 @@ TEST(CornerAttributes, OctahedralBlocksAreSmallerAndFailCleanly) {
     if (!b.ok()) continue;
     for (float x : b->values) ASSERT_TRUE(std::isfinite(x));
   }
+}
+
+// Version 5: texture coordinates predicted from their triangle's geometry. A jittered, gently
+// curved grid whose charts (one per 4 x 4 cells, each with its own values at shared positions)
+// map positions to texture space by a scale (as a low-distortion unwrap does): the geometric
+// prediction finds most new values within a few steps, where neighbours miss by the jitter.
+TEST(CornerAttributes, TexcoordsPredictedFromGeometryAreSmaller) {
+  const int w = 32, h = 32;
+  std::vector<float> xyz;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> jitter(-0.3f, 0.3f);
+  for (int y = 0; y <= h; ++y) {
+    for (int x = 0; x <= w; ++x) {
+      xyz.insert(xyz.end(), {float(x) + jitter(rng), float(y) + jitter(rng),
+                             float(0.004 * (x - 16) * (x - 16))});
+    }
+  }
+  Fixture f;
+  f.position_count = xyz.size() / 3;
+  f.attr.dim = 2;
+  std::map<std::pair<int, int>, int32_t> value_of;  // (chart, position) -> value
+  auto corner = [&](int x, int y, int chart) {
+    const int p = y * (w + 1) + x;
+    f.positions.push_back(p);
+    auto it = value_of.find({chart, p});
+    if (it == value_of.end()) {
+      it = value_of.emplace(std::make_pair(chart, p), int32_t(f.attr.values.size() / 2)).first;
+      f.attr.values.insert(f.attr.values.end(),
+                           {0.5f * float(chart % 8) + 0.011f * xyz[3 * p],
+                            0.5f * float(chart / 8) + 0.011f * xyz[3 * p + 1]});
+    }
+    f.attr.corner_values.push_back(it->second);
+  };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int chart = (y / 4) * 8 + x / 4;
+      f.face_sizes.push_back(3);
+      corner(x, y, chart), corner(x + 1, y, chart), corner(x + 1, y + 1, chart);
+      f.face_sizes.push_back(3);
+      corner(x, y, chart), corner(x + 1, y + 1, chart), corner(x, y + 1, chart);
+    }
+  }
+  CornerLayout layout = Layout(f);
+  layout.position_xyz = &xyz;
+  size_t sizes[2];
+  for (int geometric = 0; geometric < 2; ++geometric) {
+    CornerEncodeOptions options;
+    options.two_pass = options.version5 = options.merge_equal_values = true;
+    options.geometric_texcoords = geometric;
+    CornerAttribute coded = f.attr;
+    codec::ByteWriter wr;
+    ASSERT_TRUE(EncodeCornerAttribute(layout, 12, &coded, &wr, options).ok());
+    codec::ByteReader r(wr.bytes().data(), wr.size());
+    auto back = DecodeCornerAttribute(layout, 2, DecodeLimits(), &r, 5);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->values, coded.values);
+    EXPECT_EQ(back->corner_values, coded.corner_values);
+    for (size_t c = 0; c < f.positions.size(); ++c) {
+      for (int d = 0; d < 2; ++d) {
+        const float want = f.attr.values[size_t(f.attr.corner_values[c]) * 2 + d];
+        const float got = back->values[size_t(back->corner_values[c]) * 2 + d];
+        ASSERT_LE(std::fabs(double(want) - got), 4.0 / 4095 / 2 + 1e-6) << c;
+      }
+    }
+    sizes[geometric] = wr.size();
+    // Without positions the geometric prediction cannot be made: refused.
+    if (geometric) {
+      CornerLayout blind = Layout(f);
+      codec::ByteReader rb(wr.bytes().data(), wr.size());
+      EXPECT_EQ(DecodeCornerAttribute(blind, 2, DecodeLimits(), &rb, 5).status().code(),
+                StatusCode::kCorruptData);
+    }
+  }
+  std::printf("texture coordinates: %zu bytes from neighbours, %zu from geometry\n", sizes[0],
+              sizes[1]);
+  EXPECT_LT(sizes[1] * 4, sizes[0] * 3);
 }
 
 // A flat-shaded cube as OBJ gives it: 8 positions, 6 normals, per-corner normal indices.
