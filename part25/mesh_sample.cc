@@ -23,7 +23,7 @@ constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // polygon edges. Versions 3 (welded, interleaved corner blocks) and 4 (welded, no octahedral
 // blocks) are read, no longer written.
 constexpr uint8_t kVersion = 5;
-constexpr uint8_t kVersionWelded = 4;  // also the least version with skin influences
+constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
@@ -260,7 +260,7 @@ Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
   codec::ByteWriter w;
   P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w));
   // The flag needs version 4; the rest reads the same.
-  (*sample)[side + 4] = std::max((*sample)[side + 4], kVersionWelded);
+  (*sample)[side + 4] = std::max((*sample)[side + 4], kVersionSkin);
   (*sample)[side + 5] |= kFlagSkin;
   sample->insert(sample->end(), w.bytes().begin(), w.bytes().end());
   return Status::Ok();
@@ -511,8 +511,9 @@ codec::EncodeSettings WeldedSettings(const scene::Mesh& mesh, const std::vector<
   return settings;
 }
 
-// Version 4: one SC3DMC vertex per position; the per-corner attributes as corner blocks
-// (version 5 with polygon edges).
+// Version 5, welded: one SC3DMC vertex per position; the per-corner attributes as corner blocks
+// (octahedral normals, geometric texture-coordinate prediction), polygon edges when it has
+// polygons.
 StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh adapted,
                                             const codec::EncodeSettings& input_settings,
                                             MeshSampleInfo* info) {
