@@ -162,17 +162,6 @@ int32_t Predictor(bool face_first, const int32_t* face_values, size_t face_count
 constexpr int32_t kGroupPrediction = -2;  // pass 2 predicts by the value's group normal
 constexpr int32_t kUvPlus = -3, kUvMinus = -4;  // ... by its triangle's geometry (version 5)
 
-// A quantized component back to its float, as the block's values decode.
-float Dequantize(int64_t x, uint32_t bits, float mn, float mx) {
-  float out = 0;
-  if (bits == 0) {
-    codec::OrderedIntToFloat(x, &out);
-  } else {
-    out = float(x) * codec::DequantStep(mn, mx, bits) + mn;
-  }
-  return out;
-}
-
 // Per value id (< count) of a 2-component block: the corner whose face's previous and next
 // corners use values of smaller ids (so decoded before it in pass 2), the first such corner in
 // corner order, or -1; `prev` and `next` get those corners.
@@ -228,18 +217,10 @@ bool UvPrediction(const CornerLayout& layout, size_t a, size_t b, size_t c, cons
   const double scale = std::sqrt(off) / std::sqrt(ee);
   const double du = double(ub[0]) - ua[0], dv = double(ub[1]) - ua[1];
   const double pred[2] = {ua[0] + t * du - sign * scale * dv, ua[1] + t * dv + sign * scale * du};
-  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
   for (int d = 0; d < 2; ++d) {
     const float v = float(pred[d]);
     if (!std::isfinite(pred[d]) || !std::isfinite(v)) return false;
-    int64_t q = 0;
-    if (bits == 0) {
-      q = codec::FloatToOrderedInt(v);
-    } else {
-      const float x = (v - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
-      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
-    }
-    out[d] = std::clamp<int64_t>(q, 0, top);
+    out[d] = codec::QuantizeValue(v, mn[d], mx[d], bits);
   }
   return true;
 }
@@ -256,19 +237,7 @@ void QuantizeUnit(const double* v, uint32_t bits, const float* mn, const float* 
     OctahedralQuantize(v, bits, out);
     return;
   }
-  const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
-  for (int d = 0; d < 3; ++d) {
-    const float f = float(v[d]);
-    int64_t q = 0;
-    if (bits == 0) {
-      q = codec::FloatToOrderedInt(f);
-    } else {
-      const float x = (f - mn[d]) * codec::QuantScale(mn[d], mx[d], bits) + 0.5f;
-      // A hostile range makes x infinite or NaN: converting those to an integer is undefined.
-      q = !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : int64_t(x);
-    }
-    out[d] = std::clamp<int64_t>(q, 0, top);
-  }
+  for (int d = 0; d < 3; ++d) out[d] = codec::QuantizeValue(float(v[d]), mn[d], mx[d], bits);
 }
 
 // Newell's normal of the face whose corners are corner_positions[first .. first + n), not
@@ -527,8 +496,8 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     const size_t pa = size_t(uv_prev[size_t(id)]), pb = size_t(uv_next[size_t(id)]);
     float ua[2], ub[2];
     for (int d = 0; d < 2; ++d) {
-      ua[d] = Dequantize(q[size_t(corner_ids[pa]) * 2 + d], bits, mn[d], mx[d]);
-      ub[d] = Dequantize(q[size_t(corner_ids[pb]) * 2 + d], bits, mn[d], mx[d]);
+      ua[d] = codec::DequantizeValue(q[size_t(corner_ids[pa]) * 2 + d], mn[d], mx[d], bits);
+      ub[d] = codec::DequantizeValue(q[size_t(corner_ids[pb]) * 2 + d], mn[d], mx[d], bits);
     }
     return UvPrediction(layout, pa, pb, size_t(uv_at[size_t(id)]), ua, ub, sign, bits, mn.data(),
                         mx.data(), out);
@@ -628,14 +597,7 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
   for (size_t i = 0; i < count && oct; ++i) OctahedralDequantize(&q[i * 2], bits, &values[i * 3]);
   for (size_t i = 0; i < count && !oct; ++i) {
     for (uint32_t d = 0; d < dim; ++d) {
-      const int64_t x = q[i * dim + d];
-      float out = 0;
-      if (bits == 0) {
-        codec::OrderedIntToFloat(x, &out);
-      } else {
-        out = float(x) * codec::DequantStep(mn[d], mx[d], bits) + mn[d];
-      }
-      values[i * dim + d] = out;
+      values[i * dim + d] = codec::DequantizeValue(q[i * dim + d], mn[d], mx[d], bits);
     }
   }
   a->values = std::move(values);
@@ -825,8 +787,10 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
         const size_t pa = size_t(uv_prev[size_t(id)]), pb = size_t(uv_next[size_t(id)]);
         float ua[2], ub[2];
         for (int d = 0; d < 2; ++d) {
-          ua[d] = Dequantize(q[size_t(a.corner_values[pa]) * 2 + d], bits, mn[d], mx[d]);
-          ub[d] = Dequantize(q[size_t(a.corner_values[pb]) * 2 + d], bits, mn[d], mx[d]);
+          ua[d] =
+              codec::DequantizeValue(q[size_t(a.corner_values[pa]) * 2 + d], mn[d], mx[d], bits);
+          ub[d] =
+              codec::DequantizeValue(q[size_t(a.corner_values[pb]) * 2 + d], mn[d], mx[d], bits);
         }
         ok = UvPrediction(layout, pa, pb, size_t(c), ua, ub, p == kUvPlus ? 1.0 : -1.0, bits,
                           mn.data(), mx.data(), uv_pred);

@@ -89,16 +89,7 @@ uint32_t SlotContext(size_t slot) { return uint32_t(std::min<size_t>(slot, kSlot
 struct WeightGrid {
   uint32_t bits;
   float mn, mx;
-  int64_t top;
-  float Value(int64_t q) const {
-    float out = 0;
-    if (bits == 0) {
-      codec::OrderedIntToFloat(q, &out);
-    } else {
-      out = float(q) * codec::DequantStep(mn, mx, bits) + mn;
-    }
-    return out;
-  }
+  float Value(int64_t q) const { return codec::DequantizeValue(q, mn, mx, bits); }
   // The quantized weight that makes a position's weights sum to one, given the others: IEEE
   // double sums in order, then the same quantization as the values (every platform alike).
   int64_t SumToOne(const int64_t* others, size_t n) const {
@@ -106,9 +97,7 @@ struct WeightGrid {
     for (size_t i = 0; i < n; ++i) sum += double(Value(others[i]));
     const float rest = float(1.0 - sum);
     if (!std::isfinite(rest)) return 0;
-    if (bits == 0) return std::clamp<int64_t>(codec::FloatToOrderedInt(rest), 0, top);
-    const float x = (rest - mn) * codec::QuantScale(mn, mx, bits) + 0.5f;
-    return !(x > 0) ? 0 : x >= float(top) ? top : int64_t(x);
+    return codec::QuantizeValue(rest, mn, mx, bits);
   }
 };
 
@@ -178,7 +167,7 @@ Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter*
   codec::QuantizeFloats(s->weights.data(), nullptr, uint32_t(total), 1, &mn, &mx, bits, &q);
   const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
   for (int64_t& x : q) x = std::clamp<int64_t>(x, 0, top);
-  const WeightGrid grid{bits, mn, mx, top};
+  const WeightGrid grid{bits, mn, mx};
   // Normalized skins (weights summing to one) code their last weights almost for free; others
   // (the Khronos 4-influence test skin sums to 0.54-1) do better without: the smaller is kept.
   std::vector<uint8_t> payload = EncodePayload(*s, q, grid, false);
@@ -232,7 +221,7 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
   P25_RETURN_IF_ERROR(r->ReadSpan(payload_size, "skin influences payload", &payload));
 
   const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
-  const WeightGrid grid{bits, mn, mx, top};
+  const WeightGrid grid{bits, mn, mx};
   codec::ArithmeticDecoder ac(payload, payload_size);
   Models m;
   RecentJoints recent;

@@ -132,6 +132,29 @@ inline bool OrderedIntToFloat(int64_t q, float* out) {
   return true;
 }
 
+// One value on the grid of [min, max] at `bits` (1..31; 0: the float's ordered integer), as a
+// quantized integer in [0, 2^bits - 1] ([0, 2^32 - 1] at 0 bits): truncation of
+// (v - min) * scale + 0.5. Safe for any float: a hostile range that makes the product infinite
+// or NaN gives 0 or the top instead of an undefined conversion.
+inline int64_t QuantizeValue(float v, float min, float max, uint32_t bits) {
+  if (bits == 0) return FloatToOrderedInt(v);  // always in [0, 2^32 - 1]
+  const int64_t top = static_cast<int64_t>((uint64_t{1} << bits) - 1);
+  const float x = (v - min) * QuantScale(min, max, bits) + 0.5f;
+  return !(x > 0) ? 0 : x >= static_cast<float>(top) ? top : static_cast<int64_t>(x);
+}
+
+// The inverse: q * step + min (bits 0: the float of the ordered integer; 0 when q is outside
+// [0, 2^32 - 1]).
+inline float DequantizeValue(int64_t q, float min, float max, uint32_t bits) {
+  float out = 0;
+  if (bits == 0) {
+    OrderedIntToFloat(q, &out);
+  } else {
+    out = static_cast<float>(q) * DequantStep(min, max, bits) + min;
+  }
+  return out;
+}
+
 // Surface-normal prediction (digest §3.6.3): sphere -> cube face split of a vector. Ties prefer z,
 // then y, then x. Face 0/1 = +z/-z, 2/3 = +y/-y, 4/5 = +x/-x.
 template <typename T>
