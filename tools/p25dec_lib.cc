@@ -1,5 +1,7 @@
 #include "tools/p25dec_lib.h"
 
+#include <set>
+
 #include "base/file_io.h"
 #include "bba/bvh_reader.h"
 #include "bba/bvh_writer.h"
@@ -265,8 +267,12 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       err << "p25dec: " << o << ": " << st.ToString() << "\n";
       return kExitError;
     }
-    // What the output format could not carry (WriteOptions::notes), even with -q.
-    for (const std::string& n : notes) err << "p25dec: not written: " << n << "\n";
+    // What the output format could not carry (WriteOptions::notes), even with -q; a note
+    // repeated (a mesh drawn by several instances) is printed once.
+    std::set<std::string> printed;
+    for (const std::string& n : notes) {
+      if (printed.insert(n).second) err << "p25dec: not written: " << n << "\n";
+    }
     notes.clear();
     if (!quiet) out << "p25dec: wrote " << o << "\n";
   }

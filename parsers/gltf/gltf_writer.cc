@@ -363,8 +363,19 @@ class Writer {
     int target = -1;   // morph target number
     std::string target_attr;
     const scene::Attribute* src = nullptr;
+    int comps = 0;  // components written: the source's, or 2 for a UVW set whose W is all 0
     std::vector<float> values;
   };
+
+  // True when every third component of a 3-component float attribute is 0 (3ds Max exports
+  // UVW texture coordinates with W = 0; glTF's TEXCOORD_n is VEC2).
+  static bool ThirdComponentZero(const scene::Attribute& a) {
+    if (a.components != 3 || a.is_int) return false;
+    for (size_t k = 2; k < a.floats.size(); k += 3) {
+      if (a.floats[k] != 0.0f) return false;
+    }
+    return true;
+  }
 
   static int64_t ValueIndex(const scene::Mesh& m, const scene::Attribute& at, size_t face,
                             size_t corner) {
@@ -396,6 +407,7 @@ class Writer {
       OutAttr o;
       o.src = a;
       int comps = a->components;
+      o.comps = comps;
       auto set_name = [&](const char* prefix) {
         int k = next[a->semantic]++;
         return std::string(prefix) + std::to_string(k);
@@ -412,7 +424,14 @@ class Writer {
           if (comps == 4 && !names.count("TANGENT")) o.name = "TANGENT";
           break;
         case AttributeSemantic::kTexCoord:
-          if (comps == 2) o.name = set_name("TEXCOORD_");
+          if (comps == 2) {
+            o.name = set_name("TEXCOORD_");
+          } else if (ThirdComponentZero(*a)) {
+            o.name = set_name("TEXCOORD_");
+            o.comps = 2;
+            Note(what + ": texture coordinates " + a->name +
+                 " written as TEXCOORD (2 components; the third is 0 everywhere)");
+          }
           break;
         case AttributeSemantic::kColor:
           if (comps == 3 || comps == 4) o.name = set_name("COLOR_");
@@ -549,7 +568,8 @@ class Writer {
     for (size_t ai = 0; ai < attrs.size(); ++ai) {
       OutAttr& o = attrs[ai];
       const scene::Attribute& a = *o.src;
-      size_t comps = static_cast<size_t>(a.components);
+      size_t stride = static_cast<size_t>(a.components);
+      size_t comps = static_cast<size_t>(o.comps);
       size_t count = a.count();
       o.values.resize(nv * comps);
       for (size_t v = 0; v < nv; ++v) {
@@ -560,7 +580,7 @@ class Writer {
                                       std::to_string(count) + " values)");
         }
         for (size_t c = 0; c < comps; ++c) {
-          size_t k = static_cast<size_t>(src) * comps + c;
+          size_t k = static_cast<size_t>(src) * stride + c;
           o.values[v * comps + c] = a.is_int ? static_cast<float>(a.ints[k]) : a.floats[k];
         }
       }
@@ -578,7 +598,7 @@ class Writer {
     json attributes = json::object();
     std::map<int, json> targets;
     for (const OutAttr& o : attrs) {
-      int comps = o.src->components;
+      int comps = o.comps;
       if (!TypeFor(comps) || comps == 9 || comps == 16) {
         Note(what + ": attribute " + o.src->name + " with " + std::to_string(comps) + " components dropped");
         continue;

@@ -510,8 +510,8 @@ StatusOr<scene::Scene> ReadObj(const uint8_t* data, size_t size, const std::stri
 }
 
 StatusOr<std::string> WriteObjString(const scene::Scene& scene, const std::string& mtl_name,
-                                     const std::vector<std::string>& texture_uris,
-                                     std::string* mtl) {
+                                     const std::vector<std::string>& texture_uris, std::string* mtl,
+                                     std::vector<std::string>* notes) {
   P25_ASSIGN_OR_RETURN(std::vector<meshio::DrawItem> items, meshio::CollectDrawItems(scene, 4096));
   std::string out = "# written by p25\n";
   std::map<int, std::string> used;  // material index -> name written
@@ -537,20 +537,53 @@ StatusOr<std::string> WriteObjString(const scene::Scene& scene, const std::strin
     int pa = m.position_attribute();
     if (pa < 0) continue;
     const Attribute& pos = m.attributes[static_cast<size_t>(pa)];
-    int ci = m.FindAttribute(AttributeSemantic::kColor, 0);
-    const Attribute* col = ci >= 0 && m.attributes[static_cast<size_t>(ci)].binding == AttributeBinding::kPerVertex &&
-                                   !m.attributes[static_cast<size_t>(ci)].is_int
-                               ? &m.attributes[static_cast<size_t>(ci)]
-                               : nullptr;
-    int ti = m.FindAttribute(AttributeSemantic::kTexCoord, 0);
-    int ni = m.FindAttribute(AttributeSemantic::kNormal, 0);
-    const Attribute* tex = ti >= 0 && !m.attributes[static_cast<size_t>(ti)].is_int ? &m.attributes[static_cast<size_t>(ti)] : nullptr;
-    const Attribute* nrm = ni >= 0 && !m.attributes[static_cast<size_t>(ni)].is_int &&
-                                   m.attributes[static_cast<size_t>(ni)].components >= 3
-                               ? &m.attributes[static_cast<size_t>(ni)]
-                               : nullptr;
+    // The first (lowest-set) float attribute of each kind OBJ can carry: per-vertex colors on
+    // the v lines, texture coordinates (u v, or u v w when some w is not 0), normals.
+    auto first = [&](AttributeSemantic sem, size_t min_comps) -> const Attribute* {
+      const Attribute* best = nullptr;
+      for (const Attribute& a : m.attributes) {
+        if (a.semantic != sem || a.is_int || static_cast<size_t>(a.components) < min_comps)
+          continue;
+        if (!best || a.set < best->set) best = &a;
+      }
+      return best;
+    };
+    const Attribute* col = first(AttributeSemantic::kColor, 3);
+    if (col && col->binding != AttributeBinding::kPerVertex) col = nullptr;
+    const Attribute* tex = first(AttributeSemantic::kTexCoord, 2);
+    const Attribute* nrm = first(AttributeSemantic::kNormal, 3);
     if (m.kind == scene::PrimitiveKind::kPoints) tex = nrm = nullptr;
     if (m.kind == scene::PrimitiveKind::kLines) nrm = nullptr;
+    size_t tex_comps = 2;
+    if (tex && tex->components >= 3) {
+      for (size_t k = 2; k < tex->floats.size(); k += static_cast<size_t>(tex->components)) {
+        if (tex->floats[k] != 0.0f) tex_comps = 3;
+      }
+    }
+    if (notes) {
+      std::string where = "mesh '" + (m.name.empty() ? it.name : m.name) + "': ";
+      for (const Attribute& a : m.attributes) {
+        if (&a == &pos || &a == col || &a == tex || &a == nrm) continue;
+        notes->push_back(where + "attribute '" + a.name + "' (" +
+                         AttributeSemanticName(a.semantic) + ", " + std::to_string(a.components) +
+                         " components) not written: OBJ has no place for it");
+      }
+      // Components past what OBJ keeps, unless they are all 0 (3ds Max's UVW sets with W = 0).
+      auto dropped = [&](const Attribute* a, size_t kept) {
+        if (!a || static_cast<size_t>(a->components) <= kept) return;
+        size_t ac = static_cast<size_t>(a->components);
+        bool zero = true;
+        for (size_t k = 0; k < a->floats.size(); ++k)
+          zero = zero && (k % ac < kept || a->floats[k] == 0.0f);
+        if (!zero) {
+          notes->push_back(where + "attribute '" + a->name + "': components after the first " +
+                           std::to_string(kept) + " not written");
+        }
+      };
+      dropped(tex, tex_comps);
+      dropped(nrm, 3);
+      dropped(col, 4);
+    }
     std::string group = OneLine(m.name.empty() ? it.name : m.name);
     if (!group.empty() || last_group != "\x01") out += "g " + group + "\n";
     last_group = group;
@@ -584,7 +617,7 @@ StatusOr<std::string> WriteObjString(const scene::Scene& scene, const std::strin
       }
       return n;
     };
-    size_t nvt = tex ? write_values(tex, "vt", 2) : 0;
+    size_t nvt = tex ? write_values(tex, "vt", tex_comps) : 0;
     size_t nvn = nrm ? write_values(nrm, "vn", 3) : 0;
     auto value_index = [&](const Attribute* a, size_t face, size_t corner) -> int64_t {
       switch (a->binding) {
@@ -667,7 +700,11 @@ Status WriteObj(const scene::Scene& scene, const std::string& path, const WriteO
   std::string stem = dot == std::string::npos ? file : file.substr(0, dot);
   std::string mtl_name = (stem.empty() ? std::string("scene") : stem) + ".mtl";
   std::string mtl;
-  P25_ASSIGN_OR_RETURN(std::string text, WriteObjString(scene, mtl_name, uris, &mtl));
+  std::vector<std::string> notes;
+  P25_ASSIGN_OR_RETURN(std::string text, WriteObjString(scene, mtl_name, uris, &mtl, &notes));
+  if (options.notes) {
+    for (const std::string& n : notes) options.notes->push_back(path + ": " + n);
+  }
   if (!mtl.empty()) {
     std::string dir = DirName(path);
     P25_RETURN_IF_ERROR(WriteFileAtomic(dir.empty() ? mtl_name : dir + "/" + mtl_name, mtl));

@@ -50,9 +50,11 @@ Status WriteObj(const scene::Scene& scene, const std::string& path, const WriteO
 
 // The OBJ text (and, in *mtl, the MTL text; empty without materials) for `mtl_name`, without
 // writing anything. `texture_uris` (index-aligned with scene.textures; may be empty) overrides
-// texture URIs.
+// texture URIs. `notes` (may be null) receives what OBJ cannot carry and was left out: each
+// mesh keeps its positions, its first per-vertex color (on the v lines), texture coordinates
+// (u v, or u v w when some w is not 0) and normals; any other attribute is named there.
 StatusOr<std::string> WriteObjString(const scene::Scene& scene, const std::string& mtl_name,
-                                     const std::vector<std::string>& texture_uris,
-                                     std::string* mtl);
+                                     const std::vector<std::string>& texture_uris, std::string* mtl,
+                                     std::vector<std::string>* notes = nullptr);
 
 }  // namespace p25::parsers

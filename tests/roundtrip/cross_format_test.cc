@@ -55,6 +55,19 @@ scene::Scene GeometryOnly(scene::Scene s, const std::string& target) {
       std::vector<scene::Attribute> attrs;
       for (scene::Attribute& a : m.attributes) {
         const bool texcoord = a.semantic == scene::AttributeSemantic::kTexCoord;
+        // glTF's writer gives a UVW set whose W is 0 everywhere as TEXCOORD_n (2 components).
+        if (texcoord && (target == "gltf" || target == "glb") && a.components == 3 && !a.is_int) {
+          bool w_zero = true;
+          for (size_t k = 2; k < a.floats.size(); k += 3) w_zero = w_zero && a.floats[k] == 0.0f;
+          if (w_zero) {
+            std::vector<float> uv;
+            for (size_t k = 0; k < a.floats.size(); ++k) {
+              if (k % 3 != 2) uv.push_back(a.floats[k]);
+            }
+            a.floats = std::move(uv);
+            a.components = 2;
+          }
+        }
         const bool generic = a.semantic == scene::AttributeSemantic::kGeneric;
         const bool kept = target == "dae" || (target == "x3d" && texcoord && a.components <= 4) ||
                           (texcoord && a.components == 2);

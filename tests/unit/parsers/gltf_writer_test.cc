@@ -308,6 +308,54 @@ TEST(GltfWriter, OtherFormatSceneIsConvertedAndValid) {
   EXPECT_TRUE(has("'Viewpoint' dropped"));
 }
 
+// 3ds Max's COLLADA gives texture coordinates as UVW with W = 0: glTF's TEXCOORD_n (VEC2)
+// carries them; a set whose W is not 0 stays an application attribute, and the note says so.
+TEST(GltfWriter, UvwSetWithZeroWIsWrittenAsTexcoord) {
+  scene::Scene s = OtherFormatScene();
+  scene::Mesh& m = s.geometries[0].primitives[0];
+  m.attributes[1].components = 3;
+  m.attributes[1].set = 1;
+  m.attributes[1].floats = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const scene::Attribute uv = m.attributes[1];
+  scene::Attribute uvw = uv;  // a second set with a real W
+  uvw.floats[11] = 0.5f;
+  m.attributes.push_back(uvw);
+  std::string dir = testing::TempDir("gltf_uvw");
+  std::string out = dir + "/uvw.glb";
+  std::vector<std::string> notes;
+  ASSERT_TRUE(WriteGltf(s, out, WriteOptions(), &notes).ok());
+  P25_EXPECT_VALID_GLTF(out);
+  auto b = LoadFile(out);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  const scene::Mesh& r = b->geometries[0].primitives[0];
+  const int t = r.FindAttribute(scene::AttributeSemantic::kTexCoord, 0);
+  ASSERT_GE(t, 0);
+  const scene::Attribute& got = r.attributes[static_cast<size_t>(t)];
+  ASSERT_EQ(got.components, 2);
+  EXPECT_EQ(r.FindAttribute(scene::AttributeSemantic::kTexCoord, 1), -1);
+  // The writer fan-triangulates the quad from its first corner and unwelds: corner by corner,
+  // u and v are the source's first two components.
+  const std::vector<size_t> fan = {0, 1, 2, 0, 2, 3, 4, 5, 6};
+  std::vector<float> want, have;
+  for (size_t c : fan) {
+    const size_t i = size_t(uv.indices[c]);
+    want.push_back(uv.floats[i * 3]);
+    want.push_back(uv.floats[i * 3 + 1]);
+  }
+  for (int32_t v : r.corner_indices) {
+    have.push_back(got.floats[size_t(v) * 2]);
+    have.push_back(got.floats[size_t(v) * 2 + 1]);
+  }
+  EXPECT_EQ(have, want);
+  bool noted_zero_w = false, noted_application = false;
+  for (const std::string& n : notes) {
+    noted_zero_w |= n.find("the third is 0 everywhere") != std::string::npos;
+    noted_application |= n.find("written as application attribute") != std::string::npos;
+  }
+  EXPECT_TRUE(noted_zero_w);
+  EXPECT_TRUE(noted_application);
+}
+
 TEST(GltfWriter, SkinWithSixInfluencesUsesTwoJointSets) {
   scene::Scene s;
   s.nodes.resize(7);

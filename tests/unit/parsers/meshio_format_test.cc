@@ -245,6 +245,41 @@ TEST(ObjFormat, TransformsAreBakedWhenWriting) {
   EXPECT_EQ(Get(m, AttributeSemantic::kNormal).floats[0], 1.0f);  // renormalised
 }
 
+// The OBJ writer takes a mesh's lowest texture-coordinate set whatever its number (COLLADA's
+// set="1"), writes w when some w is not 0, and names in the notes what OBJ cannot carry.
+TEST(ObjFormat, WriterTakesAnyTexcoordSetAndNamesWhatItLeavesOut) {
+  auto s = Parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n", "t.obj");
+  ASSERT_TRUE(s.ok());
+  scene::Mesh& m = s->geometries[0].primitives[0];
+  const size_t t = static_cast<size_t>(m.FindAttribute(AttributeSemantic::kTexCoord));
+  Attribute& uv = m.attributes[t];
+  uv.set = 1;
+  uv.components = 3;
+  uv.floats = {0, 0, 0, 1, 0, 0, 0, 1, 0.5f};
+  Attribute extra;
+  extra.semantic = AttributeSemantic::kGeneric;
+  extra.name = "temperature";
+  extra.components = 1;
+  extra.floats = {1, 2, 3};
+  m.attributes.push_back(extra);
+  std::string mtl;
+  std::vector<std::string> notes;
+  auto text = WriteObjString(*s, "t.mtl", {}, &mtl, &notes);
+  ASSERT_TRUE(text.ok());
+  EXPECT_NE(text->find("vt 0 1 0.5\n"), std::string::npos) << *text;
+  EXPECT_NE(text->find("f 1/1 2/2 3/3\n"), std::string::npos) << *text;
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("'temperature'"), std::string::npos) << notes[0];
+  // All w = 0: two numbers per vt line and nothing to note.
+  m.attributes.pop_back();
+  m.attributes[t].floats[8] = 0;
+  notes.clear();
+  text = WriteObjString(*s, "t.mtl", {}, &mtl, &notes);
+  ASSERT_TRUE(text.ok());
+  EXPECT_NE(text->find("vt 0 1\n"), std::string::npos) << *text;
+  EXPECT_TRUE(notes.empty());
+}
+
 TEST(OffFormat, VariantsAndRoundTrip) {
   const char* cases[] = {
       "OFF\n# comment\n4 2 0\n0 0 0\n1 0 0\n1 1 0  # trailing comment\n0 1 0\n\n3 0 1 2\n"
