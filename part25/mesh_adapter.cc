@@ -176,16 +176,6 @@ std::vector<int> WeldableCornerAttributes(const scene::Mesh& m) {
     if (a.binding != AttributeBinding::kPerCorner || a.is_int) return {};
     out.push_back(static_cast<int>(i));
   }
-  size_t c = 0;
-  for (uint32_t s : m.face_sizes) {
-    if (c + s > m.corner_indices.size()) return {};
-    for (uint32_t i = 0; i < s; ++i) {
-      for (uint32_t j = i + 1; j < s; ++j) {
-        if (m.corner_indices[c + i] == m.corner_indices[c + j]) return {};
-      }
-    }
-    c += s;
-  }
   return out;
 }
 

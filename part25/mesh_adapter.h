@@ -43,8 +43,8 @@ struct AdaptedMesh {
 
 // Fails (kUnsupported) for line and point meshes, faces of fewer than 3 corners, and attributes
 // whose component count the codec cannot carry; kCorruptData for out-of-range indices.
-// With `weld`, a mesh whose only non-per-vertex attributes are per-corner float attributes and
-// none of whose faces repeats a position is adapted welded (AdaptedMesh::welded); any other mesh
+// With `weld`, a mesh whose only non-per-vertex attributes are per-corner float attributes is
+// adapted welded (AdaptedMesh::welded), faces that repeat a position included; any other mesh
 // as without it.
 StatusOr<AdaptedMesh> MeshToArrays(const scene::Mesh& mesh, bool weld = false);
 

@@ -548,8 +548,11 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   P25_ASSIGN_OR_RETURN(scene::Mesh decoded, ArraysToMesh(std::move(decoded_arrays),
                                                          decoded_face_sizes, false, stripped));
   // Each decoded face and corner is an input face and corner: in order when the triangle order
-  // is kept, else found by the input positions of its corners (faces repeat no position, so the
-  // rotation is unique; equal faces are taken in order).
+  // is kept, else found by the input positions of its corners (equal faces are taken in order).
+  // The rotation is the first that matches: unique for a face of distinct positions; a triangle
+  // that repeats one, (a, a, b), is every order of its corners in one rotation or another, and
+  // (a, a, a) matches at every rotation, so any choice is a rotation of the input face. (Polygons
+  // repeating a vertex keep the triangle order, PolygonEdges.)
   const std::vector<uint32_t>& to_input = encode_info.decoded_to_input_vertex;
   std::vector<size_t> input_start(mesh.face_sizes.size() + 1, 0);
   for (size_t f = 0; f < mesh.face_sizes.size(); ++f) {

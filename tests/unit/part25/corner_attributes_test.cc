@@ -538,6 +538,74 @@ TEST(WeldedSample, FlatCubeComesBackWeldedAndSmaller) {
   EXPECT_FALSE(diff.empty());
 }
 
+// Faces that repeat a position (3ds Max's teapot closes its lid and base with triangles
+// (a, a, b)) are welded too: triangles in TFAN's order, found again by their sorted corners;
+// polygons in the kept order (polygon edges cannot say a fan that repeats a vertex).
+TEST(WeldedSample, FacesRepeatingAPositionAreWelded) {
+  for (const bool triangles : {true, false}) {
+    SCOPED_TRACE(triangles ? "triangles" : "polygons");
+    scene::Mesh m = FlatCube();
+    if (triangles) {
+      scene::Mesh t = m;
+      t.face_sizes.clear();
+      t.corner_indices.clear();
+      t.attributes[1].indices.clear();
+      for (size_t f = 0; f < 6; ++f) {
+        const int32_t* q = &m.corner_indices[f * 4];
+        const int32_t tris[2][3] = {{q[0], q[1], q[2]}, {q[0], q[2], q[3]}};
+        for (const auto& tri : tris) {
+          t.face_sizes.push_back(3);
+          for (int k = 0; k < 3; ++k) {
+            t.corner_indices.push_back(tri[k]);
+            t.attributes[1].indices.push_back(int32_t(f));
+          }
+        }
+      }
+      m = t;
+      // Two degenerate triangles: (0, 0, 1) and (6, 6, 6).
+      m.face_sizes.insert(m.face_sizes.end(), {3, 3});
+      m.corner_indices.insert(m.corner_indices.end(), {0, 0, 1, 6, 6, 6});
+      m.attributes[1].indices.insert(m.attributes[1].indices.end(), {2, 4, 0, 3, 1, 5});
+    } else {
+      // A quad repeating vertex 1, and a degenerate triangle.
+      m.face_sizes.insert(m.face_sizes.end(), {4, 3});
+      m.corner_indices.insert(m.corner_indices.end(), {0, 1, 1, 2, 5, 5, 6});
+      std::vector<int32_t>& ni = m.attributes[1].indices;
+      ni.insert(ni.end(), {0, 1, 2, 3, 4, 5, 0});
+    }
+    auto adapted = MeshToArrays(m, true);
+    ASSERT_TRUE(adapted.ok()) << adapted.status().ToString();
+    EXPECT_TRUE(adapted->welded);
+    MeshSampleInfo info;
+    scene::Mesh mine;
+    info.decoded = &mine;
+    auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info, SampleForm::kWelded);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    ASSERT_EQ((*bytes)[info.sc3dmc_bytes + 5] & 8, 8);  // welded
+    auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(mine.corner_indices, back->corner_indices);
+    scene::CompareOptions o;
+    o.allow_face_rotation = true;
+    o.renumbered_connectivity = true;
+    o.any_face_order = true;
+    o.compare_names = false;
+    o.position_tolerance = 0.01;
+    o.normal_tolerance = 0.02;
+    std::vector<std::string> diff;
+    scene::CompareMeshes(m, *back, o, "cube", &diff);
+    EXPECT_TRUE(diff.empty()) << diff[0];
+    // The comparison sees a degenerate face's normal moved to another face.
+    scene::Mesh wrong = *back;
+    std::vector<int32_t>& wi = wrong.attributes[1].indices;
+    const size_t last = wi.size() - 2;
+    std::swap(wi[last], wi[0]);
+    diff.clear();
+    scene::CompareMeshes(m, wrong, o, "cube", &diff);
+    EXPECT_FALSE(diff.empty());
+  }
+}
+
 TEST(WeldedSample, HostileSideInfoFailsCleanly) {
   scene::Mesh m = FlatCube();
   MeshSampleInfo info;
