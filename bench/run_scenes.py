@@ -8,6 +8,10 @@ one SC3DMC stream, plus the corpus meshes (bunny, nefertiti, igea, human_neutral
   * Draco bytes  = p25dec -i SCENE -o scene.glb --embed-textures, then
                    draco_transcoder -i scene.glb -o draco.glb -qp 12 -qt 10 -qn 10 -qc 8
                    (the same scene as one .glb with Draco meshes and the same textures inside);
+  * mesh bytes   = the same meshes alone: p25's SC3DMC samples (with their side info) against
+                   the KHR_draco_mesh_compression buffer views of draco.glb; an attribute of
+                   scene.glb that draco.glb lacks (draco_transcoder drops application
+                   attributes) is named in the table, since Draco then coded less;
   * mesh share   = 1 - (scene description XML + texture bytes) / input bytes: how much of the
                    input is mesh arrays. Scenes with a mesh share of at least 80 % are flagged
                    "mesh-dominated" (the issue's target: >= 50:1 for those at 12-bit positions).
@@ -63,6 +67,41 @@ def gltf_buffer_bytes(path):
     return total
 
 
+def glb_json(path):
+    """The JSON chunk of a .glb, or None."""
+    import struct
+    try:
+        with open(path, "rb") as f:
+            head = f.read(20)
+            if len(head) < 20 or head[:4] != b"glTF":
+                return None
+            length = struct.unpack("<I", head[12:16])[0]
+            return json.loads(f.read(length))
+    except (OSError, ValueError):
+        return None
+
+
+def draco_mesh_bytes(doc):
+    """Bytes of the Draco-compressed buffer views a .glb's primitives name."""
+    views = doc.get("bufferViews", [])
+    used = set()
+    for m in doc.get("meshes", []):
+        for p in m.get("primitives", []):
+            ext = p.get("extensions", {}).get("KHR_draco_mesh_compression")
+            if ext is not None:
+                used.add(ext["bufferView"])
+    return sum(views[i].get("byteLength", 0) for i in used if i < len(views))
+
+
+def dropped_attributes(before, after):
+    """Attribute names of before's primitives that after's same primitives lack."""
+    out = set()
+    for mb, ma in zip(before.get("meshes", []), after.get("meshes", [])):
+        for pb, pa in zip(mb.get("primitives", []), ma.get("primitives", [])):
+            out |= set(pb.get("attributes", {})) - set(pa.get("attributes", {}))
+    return sorted(out)
+
+
 def run(cmd):
     return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -96,6 +135,8 @@ def measure(rel, tools, tmp):
         "meshes": len(sc3dmc),
         "mesh_share": max(0.0, 1.0 - (xml + textures) / input_bytes) if input_bytes else 0.0,
         "draco_bytes": None,
+        "draco_mesh_bytes": None,
+        "draco_dropped": [],
         "draco_error": "",
     }
     row["ratio"] = input_bytes / row["mp4_bytes"]
@@ -114,6 +155,10 @@ def measure(rel, tools, tmp):
         if r.returncode == 0 and os.path.exists(draco):
             row["draco_bytes"] = os.path.getsize(draco)
             row["draco_ratio"] = input_bytes / row["draco_bytes"]
+            before, after = glb_json(glb), glb_json(draco)
+            if before is not None and after is not None:
+                row["draco_mesh_bytes"] = draco_mesh_bytes(after)
+                row["draco_dropped"] = dropped_attributes(before, after)
         else:
             # draco_transcoder prints "Failed <file> <reason>" on stdout.
             msg = (r.stdout + r.stderr).strip().splitlines() or ["failed"]
@@ -127,8 +172,9 @@ def fmt(n):
 
 def markdown(rows, skipped, dominated_only=False):
     lines = [
-        "| scene | meshes | input bytes | mesh share | MP4 bytes | ratio | Draco glb bytes | Draco ratio |",
-        "|---|---|---|---|---|---|---|---|",
+        "| scene | meshes | input bytes | mesh share | MP4 bytes | ratio | Draco glb bytes | Draco ratio "
+        "| mesh bytes: p25 / Draco |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if dominated_only and r["mesh_share"] < MESH_DOMINATED:
@@ -136,9 +182,14 @@ def markdown(rows, skipped, dominated_only=False):
         flag = " **(mesh-dominated)**" if r["mesh_share"] >= MESH_DOMINATED else ""
         draco = fmt(r["draco_bytes"]) if r["draco_bytes"] else "failed: " + r["draco_error"]
         dratio = f"{r['draco_ratio']:.1f}:1" if r["draco_bytes"] else "-"
+        meshes = "-"
+        if r.get("draco_mesh_bytes"):
+            meshes = f"{fmt(r['sc3dmc_bytes'])} / {fmt(r['draco_mesh_bytes'])}"
+            if r["draco_dropped"]:
+                meshes += " (Draco dropped " + ", ".join(r["draco_dropped"]) + ")"
         lines.append(f"| {r['scene']}{flag} | {r['meshes']} | {fmt(r['input_bytes'])} | "
                      f"{100 * r['mesh_share']:.0f} % | {fmt(r['mp4_bytes'])} | {r['ratio']:.1f}:1 | "
-                     f"{draco} | {dratio} |")
+                     f"{draco} | {dratio} | {meshes} |")
     dom = [r for r in rows if r["mesh_share"] >= MESH_DOMINATED]
     lines.append("")
 
@@ -154,6 +205,14 @@ def markdown(rows, skipped, dominated_only=False):
             s += (f"; total MP4 {fmt(sum(r['mp4_bytes'] for r in both))} bytes vs Draco glb "
                   f"{fmt(sum(r['draco_bytes'] for r in both))} bytes over the {len(both)} scenes "
                   f"Draco took")
+        fair = [r for r in both if r.get("draco_mesh_bytes") and not r["draco_dropped"]]
+        if fair:
+            p25m = sum(r["sc3dmc_bytes"] for r in fair)
+            drm = sum(r["draco_mesh_bytes"] for r in fair)
+            wins = sum(1 for r in fair if r["sc3dmc_bytes"] <= r["draco_mesh_bytes"])
+            s += (f"; meshes alone (the {len(fair)} scenes where Draco kept every attribute): "
+                  f"p25 {fmt(p25m)} vs Draco {fmt(drm)} bytes ({drm / p25m:.2f}x), p25 smaller "
+                  f"or equal in {wins}")
         return s
 
     lines.append(summary("all scenes with a mesh stream", rows))
