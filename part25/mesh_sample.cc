@@ -1,6 +1,7 @@
 #include "part25/mesh_sample.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <map>
 
@@ -20,9 +21,12 @@ namespace {
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // Version 2 is written for every sample that is not welded (so that their bytes stay those of
 // the golden streams); version 5 for welded samples (octahedral normal blocks) and samples with
-// polygon edges. Versions 3 (welded, interleaved corner blocks) and 4 (welded, no octahedral
-// blocks) are read, no longer written.
-constexpr uint8_t kVersion = 5;
+// polygon edges; version 6 for welded samples of per-vertex meshes (vertex tuples). Versions 3
+// (welded, interleaved corner blocks) and 4 (welded, no octahedral blocks) are read, no longer
+// written.
+constexpr uint8_t kVersion = 6;  // the latest; every version from 1 is read
+constexpr uint8_t kVersionWelded = 5;
+constexpr uint8_t kVersionVertexTuples = 6;
 constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
@@ -31,15 +35,72 @@ constexpr uint8_t kFlagCodedMap = 1 << 2;  // version 2: the unweld map is in th
 constexpr uint8_t kFlagWelded = 1 << 3;    // version 3: corner-attribute blocks follow
 constexpr uint8_t kFlagSkin = 1 << 4;      // version 4: a skin-influence block ends the sample
 constexpr uint8_t kFlagPolygonEdges = 1 << 5;  // version 5: polygons over reordered triangles
+constexpr uint8_t kFlagVertexTuples = 1 << 6;  // version 6: per-vertex attributes as blocks
 constexpr uint32_t kMaxNameLength = 1024;
 // Coded vertices per position of the unwelded form below which welding is not tried for a mesh
 // of more than kWeldAlwaysTryPositions positions.
-constexpr double kWeldMinTuplesPerPosition = 1.1;
+constexpr double kWeldMinTuplesPerPosition = 1.05;
 constexpr size_t kWeldAlwaysTryPositions = 4096;
 
 }  // namespace
 
 namespace {
+
+// Vertex tuples (flags bit6): `mesh` has per-vertex positions and per-corner value ids in its
+// other attributes; each distinct (position, value ids) tuple of a corner becomes a vertex, in
+// first-use order over the corners, with the position and values of its tuple. A position or a
+// value no corner uses is refused (the encoder writes none).
+Status RebuildVertices(scene::Mesh* mesh, const codec::ByteReader& r) {
+  const int pa = mesh->position_attribute();
+  if (pa < 0) return r.Corrupt("vertex tuples", "a mesh without positions");
+  const size_t corners = mesh->corner_indices.size();
+  const size_t na = mesh->attributes.size();
+  std::vector<std::vector<uint8_t>> used(na);
+  for (size_t i = 0; i < na; ++i) {
+    const scene::Attribute& a = mesh->attributes[i];
+    if (static_cast<int>(i) != pa && a.indices.size() != corners) {
+      return r.Corrupt("vertex tuples", "a block without one value per corner");
+    }
+    used[i].assign(a.count(), 0);
+  }
+  std::map<std::vector<int32_t>, int32_t> ids;
+  std::vector<std::vector<int32_t>> tuples;
+  std::vector<int32_t> corner_vertex(corners);
+  std::vector<int32_t> key(na);
+  for (size_t c = 0; c < corners; ++c) {
+    for (size_t i = 0; i < na; ++i) {
+      const int32_t v =
+          static_cast<int>(i) == pa ? mesh->corner_indices[c] : mesh->attributes[i].indices[c];
+      if (v < 0 || static_cast<size_t>(v) >= used[i].size()) {
+        return r.Corrupt("vertex tuples", "a corner value out of range");
+      }
+      used[i][static_cast<size_t>(v)] = 1;
+      key[i] = v;
+    }
+    auto it = ids.emplace(key, static_cast<int32_t>(tuples.size())).first;
+    if (static_cast<size_t>(it->second) == tuples.size()) tuples.push_back(key);
+    corner_vertex[c] = it->second;
+  }
+  for (size_t i = 0; i < na; ++i) {
+    if (std::find(used[i].begin(), used[i].end(), 0) != used[i].end()) {
+      return r.Corrupt("vertex tuples", static_cast<int>(i) == pa ? "a position no corner uses"
+                                                                  : "a block value no corner uses");
+    }
+  }
+  for (size_t i = 0; i < na; ++i) {
+    scene::Attribute& a = mesh->attributes[i];
+    const size_t dim = static_cast<size_t>(a.components);
+    std::vector<float> values(tuples.size() * dim);
+    for (size_t t = 0; t < tuples.size(); ++t) {
+      std::copy_n(&a.floats[static_cast<size_t>(tuples[t][i]) * dim], dim, &values[t * dim]);
+    }
+    a.floats = std::move(values);
+    a.indices.clear();
+    a.binding = scene::AttributeBinding::kPerVertex;
+  }
+  mesh->corner_indices = std::move(corner_vertex);
+  return Status::Ok();
+}
 
 // The second half of a sample decode: the side info (at byte `sc3dmc_bytes` of `data`) applied to
 // the SC3DMC part's decoded arrays.
@@ -56,13 +117,18 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info version", &version));
   if (version < 1 || version > kVersion) {
     return UnsupportedError("p25 mesh side info version " + std::to_string(version) +
-                            " (this p25 reads 1 to 5)");
+                            " (this p25 reads 1 to " + std::to_string(kVersion) + ")");
   }
   P25_RETURN_IF_ERROR(r.ReadUChar("p25 mesh side info flags", &flags));
   const uint8_t known = kFlagUnwelded | kFlagFaceSizes | (version >= 2 ? kFlagCodedMap : 0) |
                         (version >= 3 ? kFlagWelded : 0) | (version >= 4 ? kFlagSkin : 0) |
-                        (version >= 5 ? kFlagPolygonEdges : 0);
+                        (version >= 5 ? kFlagPolygonEdges : 0) |
+                        (version >= 6 ? kFlagVertexTuples : 0);
   if (flags & ~known) return r.Corrupt("p25 mesh side info flags", "reserved bits set");
+  if ((flags & kFlagVertexTuples) && !(flags & kFlagWelded)) {
+    return r.Corrupt("p25 mesh side info flags", "vertex tuples on a mesh that is not welded");
+  }
+  const bool tuples = (flags & kFlagVertexTuples) != 0;
   if ((flags & kFlagPolygonEdges) && (flags & kFlagFaceSizes)) {
     return r.Corrupt("p25 mesh side info flags", "both face sizes and polygon edges");
   }
@@ -179,11 +245,23 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
       return r.Corrupt("corner attribute descriptor", "not an ascending attribute index");
     }
     const scene::Attribute& a = descriptor.attributes[x];
-    if (a.binding != scene::AttributeBinding::kPerCorner || a.is_int) {
-      return r.Corrupt("corner attribute descriptor", "not a per-corner float attribute");
+    const auto want =
+        tuples ? scene::AttributeBinding::kPerVertex : scene::AttributeBinding::kPerCorner;
+    if (a.binding != want || a.is_int) {
+      return r.Corrupt("corner attribute descriptor", tuples ? "not a per-vertex float attribute"
+                                                             : "not a per-corner float attribute");
     }
   }
   if (slots.empty()) return r.Corrupt("corner attribute count", "a welded mesh without any");
+  if (tuples) {
+    // Every attribute but the positions is a block.
+    const int dpa = descriptor.position_attribute();
+    if (dpa < 0 || slots.size() + 1 != descriptor.attributes.size() ||
+        std::find(slots.begin(), slots.end(), dpa) != slots.end()) {
+      return r.Corrupt("corner attribute descriptor",
+                       "vertex tuples need every attribute but the positions as a block");
+    }
+  }
   P25_ASSIGN_OR_RETURN(scene::Mesh mesh, ArraysToMesh(std::move(arrays), face_sizes, false,
                                                       WithoutAttributes(descriptor, slots)));
   const int pa = mesh.position_attribute();
@@ -210,7 +288,7 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
       a.floats = std::move(block.values);
       a.ints.clear();
       a.indices = std::move(block.corner_values);
-      if (descriptor.attributes[i].indices.empty()) {
+      if (!tuples && descriptor.attributes[i].indices.empty()) {
         // The file gave one value per corner: first-use order over the corners is the identity
         // (every corner new) when it held no repeats; otherwise it keeps the index array.
         bool identity = a.indices.size() * static_cast<size_t>(a.components) == a.floats.size();
@@ -226,6 +304,7 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     }
   }
   mesh.attributes = std::move(attributes);
+  if (tuples) P25_RETURN_IF_ERROR(RebuildVertices(&mesh, r));
   P25_RETURN_IF_ERROR(read_skin(mesh));
   return mesh;
 }
@@ -423,7 +502,7 @@ StatusOr<std::vector<uint8_t>> EncodeUnwelded(const scene::Mesh& mesh, AdaptedMe
     P25_ASSIGN_OR_RETURN(map_block, EncodeUnweldMap(decoded, map.dim, rows));
   }
   codec::ByteWriter w;
-  WriteSideInfoHeader(polygon_edges ? kVersion : kVersionUnwelded,
+  WriteSideInfoHeader(polygon_edges ? kVersionWelded : kVersionUnwelded,
                       static_cast<uint8_t>((adapted.unwelded ? kFlagUnwelded : 0) |
                                            (polygon_edges                ? kFlagPolygonEdges
                                             : adapted.face_sizes.empty() ? 0
@@ -514,9 +593,19 @@ codec::EncodeSettings WeldedSettings(const scene::Mesh& mesh, const std::vector<
 // Version 5, welded: one SC3DMC vertex per position; the per-corner attributes as corner blocks
 // (octahedral normals, geometric texture-coordinate prediction), polygon edges when it has
 // polygons.
+// Vertex tuples (version 6): `mesh` is a per-vertex mesh welded by EncodeVertexTuples; the
+// side info describes `tuples->descriptors` (the per-vertex mesh), no block merges equal values
+// (so that every input vertex comes back), and `tuples->input_corner` receives the input corner
+// of each decoded corner.
+struct VertexTuples {
+  const scene::Mesh* descriptors = nullptr;
+  std::vector<size_t>* input_corner = nullptr;
+};
+
 StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh adapted,
                                             const codec::EncodeSettings& input_settings,
-                                            MeshSampleInfo* info) {
+                                            MeshSampleInfo* info,
+                                            const VertexTuples* tuples = nullptr) {
   codec::EncodeSettings settings = WeldedSettings(mesh, adapted.corner_attributes, input_settings);
   bool polygon_edges = UsePolygonEdges(adapted, settings);
   if (!adapted.face_sizes.empty() && !polygon_edges) settings.keep_triangle_order = true;
@@ -619,12 +708,13 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     layout.position_xyz = &decoded.attributes[static_cast<size_t>(decoded_pa)].floats;
   }
   codec::ByteWriter w;
-  WriteSideInfoHeader(kVersion,
+  WriteSideInfoHeader(tuples ? kVersionVertexTuples : kVersionWelded,
                       static_cast<uint8_t>((polygon_edges                ? kFlagPolygonEdges
                                             : adapted.face_sizes.empty() ? 0
                                                                          : kFlagFaceSizes) |
-                                           kFlagWelded),
-                      mesh, polygon_edges ? std::vector<uint32_t>() : adapted.face_sizes, &w);
+                                           kFlagWelded | (tuples ? kFlagVertexTuples : 0)),
+                      tuples ? *tuples->descriptors : mesh,
+                      polygon_edges ? std::vector<uint32_t>() : adapted.face_sizes, &w);
   w.WriteBytes(edges.data(), edges.size());
   w.WriteUChar(static_cast<uint8_t>(adapted.corner_attributes.size()));
   for (int ai : adapted.corner_attributes) w.WriteUChar(static_cast<uint8_t>(ai));
@@ -640,7 +730,8 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
           a.indices.empty() ? static_cast<int32_t>(input_corner[k]) : a.indices[input_corner[k]];
     }
     CornerEncodeOptions corner_options;
-    corner_options.merge_equal_values = true;  // a welded sample already renumbers the values
+    // A welded sample already renumbers the values; vertex tuples keep every input vertex.
+    corner_options.merge_equal_values = tuples == nullptr;
     corner_options.two_pass = true;            // version >= 4
     corner_options.version5 = true;
     // Unit normals as octahedral coordinates (version 5).
@@ -655,6 +746,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   if (info && info->decoded) {
     P25_ASSIGN_OR_RETURN(*info->decoded, DecodeMeshSample(bytes.data(), bytes.size(), {}));
   }
+  if (tuples && tuples->input_corner) *tuples->input_corner = std::move(input_corner);
   if (info) {
     info->sc3dmc_bytes = sc3dmc_bytes;
     info->side_info_bytes = side.size();
@@ -672,6 +764,92 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   return bytes;
 }
 
+// A mesh whose attributes are all per vertex (glTF's, COLLADA's <vertices> inputs) repeats a
+// position at every seam. Vertex tuples (version 6) weld it: one SC3DMC vertex per distinct
+// position (exact float bits), every other attribute a corner block with one value per input
+// vertex; the decoder gives the vertices back as the distinct tuples. Refused (kUnsupported)
+// for a mesh that does not qualify: a non-polygon mesh, int or indexed attributes, no attribute
+// but the positions, a vertex no face uses, or no position repeated; with `only_if_seamy`
+// also for a mesh of more than kWeldAlwaysTryPositions vertices with fewer than
+// kWeldMinTuplesPerPosition vertices per position (the unwelded form's choice, below).
+StatusOr<std::vector<uint8_t>> EncodeVertexTuples(const scene::Mesh& mesh,
+                                                  const codec::EncodeSettings& settings,
+                                                  MeshSampleInfo* info, bool only_if_seamy) {
+  const int pa = mesh.position_attribute();
+  if (mesh.kind != scene::PrimitiveKind::kPolygons || pa < 0 || mesh.attributes.size() < 2) {
+    return UnsupportedError("vertex tuples: not a polygon mesh with attributes");
+  }
+  const scene::Attribute& pos = mesh.attributes[static_cast<size_t>(pa)];
+  const size_t nv = pos.count();
+  if (pos.components != 3 || pos.is_int || pos.floats.size() != nv * 3) {
+    return UnsupportedError("vertex tuples: positions are not 3 floats");
+  }
+  for (const scene::Attribute& a : mesh.attributes) {
+    if (a.binding != scene::AttributeBinding::kPerVertex || a.is_int || !a.indices.empty() ||
+        a.components < 1 || a.count() != nv ||
+        a.floats.size() != nv * static_cast<size_t>(a.components)) {
+      return UnsupportedError("vertex tuples: an attribute that is not one float set per vertex");
+    }
+  }
+  std::vector<uint8_t> used(nv, 0);
+  for (int32_t v : mesh.corner_indices) {
+    if (v < 0 || static_cast<size_t>(v) >= nv) return CorruptDataError("corner index out of range");
+    used[static_cast<size_t>(v)] = 1;
+  }
+  if (std::find(used.begin(), used.end(), 0) != used.end()) {
+    return UnsupportedError("vertex tuples: a vertex no face uses");
+  }
+  // Positions by their bits (so -0 and 0 stay apart, as the per-vertex form keeps them).
+  std::map<std::array<uint32_t, 3>, int32_t> ids;
+  std::vector<int32_t> position_of(nv);
+  std::vector<float> positions;
+  for (size_t v = 0; v < nv; ++v) {
+    std::array<uint32_t, 3> key;
+    std::memcpy(key.data(), &pos.floats[v * 3], 12);
+    auto it = ids.emplace(key, static_cast<int32_t>(ids.size())).first;
+    if (static_cast<size_t>(it->second) * 3 == positions.size()) {
+      positions.insert(positions.end(), &pos.floats[v * 3], &pos.floats[v * 3] + 3);
+    }
+    position_of[v] = it->second;
+  }
+  if (ids.size() == nv) return UnsupportedError("vertex tuples: no position repeats");
+  if (only_if_seamy && nv > kWeldAlwaysTryPositions &&
+      double(nv) < kWeldMinTuplesPerPosition * double(ids.size())) {
+    return UnsupportedError("vertex tuples: few positions repeat");
+  }
+  scene::Mesh welded = mesh;
+  for (size_t i = 0; i < welded.attributes.size(); ++i) {
+    scene::Attribute& a = welded.attributes[i];
+    if (static_cast<int>(i) == pa) {
+      a.floats = positions;
+      continue;
+    }
+    a.binding = scene::AttributeBinding::kPerCorner;
+    a.indices = mesh.corner_indices;  // the value of a corner is its input vertex's
+  }
+  for (int32_t& c : welded.corner_indices) c = position_of[static_cast<size_t>(c)];
+  P25_ASSIGN_OR_RETURN(AdaptedMesh adapted, MeshToArrays(welded, true));
+  if (!adapted.welded) return UnsupportedError("vertex tuples: the welded mesh does not qualify");
+  std::vector<size_t> input_corner;
+  VertexTuples tuples;
+  tuples.descriptors = &mesh;
+  tuples.input_corner = &input_corner;
+  P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes,
+                       EncodeWelded(welded, std::move(adapted), settings, info, &tuples));
+  if (info) {
+    // The decoder numbers the tuples in first-use order over its corners; no block merges, so
+    // a tuple is an input vertex.
+    info->decoded_position.assign(nv, -1);
+    int32_t next = 0;
+    for (size_t c : input_corner) {
+      int32_t& d = info->decoded_position[static_cast<size_t>(mesh.corner_indices[c])];
+      if (d < 0) d = next++;
+    }
+    info->decoded_positions = static_cast<size_t>(next);
+  }
+  return bytes;
+}
+
 }  // namespace
 
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
@@ -682,7 +860,34 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
                     settings.mode == codec::EncodingMode::kTfan &&
                     settings.flavour == codec::StreamFlavour::kBinary;
   P25_ASSIGN_OR_RETURN(AdaptedMesh welded, MeshToArrays(mesh, weld));
-  if (!welded.welded) return EncodeUnwelded(mesh, std::move(welded), settings, info);
+  if (!welded.welded) {
+    if (!weld) return EncodeUnwelded(mesh, std::move(welded), settings, info);
+    // A per-vertex mesh: vertex tuples when it qualifies and they are smaller (the same
+    // heuristic as below skips them for a large mesh with few seams).
+    scene::Mesh* want = info ? info->decoded : nullptr;
+    MeshSampleInfo tuple_info;
+    scene::Mesh tuple_mesh;
+    tuple_info.decoded = want ? &tuple_mesh : nullptr;
+    auto a = EncodeVertexTuples(mesh, settings, &tuple_info, form != SampleForm::kWelded);
+    if (!a.ok() && a.status().code() != StatusCode::kUnsupported) return a.status();
+    if (a.ok() && form == SampleForm::kWelded) {
+      if (info) {
+        *info = std::move(tuple_info);
+        info->decoded = want;
+        if (want) *want = std::move(tuple_mesh);
+      }
+      return a;
+    }
+    if (!a.ok()) return EncodeUnwelded(mesh, std::move(welded), settings, info);
+    auto b = EncodeUnwelded(mesh, std::move(welded), settings, info);
+    if (!b.ok() || b->size() <= a->size()) return b;
+    if (info) {
+      *info = std::move(tuple_info);
+      info->decoded = want;
+      if (want) *want = std::move(tuple_mesh);
+    }
+    return a;
+  }
   if (form == SampleForm::kWelded) return EncodeWelded(mesh, std::move(welded), settings, info);
   P25_ASSIGN_OR_RETURN(AdaptedMesh unwelded, MeshToArrays(mesh, false));
   // Welding pays when positions repeat in many corner tuples. A large mesh below

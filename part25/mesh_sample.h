@@ -56,7 +56,10 @@ struct MeshSampleInfo {
 // travels as an SC3DMC int attribute), without it positions and indexed values come back renumbered
 // in first-use order (the map is coded in the side info, much smaller). Which form EncodeMeshSample
 // writes for a mesh with per-corner attributes (docs/bitstream.md §2.1, §2.3): the smaller of the
-// two, or one of them (the welded one only when the mesh qualifies, else the unwelded one).
+// two, or one of them (the welded one only when the mesh qualifies, else the unwelded one). A
+// mesh whose attributes are all per vertex and whose positions repeat (glTF's seams) has the same
+// choice: per vertex, or welded by position as vertex tuples (§2.6, version 6), which give every
+// input vertex back (renumbered; MeshSampleInfo::decoded_position says where each went).
 enum class SampleForm { kSmallest, kUnwelded, kWelded };
 
 StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,

@@ -606,6 +606,157 @@ TEST(WeldedSample, FacesRepeatingAPositionAreWelded) {
   }
 }
 
+// The flat cube as glTF gives it: 24 vertices (one per corner of each quad, positions
+// repeated), per-vertex normals and texture coordinates; plus, with `twin`, a vertex equal to
+// vertex 0 in every attribute but used by another face (its identity must survive).
+scene::Mesh PerVertexCube(bool twin) {
+  const scene::Mesh cube = FlatCube();
+  scene::Mesh m;
+  m.kind = scene::PrimitiveKind::kPolygons;
+  scene::Attribute pos = cube.attributes[0], nrm = cube.attributes[1], uv;
+  pos.floats.clear();
+  nrm.floats.clear();
+  nrm.binding = scene::AttributeBinding::kPerVertex;
+  nrm.indices.clear();
+  uv.semantic = scene::AttributeSemantic::kTexCoord;
+  uv.components = 2;
+  const float corner_uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (size_t c = 0; c < cube.corner_indices.size(); ++c) {
+    const size_t p = size_t(cube.corner_indices[c]), n = size_t(cube.attributes[1].indices[c]);
+    pos.floats.insert(pos.floats.end(), &cube.attributes[0].floats[p * 3],
+                      &cube.attributes[0].floats[p * 3] + 3);
+    nrm.floats.insert(nrm.floats.end(), &cube.attributes[1].floats[n * 3],
+                      &cube.attributes[1].floats[n * 3] + 3);
+    uv.floats.insert(uv.floats.end(), corner_uv[c % 4], corner_uv[c % 4] + 2);
+    m.corner_indices.push_back(int32_t(c));
+  }
+  m.face_sizes = cube.face_sizes;
+  if (twin) {
+    // A triangle over vertex 0's twin (24) and two new vertices off the cube.
+    const float extra[3][3] = {{0, 0, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    for (int k = 0; k < 3; ++k) {
+      pos.floats.insert(pos.floats.end(), extra[k], extra[k] + 3);
+      nrm.floats.insert(nrm.floats.end(), &nrm.floats[0], &nrm.floats[0] + 3);
+      uv.floats.insert(uv.floats.end(), &uv.floats[0], &uv.floats[0] + 2);
+    }
+    m.face_sizes.push_back(3);
+    m.corner_indices.insert(m.corner_indices.end(), {24, 26, 25});
+  }
+  m.attributes = {pos, nrm, uv};
+  return m;
+}
+
+// Per-vertex meshes whose positions repeat weld as vertex tuples (version 6): every input
+// vertex comes back, per vertex, with its position and values, and the sample is smaller.
+TEST(WeldedSample, PerVertexMeshComesBackAsItsVertices) {
+  for (const bool twin : {false, true}) {
+    SCOPED_TRACE(twin ? "with a twin vertex" : "cube");
+    const scene::Mesh m = PerVertexCube(twin);
+    scene::Mesh mine;
+    MeshSampleInfo info;
+    info.decoded = &mine;
+    auto bytes = EncodeMeshSample(m, codec::EncodeSettings(), &info);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    const std::vector<uint8_t>& b = *bytes;
+    const size_t side = info.sc3dmc_bytes;
+    ASSERT_EQ(b[side + 4], 6);
+    ASSERT_EQ(b[side + 5] & (8 | 64), 8 | 64);  // welded, vertex tuples
+    auto per_vertex = EncodeMeshSample(m, codec::EncodeSettings(), nullptr, SampleForm::kUnwelded);
+    ASSERT_TRUE(per_vertex.ok());
+    EXPECT_LT(b.size(), per_vertex->size());
+    auto back = DecodeMeshSample(b.data(), b.size(), DecodeLimits());
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->corner_indices, mine.corner_indices);
+    ASSERT_EQ(back->vertex_count(), m.vertex_count());
+    for (const scene::Attribute& a : back->attributes) {
+      EXPECT_EQ(a.binding, scene::AttributeBinding::kPerVertex);
+      EXPECT_TRUE(a.indices.empty());
+      EXPECT_EQ(a.count(), m.vertex_count());
+    }
+    scene::CompareOptions o;
+    o.allow_face_rotation = true;
+    o.renumbered_connectivity = true;
+    o.any_face_order = true;
+    o.compare_names = false;
+    o.position_tolerance = 0.01;
+    o.normal_tolerance = 0.02;
+    o.attribute_tolerance = 0.01;
+    std::vector<std::string> diff;
+    scene::CompareMeshes(m, *back, o, "cube", &diff);
+    EXPECT_TRUE(diff.empty()) << diff[0];
+    // Where each input vertex went: its decoded vertex has its position and values.
+    ASSERT_EQ(info.decoded_positions, m.vertex_count());
+    std::vector<int> hits(m.vertex_count(), 0);
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      const int32_t d = info.decoded_position[v];
+      ASSERT_GE(d, 0);
+      ++hits[size_t(d)];
+      for (size_t ai = 0; ai < 3; ++ai) {
+        const size_t dim = size_t(m.attributes[ai].components);
+        for (size_t k = 0; k < dim; ++k) {
+          EXPECT_NEAR(back->attributes[ai].floats[size_t(d) * dim + k],
+                      m.attributes[ai].floats[v * dim + k], 0.01)
+              << "vertex " << v << " attribute " << ai;
+        }
+      }
+    }
+    EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), std::ptrdiff_t(m.vertex_count()));
+    // The comparison can fail: give a corner another vertex with the same position.
+    scene::Mesh wrong = *back;
+    const int32_t c0 = wrong.corner_indices[0];
+    for (size_t c = 1; c < wrong.corner_indices.size(); ++c) {
+      const int32_t v = wrong.corner_indices[c];
+      if (v != c0 && std::equal(&wrong.attributes[0].floats[size_t(v) * 3],
+                                &wrong.attributes[0].floats[size_t(v) * 3] + 3,
+                                &wrong.attributes[0].floats[size_t(c0) * 3])) {
+        wrong.corner_indices[0] = v;
+        break;
+      }
+    }
+    ASSERT_NE(wrong.corner_indices[0], c0);
+    diff.clear();
+    scene::CompareMeshes(m, wrong, o, "cube", &diff);
+    EXPECT_FALSE(diff.empty());
+    // Hostile: every truncation, the flag without welding or before version 6, a block
+    // descriptor that is per corner, and every flipped byte fail cleanly.
+    for (size_t n = 0; n < b.size(); ++n) {
+      EXPECT_FALSE(DecodeMeshSample(b.data(), n, DecodeLimits()).ok()) << n;
+    }
+    auto with = [&](size_t at, uint8_t value) {
+      std::vector<uint8_t> x = b;
+      x[at] = value;
+      return DecodeMeshSample(x.data(), x.size(), DecodeLimits()).status();
+    };
+    EXPECT_EQ(with(side + 4, 5).code(), StatusCode::kCorruptData);
+    EXPECT_EQ(with(side + 5, uint8_t(b[side + 5] & ~8)).code(), StatusCode::kCorruptData);
+    // Attribute 1's binding byte (magic, version, flags, count; then 5 bytes and a name each).
+    size_t at = side + 10;
+    at += 5 + 4 + m.attributes[0].name.size();
+    EXPECT_EQ(with(at + 3, uint8_t(scene::AttributeBinding::kPerCorner)).code(),
+              StatusCode::kCorruptData);
+    for (size_t k = side; k < b.size(); ++k) {
+      for (uint8_t flip : {0x01, 0x40, 0xff}) {
+        auto st = with(k, uint8_t(b[k] ^ flip));
+        if (!st.ok()) {
+          EXPECT_FALSE(st.message().empty());
+        }
+      }
+    }
+  }
+  // A vertex no face uses keeps the per-vertex form.
+  scene::Mesh unused = PerVertexCube(false);
+  for (scene::Attribute& a : unused.attributes) {
+    a.floats.insert(a.floats.end(), a.floats.begin(), a.floats.begin() + a.components);
+  }
+  MeshSampleInfo info;
+  auto bytes = EncodeMeshSample(unused, codec::EncodeSettings(), &info);
+  ASSERT_TRUE(bytes.ok());
+  EXPECT_EQ((*bytes)[info.sc3dmc_bytes + 5] & 64, 0);
+  auto back = DecodeMeshSample(bytes->data(), bytes->size(), DecodeLimits());
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->vertex_count(), unused.vertex_count());
+}
+
 TEST(WeldedSample, HostileSideInfoFailsCleanly) {
   scene::Mesh m = FlatCube();
   MeshSampleInfo info;
@@ -625,11 +776,13 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
     x[at] = value;
     return DecodeMeshSample(x.data(), x.size(), DecodeLimits()).status();
   };
-  // Version 2 does not know bit3, version 4 not bit5, version 6 is unknown; welded and unwelded
-  // together; face sizes and polygon edges together; flip every byte of the side info.
-  EXPECT_EQ(with(side + 4, 6).code(), StatusCode::kUnsupported);
+  // Version 2 does not know bit3, version 4 not bit5, version 5 not bit6, version 7 is unknown;
+  // welded and unwelded together; face sizes and polygon edges together; flip every byte of the
+  // side info.
+  EXPECT_EQ(with(side + 4, 7).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 4, 2).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 4, 4).code(), StatusCode::kCorruptData);
+  EXPECT_EQ(with(side + 5, b[side + 5] | 64).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 5, b[side + 5] | 2).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 5, b[side + 5] | 1).code(), StatusCode::kCorruptData);
   for (size_t at = side; at < b.size(); ++at) {
