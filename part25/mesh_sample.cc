@@ -28,6 +28,7 @@ constexpr uint8_t kVersion = 6;  // the latest; every version from 1 is read
 constexpr uint8_t kVersionWelded = 5;
 constexpr uint8_t kVersionVertexTuples = 6;
 constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
+constexpr uint8_t kVersionSkinCopies = 6;  // ... whose positions may copy a neighbour's
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
@@ -219,7 +220,14 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
     if (flags & kFlagSkin) {
       const int pa = mesh.position_attribute();
       const size_t positions = pa < 0 ? 0 : mesh.attributes[static_cast<size_t>(pa)].count();
-      P25_ASSIGN_OR_RETURN(SkinInfluences s, DecodeSkinInfluences(positions, limits, &r));
+      // Version 6 may copy a neighbour's influences: the decoded mesh's neighbour table.
+      PositionNeighbours nb;
+      if (version >= kVersionSkinCopies) {
+        nb = MeshNeighbours(mesh.face_sizes, mesh.corner_indices, positions);
+      }
+      P25_ASSIGN_OR_RETURN(SkinInfluences s,
+                           DecodeSkinInfluences(positions, limits, &r,
+                                                version >= kVersionSkinCopies ? &nb : nullptr));
       if (influences) *influences = std::move(s);
     }
     if (r.remaining() != 0) {
@@ -336,10 +344,20 @@ Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
       ((*sample)[side + 5] & kFlagSkin)) {
     return InvalidArgumentError("p25 mesh sample: no side info to add skin influences to");
   }
+  // The decoded mesh's neighbours, for copies (version 6).
+  P25_ASSIGN_OR_RETURN(scene::Mesh decoded, DecodeMeshSample(sample->data(), sample->size(), {}));
+  const int pa = decoded.position_attribute();
+  const size_t positions = pa < 0 ? 0 : decoded.attributes[static_cast<size_t>(pa)].count();
+  if (positions != influences->counts.size()) {
+    return InvalidArgumentError("p25 mesh sample: skin influences for another position count");
+  }
+  const PositionNeighbours nb =
+      MeshNeighbours(decoded.face_sizes, decoded.corner_indices, positions);
   codec::ByteWriter w;
-  P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w));
-  // The flag needs version 4; the rest reads the same.
-  (*sample)[side + 4] = std::max((*sample)[side + 4], kVersionSkin);
+  bool copies = false;
+  P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w, &nb, &copies));
+  // The flag needs version 4, copies version 6; the rest reads the same.
+  (*sample)[side + 4] = std::max((*sample)[side + 4], copies ? kVersionSkinCopies : kVersionSkin);
   (*sample)[side + 5] |= kFlagSkin;
   sample->insert(sample->end(), w.bytes().begin(), w.bytes().end());
   return Status::Ok();

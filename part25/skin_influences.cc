@@ -22,15 +22,20 @@ constexpr uint32_t kSlotContexts = 4;   // min(influence index within the positi
 constexpr uint32_t kWeightEscape = 32;  // AC/EGC threshold of the weight residuals
 constexpr uint32_t kMaxJoints = 1u << 20;
 constexpr uint8_t kFlagSumToOne = 1;  // a position's last weight is predicted by 1 - the others
+constexpr uint8_t kFlagCopies = 2;    // version 6: a position may copy a decoded neighbour's
+constexpr uint32_t kCopyCandidates = 4;  // distinct neighbour lists a position may copy
 
 uint64_t ZigZag(int64_t v) { return v >= 0 ? uint64_t(v) << 1 : ((uint64_t(-(v + 1)) << 1) | 1); }
 int64_t UnZigZag(uint64_t u) { return (u & 1) ? -int64_t(u >> 1) - 1 : int64_t(u >> 1); }
 
 struct Models {
   Models()
-      : count(kCountContexts, AdaptiveDataModel(kCountEscape + 2)),
+      : copy(kCopyCandidates, AdaptiveDataModel(kCopyCandidates + 1)),
+        count(kCountContexts, AdaptiveDataModel(kCountEscape + 2)),
         joint(kSlotContexts, AdaptiveDataModel(kRecentJoints + 1)),
         weight(2 * kSlotContexts + 1, AdaptiveDataModel(kWeightEscape + 2)) {}
+  // Context: the number of candidates - 1; symbol 0 codes the position, k copies candidate k.
+  std::vector<AdaptiveDataModel> copy;
   std::vector<AdaptiveDataModel> count;
   AdaptiveBitModel count_unary;
   std::vector<AdaptiveDataModel> joint;
@@ -101,20 +106,106 @@ struct WeightGrid {
   }
 };
 
+// The influence lists decoded so far: position p's are entries [start[p], start[p] + counts[p])
+// of joints and q.
+struct Decoded {
+  const std::vector<size_t>& start;
+  const std::vector<uint32_t>& counts;
+  const std::vector<int32_t>& joints;
+  const std::vector<int64_t>& q;
+  bool Same(size_t a, size_t b) const {
+    const auto j = joints.begin();
+    const auto w = q.begin();
+    const ptrdiff_t sa = ptrdiff_t(start[a]), sb = ptrdiff_t(start[b]), n = ptrdiff_t(counts[a]);
+    return counts[a] == counts[b] && std::equal(j + sa, j + sa + n, j + sb) &&
+           std::equal(w + sa, w + sa + n, w + sb);
+  }
+};
+
+// Position v's copy candidates: its neighbours decoded before it, most recent first, one per
+// distinct influence list, at most kCopyCandidates.
+void CopyCandidates(const PositionNeighbours& nb, size_t v, const Decoded& d,
+                    std::vector<uint32_t>* out) {
+  out->clear();
+  if (v + 1 >= nb.start.size()) return;
+  for (uint32_t k = nb.start[v]; k < nb.start[v + 1] && out->size() < kCopyCandidates; ++k) {
+    const uint32_t q = nb.list[k];
+    if (q >= v) continue;
+    bool seen = false;
+    for (uint32_t c : *out) seen = seen || d.Same(c, q);
+    if (!seen) out->push_back(q);
+  }
+}
+
 }  // namespace
+
+PositionNeighbours MeshNeighbours(const std::vector<uint32_t>& face_sizes,
+                                  const std::vector<int32_t>& corners, size_t positions) {
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  size_t first = 0;
+  for (uint32_t n : face_sizes) {
+    if (first + n > corners.size()) break;
+    for (uint32_t k = 0; k < n; ++k) {
+      const int32_t a = corners[first + k], b = corners[first + (k + 1) % n];
+      if (a == b || a < 0 || b < 0 || size_t(a) >= positions || size_t(b) >= positions) continue;
+      edges.push_back({uint32_t(a), uint32_t(b)});
+      edges.push_back({uint32_t(b), uint32_t(a)});
+    }
+    first += n;
+  }
+  // By position, neighbours descending, no repeats.
+  std::sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first < y.first : x.second > y.second;
+  });
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  PositionNeighbours nb;
+  nb.start.assign(positions + 1, 0);
+  nb.list.reserve(edges.size());
+  for (const auto& e : edges) {
+    ++nb.start[e.first + 1];
+    nb.list.push_back(e.second);
+  }
+  for (size_t p = 0; p < positions; ++p) nb.start[p + 1] += nb.start[p];
+  return nb;
+}
 
 namespace {
 
 // The arithmetic-coded payload of `s` with its weights quantized as `q`.
 std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<int64_t>& q,
-                                   const WeightGrid& grid, bool sum_to_one) {
+                                   const WeightGrid& grid, bool sum_to_one,
+                                   const PositionNeighbours* nb) {
   codec::ArithmeticEncoder ac;
   Models m;
   RecentJoints recent;
   Previous prev, cur;
   uint32_t prev_count = 0;
   size_t k = 0;
-  for (uint32_t c : s.counts) {
+  std::vector<size_t> start(s.counts.size());
+  for (size_t v = 0, at = 0; v < s.counts.size(); at += s.counts[v], ++v) start[v] = at;
+  const Decoded d{start, s.counts, s.joints, q};
+  std::vector<uint32_t> candidates;
+  for (size_t v = 0; v < s.counts.size(); ++v) {
+    const uint32_t c = s.counts[v];
+    if (nb) {
+      CopyCandidates(*nb, v, d, &candidates);
+      if (!candidates.empty()) {
+        uint32_t pick = 0;
+        for (size_t i = 0; i < candidates.size() && !pick; ++i) {
+          if (d.Same(candidates[i], v)) pick = uint32_t(i) + 1;
+        }
+        ac.EncodeSymbol(pick, m.copy[candidates.size() - 1]);
+        if (pick) {
+          cur.joints.assign(s.joints.begin() + ptrdiff_t(k), s.joints.begin() + ptrdiff_t(k + c));
+          cur.weights.assign(q.begin() + ptrdiff_t(k), q.begin() + ptrdiff_t(k + c));
+          for (int32_t j : cur.joints) recent.Use(j);
+          k += c;
+          std::swap(prev, cur);
+          prev_count = c;
+          continue;
+        }
+      }
+    }
     codec::EncodeUIntAcEgc(ac, m.count[std::min<uint32_t>(prev_count, kCountContexts - 1)],
                            m.count_unary, kCountEscape, c);
     cur.joints.clear();
@@ -146,11 +237,13 @@ std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<in
 
 }  // namespace
 
-Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter* w) {
+Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter* w,
+                            const PositionNeighbours* neighbours, bool* copies) {
   uint64_t total = 0;
   for (uint32_t c : s->counts) total += c;
   if (bits > 31 || total != s->joints.size() || total != s->weights.size() ||
-      s->joint_count > kMaxJoints || total > 0xFFFFFFFFu) {
+      s->joint_count > kMaxJoints || total > 0xFFFFFFFFu ||
+      (neighbours && neighbours->start.size() != s->counts.size() + 1)) {
     return InvalidArgumentError("skin influences: inconsistent input");
   }
   for (int32_t j : s->joints) {
@@ -170,15 +263,24 @@ Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter*
   const WeightGrid grid{bits, mn, mx};
   // Normalized skins (weights summing to one) code their last weights almost for free; others
   // (the Khronos 4-influence test skin sums to 0.54-1) do better without: the smaller is kept.
-  std::vector<uint8_t> payload = EncodePayload(*s, q, grid, false);
-  std::vector<uint8_t> summed = EncodePayload(*s, q, grid, true);
-  const bool sum_to_one = summed.size() < payload.size();
-  if (sum_to_one) payload = std::move(summed);
+  // With the mesh's neighbours, copies of a neighbour's list too: the smallest of the four.
+  std::vector<uint8_t> payload;
+  uint8_t flags = 0;
+  for (const uint8_t f : {0, 1, 2, 3}) {
+    if ((f & kFlagCopies) && !neighbours) continue;
+    std::vector<uint8_t> p =
+        EncodePayload(*s, q, grid, f & kFlagSumToOne, (f & kFlagCopies) ? neighbours : nullptr);
+    if (f == 0 || p.size() < payload.size()) {
+      payload = std::move(p);
+      flags = f;
+    }
+  }
+  if (copies) *copies = (flags & kFlagCopies) != 0;
 
   w->WriteUInt32(s->joint_count);
   w->WriteUInt32(uint32_t(total));
   w->WriteUChar(uint8_t(bits));
-  w->WriteUChar(sum_to_one ? kFlagSumToOne : 0);
+  w->WriteUChar(flags);
   if (bits > 0) {
     w->WriteFloat32(mn);
     w->WriteFloat32(mx);
@@ -190,7 +292,8 @@ Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter*
 }
 
 StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimits& limits,
-                                              codec::ByteReader* r) {
+                                              codec::ByteReader* r,
+                                              const PositionNeighbours* neighbours) {
   SkinInfluences s;
   uint32_t total = 0;
   uint8_t bits = 0;
@@ -205,8 +308,14 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
   if (bits > 31) return r->Corrupt("skin influences weight bits", "above 31");
   uint8_t flags = 0;
   P25_RETURN_IF_ERROR(r->ReadUChar("skin influences flags", &flags));
-  if (flags & ~kFlagSumToOne) return r->Corrupt("skin influences flags", "reserved bits set");
+  if (flags & ~(kFlagSumToOne | kFlagCopies)) {
+    return r->Corrupt("skin influences flags", "reserved bits set");
+  }
   const bool sum_to_one = flags & kFlagSumToOne;
+  const bool copies = flags & kFlagCopies;
+  if (copies && (!neighbours || neighbours->start.size() != positions + 1)) {
+    return r->Corrupt("skin influences flags", "neighbour copies in a sample before version 6");
+  }
   float mn = 0, mx = 0;
   if (bits > 0) {
     P25_RETURN_IF_ERROR(r->ReadFloat32("skin influences weight min", &mn));
@@ -234,7 +343,46 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
   s.counts.resize(positions);
   uint32_t prev_count = 0;
   uint64_t decoded = 0;
+  std::vector<size_t> start(copies ? positions : 0);
+  const Decoded d{start, s.counts, s.joints, q};  // the candidates' lists (with copies)
+  std::vector<uint32_t> candidates;
   for (size_t v = 0; v < positions; ++v) {
+    if (copies) {
+      start[v] = s.joints.size();
+      CopyCandidates(*neighbours, v, d, &candidates);
+      if (!candidates.empty()) {
+        const uint32_t pick = ac.DecodeSymbol(m.copy[candidates.size() - 1]);
+        if (pick > candidates.size()) {
+          return r->Corrupt("skin influences", "position " + std::to_string(v) +
+                                                   ": a copy of candidate " + std::to_string(pick) +
+                                                   " of " + std::to_string(candidates.size()));
+        }
+        if (pick) {
+          const uint32_t from = candidates[pick - 1];
+          const uint32_t c = s.counts[from];
+          if (c > uint64_t(total) - decoded) {
+            return r->Corrupt("skin influences", "position " + std::to_string(v) +
+                                                     " has more influences than the total");
+          }
+          s.counts[v] = c;
+          cur.joints.clear();
+          cur.weights.clear();
+          for (uint32_t i = 0; i < c; ++i) {
+            const int32_t joint = s.joints[start[from] + i];
+            const int64_t x = q[start[from] + i];
+            recent.Use(joint);
+            s.joints.push_back(joint);
+            q.push_back(x);
+            cur.joints.push_back(joint);
+            cur.weights.push_back(x);
+          }
+          decoded += c;
+          std::swap(prev, cur);
+          prev_count = c;
+          continue;
+        }
+      }
+    }
     uint64_t c = 0;
     if (!codec::DecodeUIntAcEgc(ac, m.count[std::min<uint32_t>(prev_count, kCountContexts - 1)],
                                 m.count_unary, 0, kCountEscape, &c) ||

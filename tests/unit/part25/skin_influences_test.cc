@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -110,6 +111,96 @@ TEST(SkinInfluences, HostileBlocksFailCleanly) {
   DecodeLimits tight;
   tight.max_array_elements = 1 << 20;
   EXPECT_EQ(DecodeSkinInfluences(300, tight, &rh).status().code(), StatusCode::kResourceLimit);
+}
+
+// A ring-by-ring tube as the Khronos long tube is: `rings` rings of `around` positions, every
+// position of a ring with the same influences (the ring's joints and weights); faces are quads
+// between neighbouring rings, positions numbered ring by ring.
+struct Tube {
+  SkinInfluences skin;
+  std::vector<uint32_t> face_sizes;
+  std::vector<int32_t> corners;
+};
+
+Tube RingTube(uint32_t rings, uint32_t around) {
+  Tube t;
+  t.skin.joint_count = 8;
+  for (uint32_t r = 0; r < rings; ++r) {
+    const double u = double(r) / (rings - 1) * 7;
+    const int32_t j = std::min<int32_t>(int32_t(u), 6);
+    for (uint32_t a = 0; a < around; ++a) {
+      t.skin.counts.push_back(2);
+      t.skin.joints.insert(t.skin.joints.end(), {j, j + 1});
+      t.skin.weights.insert(t.skin.weights.end(), {float(1 - (u - j)), float(u - j)});
+    }
+  }
+  for (uint32_t r = 0; r + 1 < rings; ++r) {
+    for (uint32_t a = 0; a < around; ++a) {
+      const int32_t p = int32_t(r * around + a), q = int32_t(r * around + (a + 1) % around);
+      t.face_sizes.push_back(4);
+      t.corners.insert(t.corners.end(), {p, q, q + int32_t(around), p + int32_t(around)});
+    }
+  }
+  return t;
+}
+
+TEST(SkinInfluences, NeighbourCopiesMakeRingsCheapAndFailCleanly) {
+  const Tube t = RingTube(60, 24);
+  const size_t n = t.skin.counts.size();
+  const PositionNeighbours nb = MeshNeighbours(t.face_sizes, t.corners, n);
+  ASSERT_EQ(nb.start.size(), n + 1);
+  // Position 25 (ring 1) touches 24, 26, 1 and 49, descending.
+  EXPECT_EQ(std::vector<uint32_t>(nb.list.begin() + nb.start[25], nb.list.begin() + nb.start[26]),
+            (std::vector<uint32_t>{49, 26, 24, 1}));
+  SkinInfluences plain = t.skin, copied = t.skin;
+  codec::ByteWriter wp, wc;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &plain, &wp).ok());
+  bool copies = false;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &copied, &wc, &nb, &copies).ok());
+  EXPECT_TRUE(copies);
+  EXPECT_LT(wc.size() * 3, wp.size() * 2) << wc.size() << " " << wp.size();
+  const std::vector<uint8_t> good = wc.bytes();
+  codec::ByteReader r(good.data(), good.size());
+  auto back = DecodeSkinInfluences(n, DecodeLimits(), &r, &nb);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->counts, t.skin.counts);
+  EXPECT_EQ(back->joints, t.skin.joints);
+  EXPECT_EQ(back->weights, copied.weights);
+  // Without the table (a sample older than version 6) the flag is refused.
+  codec::ByteReader r0(good.data(), good.size());
+  EXPECT_EQ(DecodeSkinInfluences(n, DecodeLimits(), &r0).status().code(), StatusCode::kCorruptData);
+  // Another mesh's table decodes to other influences or fails, never out of range.
+  const Tube other = RingTube(60, 24);
+  std::vector<int32_t> shuffled = other.corners;
+  std::mt19937 rng(5);
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  const PositionNeighbours wrong = MeshNeighbours(other.face_sizes, shuffled, n);
+  for (size_t len = 0; len <= good.size(); ++len) {
+    codec::ByteReader rl(good.data(), len);
+    auto b = DecodeSkinInfluences(n, DecodeLimits(), &rl, len == good.size() ? &wrong : &nb);
+    if (len < good.size()) {
+      EXPECT_FALSE(b.ok()) << len;
+    } else if (b.ok()) {
+      for (int32_t j : b->joints) ASSERT_LT(j, 8);
+    }
+  }
+  int decoded = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    for (int k = 0; k < 1 + trial % 3; ++k) bad[rng() % bad.size()] ^= uint8_t(1 + rng() % 255);
+    codec::ByteReader rb(bad.data(), bad.size());
+    auto b = DecodeSkinInfluences(n, DecodeLimits(), &rb, &nb);
+    if (!b.ok()) {
+      EXPECT_FALSE(b.status().message().empty());
+      continue;
+    }
+    ++decoded;
+    size_t total = 0;
+    for (uint32_t c : b->counts) total += c;
+    ASSERT_EQ(total, b->joints.size());
+    ASSERT_EQ(total, b->weights.size());
+  }
+  EXPECT_LT(decoded, 2000);
 }
 
 }  // namespace
