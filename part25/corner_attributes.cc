@@ -187,6 +187,70 @@ void UvCorners(const CornerLayout& layout, const std::vector<int32_t>& corner_va
   }
 }
 
+// Version 6, for each value id (< count) UvCorners left without a triangle (at[id] < 0): a
+// corner c of the value, in corner order, whose face has a corner a' with a smaller value id
+// at another position, first in face order after c; then a corner a of that value a' (corner
+// order) whose face has a corner b with a smaller id than id at a third position, first in face
+// order after a. Then c is predicted from a and b as from a triangle (UvPrediction): at = c,
+// prev = a, next = b. At most kFallbackCorners corners of each value are looked at.
+constexpr size_t kFallbackCorners = 8;
+
+void UvFallbackCorners(const CornerLayout& layout, const std::vector<int32_t>& corner_values,
+                       size_t count, std::vector<int64_t>* at, std::vector<int64_t>* prev,
+                       std::vector<int64_t>* next) {
+  const size_t corners = corner_values.size();
+  // Each corner's face (first corner, size), and each value's corners in corner order.
+  std::vector<size_t> face_first(corners), face_size(corners);
+  size_t first = 0;
+  for (uint32_t n : *layout.face_sizes) {
+    for (uint32_t k = 0; k < n && first + k < corners; ++k) {
+      face_first[first + k] = first;
+      face_size[first + k] = n;
+    }
+    first += n;
+  }
+  std::vector<uint32_t> start(count + 1, 0);
+  for (int32_t v : corner_values) {
+    if (v >= 0 && size_t(v) < count) ++start[size_t(v) + 1];
+  }
+  for (size_t v = 0; v < count; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> of(start[count]);
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (size_t c = 0; c < corners; ++c) {
+    const int32_t v = corner_values[c];
+    if (v >= 0 && size_t(v) < count) of[fill[size_t(v)]++] = uint32_t(c);
+  }
+  const std::vector<int32_t>& pos = *layout.corner_positions;
+  for (size_t id = 0; id < count; ++id) {
+    if ((*at)[id] >= 0) continue;
+    bool found = false;
+    for (uint32_t i = start[id]; i < start[id + 1] && i < start[id] + kFallbackCorners && !found;
+         ++i) {
+      const size_t c = of[i];
+      const size_t f = face_first[c], n = face_size[c];
+      for (size_t k = 1; k < n && !found; ++k) {
+        const size_t a1 = f + (c - f + k) % n;
+        const int32_t va = corner_values[a1];
+        if (va < 0 || size_t(va) >= id || pos[a1] == pos[c]) continue;
+        for (uint32_t j = start[size_t(va)];
+             j < start[size_t(va) + 1] && j < start[size_t(va)] + kFallbackCorners && !found; ++j) {
+          const size_t a = of[j];
+          const size_t g = face_first[a], m = face_size[a];
+          for (size_t l = 1; l < m && !found; ++l) {
+            const size_t b = g + (a - g + l) % m;
+            const int32_t vb = corner_values[b];
+            if (vb < 0 || size_t(vb) >= id || pos[b] == pos[a] || pos[b] == pos[c]) continue;
+            (*at)[id] = int64_t(c);
+            (*prev)[id] = int64_t(a);
+            (*next)[id] = int64_t(b);
+            found = true;
+          }
+        }
+      }
+    }
+  }
+}
+
 // The geometric prediction of corner c's 2-component value from corners a and b of its face
 // (their values `ua`, `ub` decoded): c's position projected on the edge a-b gives the point
 // along ua-ub, and the distance off the edge, scaled by |ub - ua| / |pb - pa|, goes
@@ -489,7 +553,17 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
     GroupNormals(layout, corner_ids, count, bits, mn.data(), mx.data(), oct, &group, &has_group);
   }
   std::vector<int64_t> uv_at, uv_prev, uv_next;
-  if (uv) UvCorners(layout, corner_ids, count, &uv_at, &uv_prev, &uv_next);
+  std::vector<uint8_t> uv_fallback;  // per value: its triangle is a version-6 one
+  if (uv) {
+    UvCorners(layout, corner_ids, count, &uv_at, &uv_prev, &uv_next);
+    if (options.version6) {
+      std::vector<int64_t> before = uv_at;
+      UvFallbackCorners(layout, corner_ids, count, &uv_at, &uv_prev, &uv_next);
+      uv_fallback.resize(count);
+      for (size_t i = 0; i < count; ++i) uv_fallback[i] = before[i] < 0 && uv_at[i] >= 0;
+    }
+  }
+  a->used_v6_predictions = false;
   // The geometric prediction of value `id` (side +1 or -1) into out, or false.
   auto uv_prediction = [&](int32_t id, double sign, int64_t* out) {
     if (!uv || uv_at[size_t(id)] < 0) return false;
@@ -554,6 +628,9 @@ Status EncodeCornerAttribute(const CornerLayout& layout, uint32_t bits, CornerAt
             pred_id = side == 0 ? kUvPlus : kUvMinus;
             best = cost(by_uv);
           }
+        }
+        if (symbol == kSymbolNewUvPlus || symbol == kSymbolNewUvMinus) {
+          a->used_v6_predictions |= !uv_fallback.empty() && uv_fallback[size_t(id)];
         }
         ac.EncodeSymbol(symbol, choice);
         if (two_pass) {
@@ -770,7 +847,12 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
                  &has_group);
   }
   std::vector<int64_t> uv_at, uv_prev, uv_next;
-  if (any_uv) UvCorners(layout, a.corner_values, size_t(next_new), &uv_at, &uv_prev, &uv_next);
+  if (any_uv) {
+    UvCorners(layout, a.corner_values, size_t(next_new), &uv_at, &uv_prev, &uv_next);
+    if (version >= 6) {
+      UvFallbackCorners(layout, a.corner_values, size_t(next_new), &uv_at, &uv_prev, &uv_next);
+    }
+  }
   for (int64_t id = 0; id < int64_t(pred_of.size()); ++id) {
     const int32_t p = pred_of[size_t(id)];
     if (p == kGroupPrediction && !has_group[size_t(id)]) {
@@ -780,7 +862,8 @@ StatusOr<CornerAttribute> DecodeCornerAttribute(const CornerLayout& layout, uint
     int64_t uv_pred[2];
     const int64_t* fixed = p == kGroupPrediction ? &group[size_t(id) * qdim] : nullptr;
     if (p == kUvPlus || p == kUvMinus) {
-      // The triangle's other two values have smaller ids: decoded already.
+      // The triangle's other two values have smaller ids: decoded already (and so have a
+      // version-6 triangle's, UvFallbackCorners).
       const int64_t c = uv_at[size_t(id)];
       bool ok = c >= 0;
       if (ok) {

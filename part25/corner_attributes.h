@@ -55,6 +55,9 @@ struct CornerAttribute {
   std::vector<float> values;
   std::vector<int32_t> corner_values;
   uint64_t merged_values = 0;  // set by EncodeCornerAttribute
+  // Set by EncodeCornerAttribute: a value took a version-6 geometric prediction (a triangle of
+  // two decoded values near it, not its own), so the sample must be version 6.
+  bool used_v6_predictions = false;
 };
 
 struct CornerEncodeOptions {
@@ -76,6 +79,9 @@ struct CornerEncodeOptions {
   // 2-component values (texture coordinates) may be predicted from their triangle's geometry
   // (needs version5 and decoded positions).
   bool geometric_texcoords = false;
+  // Version 6: a value none of whose triangles has its other two values decoded before it is
+  // predicted from a decoded triangle next to one of them (docs/bitstream.md §2.3).
+  bool version6 = false;
 };
 
 inline constexpr double kOctahedralUnitTolerance = 1e-3;

@@ -27,6 +27,7 @@ constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 constexpr uint8_t kVersion = 6;  // the latest; every version from 1 is read
 constexpr uint8_t kVersionWelded = 5;
 constexpr uint8_t kVersionVertexTuples = 6;
+constexpr uint8_t kVersion6 = 6;     // also: texture coordinates predicted from a nearby triangle
 constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
 constexpr uint8_t kVersionSkinCopies = 6;  // ... whose positions may copy a neighbour's
 constexpr uint8_t kVersionUnwelded = 2;
@@ -737,6 +738,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   w.WriteUChar(static_cast<uint8_t>(adapted.corner_attributes.size()));
   for (int ai : adapted.corner_attributes) w.WriteUChar(static_cast<uint8_t>(ai));
   uint64_t merged_values = 0;
+  bool v6_predictions = false;
   for (int ai : adapted.corner_attributes) {
     const scene::Attribute& a = mesh.attributes[static_cast<size_t>(ai)];
     CornerAttribute block;
@@ -755,12 +757,17 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
     // Unit normals as octahedral coordinates (version 5).
     corner_options.octahedral = a.semantic == scene::AttributeSemantic::kNormal;
     corner_options.geometric_texcoords = a.semantic == scene::AttributeSemantic::kTexCoord;
+    // Version 6's predictions for texture coordinates without a triangle of their own: the
+    // sample becomes version 6 when a value takes one.
+    corner_options.version6 = true;
     P25_RETURN_IF_ERROR(EncodeCornerAttribute(layout, AttributeBits(mesh, ai, input_settings),
                                               &block, &w, corner_options));
     merged_values += block.merged_values;
+    v6_predictions |= block.used_v6_predictions;
   }
   const std::vector<uint8_t>& side = w.bytes();
   bytes.insert(bytes.end(), side.begin(), side.end());
+  if (v6_predictions) bytes[sc3dmc_bytes + 4] = std::max(bytes[sc3dmc_bytes + 4], kVersion6);
   if (info && info->decoded) {
     P25_ASSIGN_OR_RETURN(*info->decoded, DecodeMeshSample(bytes.data(), bytes.size(), {}));
   }

@@ -424,16 +424,21 @@ TEST(CornerAttributes, TexcoordsPredictedFromGeometryAreSmaller) {
   }
   CornerLayout layout = Layout(f);
   layout.position_xyz = &xyz;
-  size_t sizes[2];
-  for (int geometric = 0; geometric < 2; ++geometric) {
+  // 0: from neighbours; 1: from their own triangle (version 5); 2: also from a decoded
+  // triangle next to them (version 6: the first values of each chart the traversal enters).
+  size_t sizes[3];
+  for (int geometric = 0; geometric < 3; ++geometric) {
     CornerEncodeOptions options;
     options.two_pass = options.version5 = options.merge_equal_values = true;
-    options.geometric_texcoords = geometric;
+    options.geometric_texcoords = geometric > 0;
+    options.version6 = geometric == 2;
+    const uint32_t version = geometric == 2 ? 6 : 5;
     CornerAttribute coded = f.attr;
     codec::ByteWriter wr;
     ASSERT_TRUE(EncodeCornerAttribute(layout, 12, &coded, &wr, options).ok());
+    EXPECT_EQ(coded.used_v6_predictions, geometric == 2);
     codec::ByteReader r(wr.bytes().data(), wr.size());
-    auto back = DecodeCornerAttribute(layout, 2, DecodeLimits(), &r, 5);
+    auto back = DecodeCornerAttribute(layout, 2, DecodeLimits(), &r, version);
     ASSERT_TRUE(back.ok()) << back.status().ToString();
     EXPECT_EQ(back->values, coded.values);
     EXPECT_EQ(back->corner_values, coded.corner_values);
@@ -449,13 +454,22 @@ TEST(CornerAttributes, TexcoordsPredictedFromGeometryAreSmaller) {
     if (geometric) {
       CornerLayout blind = Layout(f);
       codec::ByteReader rb(wr.bytes().data(), wr.size());
-      EXPECT_EQ(DecodeCornerAttribute(blind, 2, DecodeLimits(), &rb, 5).status().code(),
+      EXPECT_EQ(DecodeCornerAttribute(blind, 2, DecodeLimits(), &rb, version).status().code(),
+                StatusCode::kCorruptData);
+    }
+    // A version-5 decoder has no triangle for the values version 6 predicts from a neighbour's.
+    if (geometric == 2) {
+      codec::ByteReader r5(wr.bytes().data(), wr.size());
+      EXPECT_EQ(DecodeCornerAttribute(layout, 2, DecodeLimits(), &r5, 5).status().code(),
                 StatusCode::kCorruptData);
     }
   }
-  std::printf("texture coordinates: %zu bytes from neighbours, %zu from geometry\n", sizes[0],
-              sizes[1]);
+  std::printf(
+      "texture coordinates: %zu bytes from neighbours, %zu from geometry, %zu with "
+      "version 6\n",
+      sizes[0], sizes[1], sizes[2]);
   EXPECT_LT(sizes[1] * 4, sizes[0] * 3);
+  EXPECT_LT(sizes[2], sizes[1]);
 }
 
 // A flat-shaded cube as OBJ gives it: 8 positions, 6 normals, per-corner normal indices.
