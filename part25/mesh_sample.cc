@@ -4,6 +4,7 @@
 #include <array>
 #include <cstring>
 #include <map>
+#include <unordered_map>
 
 #include "codec/bitio/byte_reader.h"
 #include "codec/bitio/byte_writer.h"
@@ -65,11 +66,24 @@ Status RebuildVertices(scene::Mesh* mesh, const codec::ByteReader& r) {
     }
     used[i].assign(a.count(), 0);
   }
+  // Tuples by key: the ids packed into 64 bits when their arrays' sizes allow it (every mesh
+  // p25 writes with up to three blocks of fewer than 2^16 values), else the id list.
+  uint32_t key_bits = 0;
+  std::vector<uint32_t> shift(na);
+  for (size_t i = 0; i < na; ++i) {
+    shift[i] = key_bits;
+    uint32_t b = 1;
+    while (b < 63 && (uint64_t{1} << b) < used[i].size()) ++b;
+    key_bits += b;
+  }
+  const bool packed = key_bits <= 64;
+  std::unordered_map<uint64_t, int32_t> packed_ids;
   std::map<std::vector<int32_t>, int32_t> ids;
   std::vector<std::vector<int32_t>> tuples;
   std::vector<int32_t> corner_vertex(corners);
   std::vector<int32_t> key(na);
   for (size_t c = 0; c < corners; ++c) {
+    uint64_t k = 0;
     for (size_t i = 0; i < na; ++i) {
       const int32_t v =
           static_cast<int>(i) == pa ? mesh->corner_indices[c] : mesh->attributes[i].indices[c];
@@ -78,10 +92,13 @@ Status RebuildVertices(scene::Mesh* mesh, const codec::ByteReader& r) {
       }
       used[i][static_cast<size_t>(v)] = 1;
       key[i] = v;
+      if (packed) k |= uint64_t(v) << shift[i];
     }
-    auto it = ids.emplace(key, static_cast<int32_t>(tuples.size())).first;
-    if (static_cast<size_t>(it->second) == tuples.size()) tuples.push_back(key);
-    corner_vertex[c] = it->second;
+    const int32_t next = static_cast<int32_t>(tuples.size());
+    const int32_t id =
+        packed ? packed_ids.emplace(k, next).first->second : ids.emplace(key, next).first->second;
+    if (id == next) tuples.push_back(key);
+    corner_vertex[c] = id;
   }
   for (size_t i = 0; i < na; ++i) {
     if (std::find(used[i].begin(), used[i].end(), 0) != used[i].end()) {
