@@ -22,13 +22,14 @@ namespace {
 constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // Version 2 is written for every sample that is not welded (so that their bytes stay those of
 // the golden streams); version 5 for welded samples (octahedral normal blocks) and samples with
-// polygon edges; version 6 for welded samples of per-vertex meshes (vertex tuples). Versions 3
+// polygon edges; version 6 for samples that use one of its three additions: vertex tuples,
+// skin neighbour copies, texture coordinates predicted from a nearby triangle. Versions 3
 // (welded, interleaved corner blocks) and 4 (welded, no octahedral blocks) are read, no longer
 // written.
 constexpr uint8_t kVersion = 6;  // the latest; every version from 1 is read
 constexpr uint8_t kVersionWelded = 5;
 constexpr uint8_t kVersionVertexTuples = 6;
-constexpr uint8_t kVersion6 = 6;     // also: texture coordinates predicted from a nearby triangle
+constexpr uint8_t kVersionNearbyUv = 6;  // texture coordinates from a nearby triangle
 constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
 constexpr uint8_t kVersionSkinCopies = 6;  // ... whose positions may copy a neighbour's
 constexpr uint8_t kVersionUnwelded = 2;
@@ -66,8 +67,8 @@ Status RebuildVertices(scene::Mesh* mesh, const codec::ByteReader& r) {
     }
     used[i].assign(a.count(), 0);
   }
-  // Tuples by key: the ids packed into 64 bits when their arrays' sizes allow it (every mesh
-  // p25 writes with up to three blocks of fewer than 2^16 values), else the id list.
+  // Tuples by key: the ids packed into 64 bits when their arrays' sizes allow it (positions and
+  // three blocks of fewer than 2^16 values each fit), else the id list.
   uint32_t key_bits = 0;
   std::vector<uint32_t> shift(na);
   for (size_t i = 0; i < na; ++i) {
@@ -784,7 +785,7 @@ StatusOr<std::vector<uint8_t>> EncodeWelded(const scene::Mesh& mesh, AdaptedMesh
   }
   const std::vector<uint8_t>& side = w.bytes();
   bytes.insert(bytes.end(), side.begin(), side.end());
-  if (v6_predictions) bytes[sc3dmc_bytes + 4] = std::max(bytes[sc3dmc_bytes + 4], kVersion6);
+  if (v6_predictions) bytes[sc3dmc_bytes + 4] = std::max(bytes[sc3dmc_bytes + 4], kVersionNearbyUv);
   if (info && info->decoded) {
     P25_ASSIGN_OR_RETURN(*info->decoded, DecodeMeshSample(bytes.data(), bytes.size(), {}));
   }
