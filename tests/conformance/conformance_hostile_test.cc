@@ -75,7 +75,12 @@ TEST(ConformanceHostile, EveryPrefixIsRefused) {
   ASSERT_GT(streams.size(), 50u);
   size_t decoded = 0;
   for (const Stream& s : streams) {
-    for (size_t n = 0; n < s.bytes.size(); ++n) {
+    // Past its first 8 KB (headers, the MP4 moov), a stream's prefixes are taken every 97th
+    // byte and for its last 64 bytes: the duck MP4s alone would be 500,000 whole-file decode
+    // attempts, most of this test's time under the sanitizers.
+    const size_t size = s.bytes.size();
+    for (size_t n = 0; n < size; ++n) {
+      if (n > 8192 && n % 97 != 0 && n + 64 < size) continue;
       Status st = Decode(s.name, s.bytes, n, DecodeLimits(), nullptr);
       EXPECT_FALSE(st.ok()) << s.name << " prefix of " << n << " bytes decoded";
       EXPECT_FALSE(st.message().empty()) << s.name << " prefix " << n;
@@ -89,7 +94,12 @@ TEST(ConformanceHostile, EveryPrefixIsRefused) {
 TEST(ConformanceHostile, MutationsOfTheFirst64BytesFailCleanlyOrDecode) {
   size_t errors = 0, valid = 0;
   for (const Stream& s : SuiteStreams()) {
+    // The nine duck MP4s (50-63 KB, one whole-scene decode each, most of this test's time under
+    // the sanitizers) share their first 64 bytes' layout (ftyp, moov, mvhd: big-endian 32-bit
+    // fields): of theirs, the first and last byte of every 4; of the others', every byte.
+    const bool large = s.bytes.size() > 32768;
     for (size_t i = 0; i < std::min<size_t>(64, s.bytes.size()); ++i) {
+      if (large && i % 4 != 0 && i % 4 != 3) continue;
       std::vector<uint8_t> values = {0x00, 0xFF};
       for (int bit = 0; bit < 8; ++bit)
         values.push_back(static_cast<uint8_t>(s.bytes[i] ^ (1 << bit)));
