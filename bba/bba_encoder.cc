@@ -17,6 +17,14 @@ using codec::AdaptiveDataModel;
 using codec::ArithmeticEncoder;
 using codec::ByteWriter;
 
+// Chain quantization (BbaEncodeOptions::Quantizer::kChain): a joint with child joints keeps its
+// rounded values only while its children land within this fraction of the tolerance, leaving
+// the rest for the children's own compensation; the translation step is this fraction of the
+// tolerance (a position channel only moves its own joint, which the rotations below it
+// cannot correct).
+constexpr double kChainInnerFraction = 0.8;
+constexpr double kChainTranslationFraction = 0.3;
+
 void WriteFloat64(ByteWriter* w, double v) {
   uint64_t bits;
   std::memcpy(&bits, &v, 8);
@@ -35,27 +43,206 @@ std::vector<std::vector<Vec3>> AllPositions(const Motion& m) {
   return out;
 }
 
-// Quantizes `m` with the steps a budget gives (exactly as EncodeBba does) and returns the
-// worst joint / End Site distance to `reference` over all frames.
-double WorstError(const Motion& m, const std::vector<std::vector<Vec3>>& reference,
-                  double budget, size_t depth, int scale_frac_bits) {
-  const Skeleton& s = m.skeleton;
-  const std::vector<double> rot = RotationSteps(s, budget);
-  std::vector<double> step_of;
+// The steps of one stream: per joint the rotation step, and the translation and scale steps.
+struct Steps {
+  std::vector<double> rotation;
+  double translation = 0, scale = 0;
+  // Per channel, file order.
+  std::vector<double> of_channel;
+};
+
+Steps MakeSteps(const Skeleton& s, double budget, double translation, int scale_frac_bits) {
+  Steps st;
+  st.rotation = RotationSteps(s, budget);
+  st.translation = translation;
+  st.scale = std::ldexp(1.0, -scale_frac_bits);
   for (size_t j = 0; j < s.size(); ++j) {
     for (ChannelType c : s.joints[j].channels) {
       const BbaClass k = ClassOf(c);
-      step_of.push_back(k == BbaClass::kRotation      ? rot[j]
-                        : k == BbaClass::kTranslation ? budget / double(depth)
-                                                      : std::ldexp(1.0, -scale_frac_bits));
+      st.of_channel.push_back(k == BbaClass::kRotation      ? st.rotation[j]
+                              : k == BbaClass::kTranslation ? st.translation
+                                                            : st.scale);
     }
   }
-  Motion q = m;
+  return st;
+}
+
+// Plain rounding of every value to its step, refusing magnitudes of 2^40 steps or more.
+Status QuantizeRounding(const Motion& m, const std::vector<double>& step_of,
+                        std::vector<int64_t>* q) {
   const size_t nc = step_of.size();
-  for (size_t i = 0; i < q.values.size(); ++i) {
-    q.values[i] = double(std::llround(m.values[i] / step_of[i % nc])) * step_of[i % nc];
+  q->assign(m.values.size(), 0);
+  for (size_t i = 0; i < q->size(); ++i) {
+    const double x = m.values[i] / step_of[i % nc];
+    if (!(std::fabs(x) + 1 < double(kBbaMaxQuant - 1))) {
+      return InvalidArgumentError("bba encoder: value " + std::to_string(m.values[i]) +
+                                  " exceeds 2^40 quantization steps");
+    }
+    (*q)[i] = std::llround(x);
   }
-  const std::vector<std::vector<Vec3>> p = AllPositions(q);
+  return Status::Ok();
+}
+
+// Chain quantization: error feedback down the kinematic chain. Joints are visited parents
+// first, against the parent's *decoded* global matrix, each channel taking its rounded value
+// -1, +0 or +1 (in steps): a joint's position channels are chosen for its own origin, then its
+// rotation channels for the points it moves and no rotation below it can correct (its children,
+// its End Sites, and through children without rotation channels their children and End
+// Sites), at their exact local offsets. Per joint and channel group:
+//  - a joint without child joints takes the decoder's prediction (each channel clamped to
+//    rounded +-1) when its points stay within `target`: a zero residual costs almost nothing;
+//  - otherwise the rounded values when its points stay within `inner` (target for a joint
+//    without child joints, kChainInnerFraction * target else);
+//  - otherwise, of the 3^n combinations, the one closest to the prediction (sum of |residual|)
+//    among those within `inner`, else the one with the smallest error.
+// So rounding errors are corrected where they occur instead of piling up down the chain. The
+// caller still measures the result. Scale channels and joints with more than three rotation
+// channels keep plain rounding.
+Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double target,
+                     size_t period, std::vector<int64_t>* q) {
+  P25_RETURN_IF_ERROR(QuantizeRounding(m, step_of, q));
+  const Skeleton& s = m.skeleton;
+  const size_t nc = step_of.size(), nj = s.size();
+  if (nc == 0) return Status::Ok();
+  const std::vector<size_t> offsets = s.ChannelOffsets();
+  std::vector<std::vector<int>> children(nj);
+  std::vector<char> rotates(nj, 0);
+  for (size_t j = 0; j < nj; ++j) {
+    if (s.joints[j].parent >= 0) children[s.joints[j].parent].push_back(static_cast<int>(j));
+    for (ChannelType ch : s.joints[j].channels) rotates[j] |= IsRotation(ch) ? 1 : 0;
+  }
+  std::vector<double> vals(nc);
+  std::vector<Mat4> decoded(nj), exact_local(nj);
+  std::vector<std::pair<Vec3, Vec3>> points;  // (point in the joint's frame, exact world point)
+  std::vector<std::pair<int, Mat4>> stack;
+  std::vector<size_t> pos_ch, rot_ch;
+  std::vector<int64_t> base, pick, best;
+  for (size_t seg = 0; seg < m.frame_count; seg += period) {
+    PredictorState pred(nc);
+    const size_t end = std::min(m.frame_count, seg + period);
+    for (size_t f = seg; f < end; ++f) {
+      const int k = static_cast<int>(f - seg);
+      const double* exact = m.Frame(f);
+      int64_t* cur = q->data() + f * nc;
+      const int64_t* p1 = k >= 1 ? cur - nc : cur;
+      const int64_t* p2 = k >= 2 ? cur - 2 * nc : p1;
+      const std::vector<Mat4> ref = GlobalMatrices(s, exact);
+      for (size_t i = 0; i < nj; ++i)
+        exact_local[i] = JointLocalMatrix(s.joints[i], exact + offsets[i]);
+      for (size_t c = 0; c < nc; ++c) vals[c] = double(cur[c]) * step_of[c];
+      for (size_t j = 0; j < nj; ++j) {
+        const Joint& joint = s.joints[j];
+        const size_t b = offsets[j], n = joint.channels.size();
+        const Mat4 pm = joint.parent >= 0 ? decoded[joint.parent] : scene::IdentityMat4();
+        const bool leaf = children[j].empty();
+        pos_ch.clear();
+        rot_ch.clear();
+        for (size_t i = 0; i < n; ++i) {
+          if (IsPosition(joint.channels[i])) pos_ch.push_back(b + i);
+          if (IsRotation(joint.channels[i])) rot_ch.push_back(b + i);
+        }
+        if (rot_ch.size() > 3) rot_ch.clear();
+        auto predicted = [&](size_t c) -> int64_t {
+          return k == 0 ? std::llround(exact[c] / step_of[c]) : pred.Predict(c, k, p1[c], p2[c]);
+        };
+        auto set = [&](const std::vector<size_t>& chs, const std::vector<int64_t>& v) {
+          for (size_t i = 0; i < chs.size(); ++i) vals[chs[i]] = double(v[i]) * step_of[chs[i]];
+        };
+        auto choose = [&](const std::vector<size_t>& chs, const auto& error) {
+          const size_t nch = chs.size();
+          if (nch == 0) return;
+          base.resize(nch);
+          pick.resize(nch);
+          for (size_t i = 0; i < nch; ++i) base[i] = std::llround(exact[chs[i]] / step_of[chs[i]]);
+          const double inner = leaf ? target : kChainInnerFraction * target;
+          const std::vector<int64_t>* chosen = &base;
+          bool done = false;
+          if (leaf && k >= 1) {
+            for (size_t i = 0; i < nch; ++i) {
+              pick[i] = std::clamp(predicted(chs[i]), base[i] - 1, base[i] + 1);
+            }
+            set(chs, pick);
+            done = error() <= target;
+            if (done) chosen = &pick;
+          }
+          if (!done) {
+            set(chs, base);
+            done = error() <= inner;
+          }
+          if (!done) {
+            size_t combos = 1;
+            for (size_t i = 0; i < nch; ++i) combos *= 3;
+            double best_err = 0;
+            uint64_t best_cost = 0;
+            bool best_ok = false;
+            for (size_t combo = 0; combo < combos; ++combo) {
+              uint64_t cost = 0;
+              size_t x = combo;
+              for (size_t i = 0; i < nch; ++i, x /= 3) {
+                pick[i] = base[i] + int64_t(x % 3) - 1;
+                const int64_t r = pick[i] - predicted(chs[i]);
+                cost += r < 0 ? uint64_t(-(r + 1)) + 1 : uint64_t(r);
+              }
+              set(chs, pick);
+              const double err = error();
+              const bool ok = err <= inner;
+              if (combo == 0 || (ok && (!best_ok || cost < best_cost)) ||
+                  (!ok && !best_ok && err < best_err)) {
+                best_ok = ok;
+                best_cost = cost;
+                best_err = err;
+                best = pick;
+              }
+            }
+            chosen = &best;
+          }
+          set(chs, *chosen);
+          for (size_t i = 0; i < nch; ++i) cur[chs[i]] = (*chosen)[i];
+        };
+        auto local = [&] { return MatMul(pm, JointLocalMatrix(joint, vals.data() + b)); };
+        const Vec3 own = MatGetTranslation(ref[j]);
+        choose(pos_ch, [&] { return Norm(Sub(MatGetTranslation(local()), own)); });
+        points.clear();
+        for (const Vec3& e : joint.end_sites) points.push_back({e, MatApply(ref[j], e)});
+        stack.clear();
+        for (int c : children[j]) stack.push_back({c, exact_local[c]});
+        while (!stack.empty()) {
+          const auto [c, mc] = stack.back();
+          stack.pop_back();
+          points.push_back({MatGetTranslation(mc), MatGetTranslation(ref[c])});
+          if (rotates[c]) continue;
+          for (const Vec3& e : s.joints[c].end_sites) {
+            points.push_back({MatApply(mc, e), MatApply(ref[c], e)});
+          }
+          for (int g : children[c]) stack.push_back({g, MatMul(mc, exact_local[g])});
+        }
+        if (!points.empty()) {
+          choose(rot_ch, [&] {
+            const Mat4 g = local();
+            double worst = 0;
+            for (const auto& [p, world] : points) {
+              worst = std::max(worst, Norm(Sub(MatApply(g, p), world)));
+            }
+            return worst;
+          });
+        }
+        decoded[j] = local();
+        if (k >= 1) {
+          for (size_t c = b; c < b + n; ++c) pred.Update(c, k, p1[c], p2[c], cur[c]);
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+// The worst joint / End Site distance to `reference` over all frames of `m` quantized as `q`.
+double WorstError(const Motion& m, const std::vector<std::vector<Vec3>>& reference,
+                  const std::vector<int64_t>& q, const std::vector<double>& step_of) {
+  Motion d = m;
+  const size_t nc = step_of.size();
+  for (size_t i = 0; i < d.values.size(); ++i) d.values[i] = double(q[i]) * step_of[i % nc];
+  const std::vector<std::vector<Vec3>> p = AllPositions(d);
   double worst = 0;
   for (size_t f = 0; f < p.size(); ++f) {
     for (size_t i = 0; i < p[f].size(); ++i) {
@@ -63,6 +250,102 @@ double WorstError(const Motion& m, const std::vector<std::vector<Vec3>>& referen
     }
   }
   return worst;
+}
+
+// Codes the frames of `q` segment by segment (docs/bba.md §4) after the stream header.
+void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int64_t>& q,
+                   size_t period, ByteWriter* w) {
+  const size_t nc = s.ChannelCount();
+  std::vector<BbaClass> cls;
+  for (size_t j = 0; j < s.size(); ++j) {
+    for (ChannelType c : s.joints[j].channels) cls.push_back(ClassOf(c));
+  }
+  const std::vector<size_t> offsets = s.ChannelOffsets();
+  for (size_t seg = 0; seg < frame_count; seg += period) {
+    ArithmeticEncoder ac;
+    std::vector<AdaptiveDataModel> intra(3, AdaptiveDataModel(kBbaSymbols));
+    std::vector<AdaptiveDataModel> resid(kBbaResidualContexts, AdaptiveDataModel(kBbaSymbols));
+    AdaptiveBitModel intra_unary, resid_unary;
+    std::vector<AdaptiveBitModel> mask(s.size());
+    std::vector<int64_t> prev_res(nc, 0);
+    PredictorState pred(nc);
+    int64_t neighbour = 0;
+    const size_t end = std::min(frame_count, seg + period);
+    for (size_t f = seg; f < end; ++f) {
+      const int k = static_cast<int>(f - seg);
+      const int64_t* cur = q.data() + f * nc;
+      if (k == 0) {
+        for (size_t c = 0; c < nc; ++c) {
+          codec::EncodeUIntAcEgc(ac, intra[static_cast<int>(cls[c])], intra_unary, kBbaEscape,
+                                 codec::ZigZagEncode(cur[c]));
+        }
+        continue;
+      }
+      const int64_t* p1 = cur - nc;
+      const int64_t* p2 = k >= 2 ? cur - 2 * nc : p1;
+      neighbour = 0;
+      for (size_t j = 0; j < s.size(); ++j) {
+        const size_t b = offsets[j], n = s.joints[j].channels.size();
+        if (n == 0) continue;
+        bool any = false;
+        for (size_t c = b; c < b + n; ++c) any |= cur[c] != pred.Predict(c, k, p1[c], p2[c]);
+        ac.EncodeBit(any ? 1 : 0, mask[j]);
+        for (size_t c = b; c < b + n; ++c) {
+          const int64_t r = cur[c] - pred.Predict(c, k, p1[c], p2[c]);
+          pred.Update(c, k, p1[c], p2[c], cur[c]);
+          if (any) {
+            AdaptiveDataModel& model = resid[ResidualContext(cls[c], prev_res[c], neighbour)];
+            codec::EncodeUIntAcEgc(ac, model, resid_unary, kBbaEscape, codec::ZigZagEncode(r));
+          }
+          prev_res[c] = r;
+          neighbour = r;
+        }
+      }
+    }
+    const std::vector<uint8_t> payload = ac.Finish();
+    w->WriteUInt32(static_cast<uint32_t>(payload.size()));
+    w->WriteBytes(payload.data(), payload.size());
+  }
+}
+
+// The whole stream for the steps `st` and the quantized values `q`.
+StatusOr<std::vector<uint8_t>> WriteStream(const Motion& m, const Steps& st,
+                                           const BbaEncodeOptions& o,
+                                           const std::vector<int64_t>& q) {
+  const Skeleton& s = m.skeleton;
+  ByteWriter w;
+  w.WriteBytes(kBbaMagic, 4);
+  w.WriteUChar(kBbaVersion);
+  w.WriteUChar(0);  // flags, reserved
+  w.WriteUInt32(static_cast<uint32_t>(s.size()));
+  for (size_t j = 0; j < s.size(); ++j) {
+    const Joint& joint = s.joints[j];
+    if (joint.name.empty() || joint.name.size() > kBbaMaxNameBytes ||
+        joint.name.find_first_of("\r\n{}") != std::string::npos ||
+        joint.channels.size() > kBbaMaxChannelsPerJoint ||
+        joint.end_sites.size() > kBbaMaxEndSites) {
+      return InvalidArgumentError("bba encoder: joint '" + joint.name +
+                                  "' has a name, channel count or end-site count BBA refuses");
+    }
+    w.WriteUInt32(static_cast<uint32_t>(joint.parent + 1));
+    w.WriteUInt32(static_cast<uint32_t>(joint.name.size()));
+    w.WriteBytes(reinterpret_cast<const uint8_t*>(joint.name.data()), joint.name.size());
+    for (double v : joint.offset) WriteFloat64(&w, v);
+    WriteFloat64(&w, st.rotation[j]);
+    w.WriteUChar(static_cast<uint8_t>(joint.channels.size()));
+    for (ChannelType c : joint.channels) w.WriteUChar(static_cast<uint8_t>(c));
+    w.WriteUChar(static_cast<uint8_t>(joint.end_sites.size()));
+    for (const Vec3& e : joint.end_sites) {
+      for (double v : e) WriteFloat64(&w, v);
+    }
+  }
+  w.WriteUInt32(static_cast<uint32_t>(m.frame_count));
+  WriteFloat64(&w, m.frame_time);
+  WriteFloat64(&w, st.translation);
+  WriteFloat64(&w, st.scale);
+  w.WriteUInt32(static_cast<uint32_t>(o.intra_period));
+  WriteSegments(s, m.frame_count, q, static_cast<size_t>(o.intra_period), &w);
+  return w.Release();
 }
 
 }  // namespace
@@ -109,135 +392,46 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
       depth = std::max(depth, d[j]);
     }
   }
+  bool chain = o.quantizer == BbaEncodeOptions::Quantizer::kChain;
+  const size_t period = static_cast<size_t>(o.intra_period);
+  std::vector<int64_t> q;
+  // The chain's translation step does not grow with the budget: when it cannot represent the
+  // translations (a tolerance so small that they reach 2^40 steps), round instead.
+  chain =
+      chain &&
+      QuantizeRounding(
+          m, MakeSteps(s, tol * 64, kChainTranslationFraction * tol, o.scale_frac_bits).of_channel,
+          &q)
+          .ok();
+  auto steps_for = [&](double log2_scale) {
+    const double budget = tol * std::exp2(log2_scale);
+    return MakeSteps(s, budget, chain ? kChainTranslationFraction * tol : budget / double(depth),
+                     o.scale_frac_bits);
+  };
+  auto quantize = [&](const Steps& st, std::vector<int64_t>* q) {
+    return chain ? QuantizeChain(m, st.of_channel, tol, period, q)
+                 : QuantizeRounding(m, st.of_channel, q);
+  };
   // Search the coarsest uniform scaling of the budgeted steps whose measured worst error stays
   // within the tolerance (geometric bisection over [1/16, 64]).
   const std::vector<std::vector<Vec3>> reference = AllPositions(m);
-  double lo = 0, hi = 0;  // log2 of the scale: lo known good (after the first test), hi bad
-  {
-    double k = -4;
-    if (WorstError(m, reference, tol * std::exp2(k), depth, o.scale_frac_bits) > tol) {
-      lo = hi = k;  // even the finest setting misses: use it anyway (documented best effort)
-    } else {
-      lo = k;
-      hi = 6;
-      if (WorstError(m, reference, tol * std::exp2(hi), depth, o.scale_frac_bits) <= tol) lo = hi;
-      for (int it = 0; it < 12 && hi - lo > 0.02; ++it) {
-        const double mid = (lo + hi) / 2;
-        if (WorstError(m, reference, tol * std::exp2(mid), depth, o.scale_frac_bits) <= tol) {
-          lo = mid;
-        } else {
-          hi = mid;
-        }
-      }
+  auto good = [&](double log2_scale) {
+    const Steps st = steps_for(log2_scale);
+    return quantize(st, &q).ok() && WorstError(m, reference, q, st.of_channel) <= tol;
+  };
+  double lo = -4, hi = 6;  // log2 of the scale: lo good (or the best effort), hi bad
+  // Steps so fine that a value reaches 2^40 of them are not representable: start above.
+  while (lo < hi && !QuantizeRounding(m, steps_for(lo).of_channel, &q).ok()) lo += 1;
+  if (good(lo)) {
+    if (good(hi)) lo = hi;
+    for (int it = 0; it < 12 && hi - lo > 0.02; ++it) {
+      const double mid = (lo + hi) / 2;
+      (good(mid) ? lo : hi) = mid;
     }
-  }
-  const double budget = tol * std::exp2(lo);
-  const std::vector<double> rot_steps = RotationSteps(s, budget);
-  const double steps[3] = {0, budget / double(depth), std::ldexp(1.0, -o.scale_frac_bits)};
-  ByteWriter w;
-  w.WriteBytes(kBbaMagic, 4);
-  w.WriteUChar(kBbaVersion);
-  w.WriteUChar(0);  // flags, reserved
-  w.WriteUInt32(static_cast<uint32_t>(s.size()));
-  for (size_t j = 0; j < s.size(); ++j) {
-    const Joint& joint = s.joints[j];
-    if (joint.name.empty() || joint.name.size() > kBbaMaxNameBytes ||
-        joint.name.find_first_of("\r\n{}") != std::string::npos ||
-        joint.channels.size() > kBbaMaxChannelsPerJoint ||
-        joint.end_sites.size() > kBbaMaxEndSites) {
-      return InvalidArgumentError("bba encoder: joint '" + joint.name +
-                                  "' has a name, channel count or end-site count BBA refuses");
-    }
-    w.WriteUInt32(static_cast<uint32_t>(joint.parent + 1));
-    w.WriteUInt32(static_cast<uint32_t>(joint.name.size()));
-    w.WriteBytes(reinterpret_cast<const uint8_t*>(joint.name.data()), joint.name.size());
-    for (double v : joint.offset) WriteFloat64(&w, v);
-    WriteFloat64(&w, rot_steps[j]);
-    w.WriteUChar(static_cast<uint8_t>(joint.channels.size()));
-    for (ChannelType c : joint.channels) w.WriteUChar(static_cast<uint8_t>(c));
-    w.WriteUChar(static_cast<uint8_t>(joint.end_sites.size()));
-    for (const Vec3& e : joint.end_sites) {
-      for (double v : e) WriteFloat64(&w, v);
-    }
-  }
-  w.WriteUInt32(static_cast<uint32_t>(m.frame_count));
-  WriteFloat64(&w, m.frame_time);
-  WriteFloat64(&w, steps[1]);
-  WriteFloat64(&w, steps[2]);
-  w.WriteUInt32(static_cast<uint32_t>(o.intra_period));
-
-  // Quantize everything first (refusing values out of range), then code segment by segment.
-  const size_t nc = s.ChannelCount();
-  std::vector<BbaClass> cls;
-  std::vector<int> joint_of;
-  for (size_t j = 0; j < s.size(); ++j) {
-    for (ChannelType c : s.joints[j].channels) {
-      cls.push_back(ClassOf(c));
-      joint_of.push_back(static_cast<int>(j));
-    }
-  }
-  std::vector<double> step_of(nc);
-  for (size_t c = 0; c < nc; ++c) {
-    step_of[c] = cls[c] == BbaClass::kRotation ? rot_steps[joint_of[c]]
-                                               : steps[static_cast<int>(cls[c])];
-  }
-  std::vector<int64_t> q(m.values.size());
-  for (size_t i = 0; i < q.size(); ++i) {
-    const double x = m.values[i] / step_of[i % nc];
-    if (!(std::fabs(x) < double(kBbaMaxQuant - 1))) {
-      return InvalidArgumentError("bba encoder: value " + std::to_string(m.values[i]) +
-                                  " exceeds 2^40 quantization steps");
-    }
-    q[i] = std::llround(x);
-  }
-  const std::vector<size_t> offsets = s.ChannelOffsets();
-  const size_t period = static_cast<size_t>(o.intra_period);
-  for (size_t seg = 0; seg < m.frame_count; seg += period) {
-    ArithmeticEncoder ac;
-    std::vector<AdaptiveDataModel> intra(3, AdaptiveDataModel(kBbaSymbols));
-    std::vector<AdaptiveDataModel> resid(kBbaResidualContexts, AdaptiveDataModel(kBbaSymbols));
-    AdaptiveBitModel intra_unary, resid_unary;
-    std::vector<AdaptiveBitModel> mask(s.size());
-    std::vector<int64_t> prev_res(nc, 0);
-    PredictorState pred(nc);
-    int64_t neighbour = 0;
-    const size_t end = std::min(m.frame_count, seg + period);
-    for (size_t f = seg; f < end; ++f) {
-      const int k = static_cast<int>(f - seg);
-      const int64_t* cur = q.data() + f * nc;
-      if (k == 0) {
-        for (size_t c = 0; c < nc; ++c) {
-          codec::EncodeUIntAcEgc(ac, intra[static_cast<int>(cls[c])], intra_unary, kBbaEscape,
-                                 codec::ZigZagEncode(cur[c]));
-        }
-        continue;
-      }
-      const int64_t* p1 = cur - nc;
-      const int64_t* p2 = k >= 2 ? cur - 2 * nc : p1;
-      neighbour = 0;
-      for (size_t j = 0; j < s.size(); ++j) {
-        const size_t b = offsets[j], n = s.joints[j].channels.size();
-        if (n == 0) continue;
-        bool any = false;
-        for (size_t c = b; c < b + n; ++c) any |= cur[c] != pred.Predict(c, k, p1[c], p2[c]);
-        ac.EncodeBit(any ? 1 : 0, mask[j]);
-        for (size_t c = b; c < b + n; ++c) {
-          const int64_t r = cur[c] - pred.Predict(c, k, p1[c], p2[c]);
-          pred.Update(c, k, p1[c], p2[c], cur[c]);
-          if (any) {
-            AdaptiveDataModel& model = resid[ResidualContext(cls[c], prev_res[c], neighbour)];
-            codec::EncodeUIntAcEgc(ac, model, resid_unary, kBbaEscape, codec::ZigZagEncode(r));
-          }
-          prev_res[c] = r;
-          neighbour = r;
-        }
-      }
-    }
-    const std::vector<uint8_t> payload = ac.Finish();
-    w.WriteUInt32(static_cast<uint32_t>(payload.size()));
-    w.WriteBytes(payload.data(), payload.size());
-  }
-  return w.Release();
+  }  // else even the finest setting misses: use it anyway (documented best effort)
+  const Steps st = steps_for(lo);
+  P25_RETURN_IF_ERROR(quantize(st, &q));
+  return WriteStream(m, st, o, q);
 }
 
 }  // namespace p25::bba

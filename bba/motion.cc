@@ -24,9 +24,6 @@ Status Motion::Validate() const {
   return Status::Ok();
 }
 
-namespace {
-
-// The local roto-translation of `joint` from its channel values `v` (null: the rest pose).
 Mat4 JointLocalMatrix(const Joint& joint, const double* v) {
   Vec3 t = joint.offset;
   Mat4 m = scene::IdentityMat4();
@@ -49,8 +46,6 @@ Mat4 JointLocalMatrix(const Joint& joint, const double* v) {
   m[14] = t[2];
   return m;
 }
-
-}  // namespace
 
 Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame) {
   return JointLocalMatrix(s.joints[j], frame ? frame + s.ChannelOffsets()[j] : nullptr);

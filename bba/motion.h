@@ -36,6 +36,9 @@ struct Motion {
   Status Validate() const;
 };
 
+// The local roto-translation of `joint` from its own channel values `v` (file order; null: the
+// rest pose).
+Mat4 JointLocalMatrix(const Joint& joint, const double* v);
 // The local roto-translation of joint `j` for one frame's channel values (`frame` may be null:
 // rest pose, all channels 0).
 Mat4 LocalMatrix(const Skeleton& s, int j, const double* frame);

@@ -60,7 +60,8 @@ const char* kHelp =
     "                   circular (SVA)\n"
     "  -b MODE          binarization: acegc (arithmetic + Exp-Golomb, TFAN default), fl (fixed\n"
     "                   length, QBCR default), bpc (SVA default), 4c, ac; ascii (7-bit ASCII\n"
-    "                   flavour, TFAN .s3d only). docs/bitstream.md 1.7 lists what each mode takes\n"
+    "                   flavour, TFAN .s3d only). docs/bitstream.md 1.7 lists what each mode "
+    "takes\n"
     "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
     "  --o3dgc          TFAN connectivity as Open3DGC's five sub-streams, which Open3DGC can\n"
     "                   decode (default: p25's context-coded block, 15-25 % smaller,\n"
@@ -76,6 +77,9 @@ const char* kHelp =
     "                   mapped onto the bones of the same name\n"
     "  --tolerance T    BBA: bound on every joint's world-position error, in scene units\n"
     "                   (default: skeleton size / 2200)\n"
+    "  --bba-quantizer Q\n"
+    "                   BBA: chain (default): error feedback down the kinematic chain, coarser\n"
+    "                   steps for the same bound; rounding: each value rounded (sessions 2-8)\n"
     "\n"
     "reporting:\n"
     "  --report F.json  machine-readable statistics (sizes per stream, times)\n"
@@ -91,7 +95,7 @@ struct Flags {
   std::string range = "extent";
   int qp = 12, qn = 10, qt = 10, qc = 8, qw = 8;
   std::string pp, pn, pt;  // empty: the encoding mode's default
-  std::string motion, avatar, bone_map, animations = "bba";
+  std::string motion, avatar, bone_map, animations = "bba", bba_quantizer = "chain";
   double tolerance = 0;  // 0: the BBA encoder's default
   bool keep_order = false, o3dgc = false, quiet = false, verbose = false, progress = true;
 };
@@ -184,6 +188,8 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       a.Value(&f.bone_map, "a bone map file");
     } else if (a.Is("--animations")) {
       a.Value(&f.animations, "bba or inline");
+    } else if (a.Is("--bba-quantizer")) {
+      a.Choice(&f.bba_quantizer, {"chain", "rounding"});
     } else if (a.Is("--tolerance")) {
       a.Meaning("scene units").PositiveDouble(&f.tolerance);
     } else if (a.Is("--keep-order")) {
@@ -382,6 +388,8 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   ss.animations = f.animations == "bba" ? part25::SceneEncodeSettings::Animations::kBba
                                         : part25::SceneEncodeSettings::Animations::kInline;
   ss.bba.tolerance = f.tolerance;
+  ss.bba.quantizer = f.bba_quantizer == "rounding" ? bba::BbaEncodeOptions::Quantizer::kRounding
+                                                   : bba::BbaEncodeOptions::Quantizer::kChain;
   ss.clip = clip;
 
   uint64_t input_bytes = 0;

@@ -63,9 +63,9 @@ uint64_t MotionHash(const Motion& m) {
   return h;
 }
 
-// The 30:1 target is NOT reached at 1 mm (about 20:1; 30:1 needs about 4 mm, see
-// docs/bba.md); the assertion below guards the achieved ratio against regressions.
-TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout20To1) {
+// The 30:1 target is NOT reached at 1 mm (26.7:1 with the chain quantizer, 19.8:1 with
+// plain rounding; see docs/bba.md); the assertions below guard the achieved ratios.
+TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout26To1) {
   P25_REQUIRE_SHARED();
   const std::string path = SharedPath("corpus/bvh/cmu/01_01.bvh");
   const Motion m = Load("corpus/bvh/cmu/01_01.bvh");
@@ -83,7 +83,7 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout20To1) {
   std::printf("CMU 01_01: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst joint error %.3f mm\n",
               text.size(), bytes->size(), ratio, err_mm);
   EXPECT_LT(err_mm, 1.0);
-  EXPECT_GE(ratio, 19.0);
+  EXPECT_GE(ratio, 26.0);
   // Determinism.
   auto again = EncodeBba(m, BbaEncodeOptions());
   ASSERT_TRUE(again.ok());
@@ -99,7 +99,20 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout20To1) {
   std::printf("CMU 01_01 at 4 mm: %zu bytes (%.1f:1), worst %.3f mm\n", lb->size(),
               double(text.size()) / lb->size(), loose_mm);
   EXPECT_LE(loose_mm, 4.0);
-  EXPECT_GE(double(text.size()) / lb->size(), 30.0);
+  EXPECT_GE(double(text.size()) / lb->size(), 38.0);
+  // Plain rounding (the quantizer of sessions 2-8) also keeps the bound, and the chain
+  // quantizer is at least 20% smaller than it: the same decoder reads both.
+  BbaEncodeOptions rounding;
+  rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
+  auto rb = EncodeBba(m, rounding);
+  ASSERT_TRUE(rb.ok());
+  auto rback = DecodeBba(rb->data(), rb->size(), DecodeLimits());
+  ASSERT_TRUE(rback.ok());
+  const double rounding_mm = WorstPositionError(m, *rback) * kCmuUnitMm;
+  std::printf("CMU 01_01, plain rounding: %zu bytes (%.1f:1), worst %.3f mm\n", rb->size(),
+              double(text.size()) / rb->size(), rounding_mm);
+  EXPECT_LT(rounding_mm, 1.0);
+  EXPECT_LT(double(bytes->size()), 0.8 * double(rb->size()));
   // Random access: every segment starts with an intra frame; a coarser setting is smaller.
   BbaEncodeOptions coarse;
   coarse.tolerance = 0.05;
@@ -194,10 +207,73 @@ TEST(BbaCodec, GoldenStreamDecodesToKnownHash) {
   EXPECT_EQ(m->skeleton.size(), 3u);
   EXPECT_EQ(m->frame_count, 30u);
   EXPECT_EQ(MotionHash(*m), kGoldenDecodeHash) << std::hex << MotionHash(*m);
-  // The current encoder still produces the golden bytes.
-  auto now = EncodeBba(Synthetic(), BbaEncodeOptions());
+  // The current encoder, with the quantizer that made it, still produces the golden bytes.
+  BbaEncodeOptions rounding;
+  rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
+  auto now = EncodeBba(Synthetic(), rounding);
   ASSERT_TRUE(now.ok());
   EXPECT_TRUE(*now == bytes) << "encoder output changed: bump the bitstream version";
+}
+
+// A noisy 6-joint arm (smooth swings plus capture-like jitter) without ../shared: the chain
+// quantizer keeps the same bound as plain rounding with fewer bytes, and each of its values is
+// within one step of its rounding (so within 1.5 steps of the input).
+TEST(BbaCodec, ChainQuantizerIsSmallerThanRoundingWithinTheSameBound) {
+  Motion m;
+  m.frame_time = 1.0 / 120;
+  for (int j = 0; j < 6; ++j) {
+    Joint joint;
+    joint.name = "j" + std::to_string(j);
+    joint.parent = j - 1;
+    joint.offset = j == 0 ? Vec3{0, 0, 0} : Vec3{0, 10.0 - j, 0};
+    if (j == 0) {
+      joint.channels = {ChannelType::kXposition, ChannelType::kYposition,
+                        ChannelType::kZposition};
+    }
+    for (ChannelType c : {ChannelType::kZrotation, ChannelType::kXrotation,
+                          ChannelType::kYrotation}) {
+      joint.channels.push_back(c);
+    }
+    if (j == 5) joint.end_sites = {{0, 4, 0}};
+    m.skeleton.joints.push_back(joint);
+  }
+  m.frame_count = 600;
+  uint32_t seed = 12345;
+  auto jitter = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return (double(seed >> 8) / double(1u << 24) - 0.5) * 0.05;
+  };
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const double t = double(f) / 120;
+    for (double v : {3 * std::sin(t), 1.0 + 0.5 * t, 0.2 * t}) m.values.push_back(v + jitter());
+    for (int j = 0; j < 6; ++j) {
+      for (int a = 0; a < 3; ++a) {
+        m.values.push_back(20 * std::sin(1.3 * t + j + 2 * a) + jitter());
+      }
+    }
+  }
+  ASSERT_TRUE(m.Validate().ok());
+  const double tol = DefaultTolerance(m);
+  BbaEncodeOptions rounding;
+  rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
+  auto rb = EncodeBba(m, rounding);
+  auto cb = EncodeBba(m, BbaEncodeOptions());
+  ASSERT_TRUE(rb.ok() && cb.ok());
+  auto rback = DecodeBba(rb->data(), rb->size(), DecodeLimits());
+  auto cback = DecodeBba(cb->data(), cb->size(), DecodeLimits());
+  ASSERT_TRUE(rback.ok() && cback.ok());
+  EXPECT_LE(WorstPositionError(m, *rback), tol);
+  EXPECT_LE(WorstPositionError(m, *cback), tol);
+  std::printf("noisy arm: rounding %zu bytes, chain %zu bytes\n", rb->size(), cb->size());
+  EXPECT_LT(cb->size(), rb->size());
+  auto info = ReadBbaInfo(cb->data(), cb->size(), DecodeLimits());
+  ASSERT_TRUE(info.ok());
+  // The translation step is 0.3 * tolerance; position values within 1.5 steps.
+  EXPECT_NEAR(info->translation_step, 0.3 * tol, 1e-12 * tol);
+  for (size_t i = 0; i < 3 * m.frame_count; ++i) {
+    const size_t f = i / 3, c = i % 3;
+    EXPECT_LE(std::fabs(cback->Frame(f)[c] - m.Frame(f)[c]), 1.5 * info->translation_step);
+  }
 }
 
 TEST(BbaCodec, SyntheticRoundTripAndEveryPrefixFailsCleanly) {
