@@ -1,6 +1,7 @@
 #include "bba/bba_encoder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -24,6 +25,10 @@ using codec::ByteWriter;
 // cannot correct).
 constexpr double kChainInnerFraction = 0.8;
 constexpr double kChainTranslationFraction = 0.3;
+// The second chain variant re-derives each joint's rotation from its decoded parent (so the
+// parent's error is compensated whole, not only by +-1 step), and then the rotation steps can
+// lean on the joint's own bone: lever = subtree^0.5 * bone^0.5.
+constexpr double kChainRederivedSubtreeWeight = 0.5;
 
 void WriteFloat64(ByteWriter* w, double v) {
   uint64_t bits;
@@ -51,9 +56,10 @@ struct Steps {
   std::vector<double> of_channel;
 };
 
-Steps MakeSteps(const Skeleton& s, double budget, double translation, int scale_frac_bits) {
+Steps MakeSteps(const Skeleton& s, double budget, double translation, int scale_frac_bits,
+                double subtree_weight = 1.0) {
   Steps st;
-  st.rotation = RotationSteps(s, budget);
+  st.rotation = RotationSteps(s, budget, subtree_weight);
   st.translation = translation;
   st.scale = std::ldexp(1.0, -scale_frac_bits);
   for (size_t j = 0; j < s.size(); ++j) {
@@ -99,20 +105,27 @@ Status QuantizeRounding(const Motion& m, const std::vector<double>& step_of,
 // caller still measures the result. Scale channels and joints with more than three rotation
 // channels keep plain rounding.
 Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double target,
-                     size_t period, std::vector<int64_t>* q) {
+                     size_t period, bool rederive, std::vector<int64_t>* q) {
   P25_RETURN_IF_ERROR(QuantizeRounding(m, step_of, q));
   const Skeleton& s = m.skeleton;
   const size_t nc = step_of.size(), nj = s.size();
   if (nc == 0) return Status::Ok();
   const std::vector<size_t> offsets = s.ChannelOffsets();
   std::vector<std::vector<int>> children(nj);
-  std::vector<char> rotates(nj, 0);
+  std::vector<char> rotates(nj, 0), rederivable(nj, 0);
+  std::vector<std::array<int, 3>> axes(nj);
   for (size_t j = 0; j < nj; ++j) {
     if (s.joints[j].parent >= 0) children[s.joints[j].parent].push_back(static_cast<int>(j));
-    for (ChannelType ch : s.joints[j].channels) rotates[j] |= IsRotation(ch) ? 1 : 0;
+    bool scales = false;
+    for (ChannelType ch : s.joints[j].channels) {
+      rotates[j] |= IsRotation(ch) ? 1 : 0;
+      scales |= !IsRotation(ch) && !IsPosition(ch);
+    }
+    // Re-deriving needs three distinct rotation axes and no scale (a rigid local matrix).
+    rederivable[j] = !scales && s.RotationOrder(static_cast<int>(j), &axes[j]) ? 1 : 0;
   }
   std::vector<double> vals(nc);
-  std::vector<Mat4> decoded(nj), exact_local(nj);
+  std::vector<Mat4> decoded(nj), exact_local(nj), ref(nj);
   std::vector<std::pair<Vec3, Vec3>> points;  // (point in the joint's frame, exact world point)
   std::vector<std::pair<int, Mat4>> stack;
   std::vector<size_t> pos_ch, rot_ch;
@@ -126,9 +139,11 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
       int64_t* cur = q->data() + f * nc;
       const int64_t* p1 = k >= 1 ? cur - nc : cur;
       const int64_t* p2 = k >= 2 ? cur - 2 * nc : p1;
-      const std::vector<Mat4> ref = GlobalMatrices(s, exact);
-      for (size_t i = 0; i < nj; ++i)
+      for (size_t i = 0; i < nj; ++i) {
         exact_local[i] = JointLocalMatrix(s.joints[i], exact + offsets[i]);
+        const int p = s.joints[i].parent;
+        ref[i] = p >= 0 ? MatMulAffine(ref[p], exact_local[i]) : exact_local[i];
+      }
       for (size_t c = 0; c < nc; ++c) vals[c] = double(cur[c]) * step_of[c];
       for (size_t j = 0; j < nj; ++j) {
         const Joint& joint = s.joints[j];
@@ -154,6 +169,19 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
           base.resize(nch);
           pick.resize(nch);
           for (size_t i = 0; i < nch; ++i) base[i] = std::llround(exact[chs[i]] / step_of[chs[i]]);
+          if (rederive && &chs == &rot_ch && nch == 3 && rederivable[j]) {
+            // The local rotation that puts this joint where the input has it under the
+            // decoded parent, in the joint's Euler order (the branch nearest the input's).
+            const Mat4 target_local = MatMul(MatRigidInverse(pm), ref[j]);
+            std::array<double, 3> hint;
+            for (size_t i = 0; i < 3; ++i) hint[i] = DegToRad(exact[chs[i]]);
+            const std::array<double, 3> e = EulerFromMat(target_local, axes[j], &hint);
+            for (size_t i = 0; i < 3; ++i) {
+              const double x = RadToDeg(e[i]) / step_of[chs[i]];
+              // Stay representable (QuantizeRounding checked the input's values).
+              if (std::fabs(x) + 1 < double(kBbaMaxQuant - 1)) base[i] = std::llround(x);
+            }
+          }
           const double inner = leaf ? target : kChainInnerFraction * target;
           const std::vector<int64_t>* chosen = &base;
           bool done = false;
@@ -199,7 +227,7 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
           set(chs, *chosen);
           for (size_t i = 0; i < nch; ++i) cur[chs[i]] = (*chosen)[i];
         };
-        auto local = [&] { return MatMul(pm, JointLocalMatrix(joint, vals.data() + b)); };
+        auto local = [&] { return MatMulAffine(pm, JointLocalMatrix(joint, vals.data() + b)); };
         const Vec3 own = MatGetTranslation(ref[j]);
         choose(pos_ch, [&] { return Norm(Sub(MatGetTranslation(local()), own)); });
         points.clear();
@@ -214,7 +242,7 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
           for (const Vec3& e : s.joints[c].end_sites) {
             points.push_back({MatApply(mc, e), MatApply(ref[c], e)});
           }
-          for (int g : children[c]) stack.push_back({g, MatMul(mc, exact_local[g])});
+          for (int g : children[c]) stack.push_back({g, MatMulAffine(mc, exact_local[g])});
         }
         if (!points.empty()) {
           choose(rot_ch, [&] {
@@ -403,35 +431,48 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
           m, MakeSteps(s, tol * 64, kChainTranslationFraction * tol, o.scale_frac_bits).of_channel,
           &q)
           .ok();
-  auto steps_for = [&](double log2_scale) {
-    const double budget = tol * std::exp2(log2_scale);
-    return MakeSteps(s, budget, chain ? kChainTranslationFraction * tol : budget / double(depth),
-                     o.scale_frac_bits);
+  // A variant of the quantizer: chain quantization with the rotation values re-derived from
+  // the decoded parent or not, and the weight of the subtree in the rotation steps' levers.
+  struct Variant {
+    bool rederive;
+    double subtree_weight;
   };
-  auto quantize = [&](const Steps& st, std::vector<int64_t>* q) {
-    return chain ? QuantizeChain(m, st.of_channel, tol, period, q)
-                 : QuantizeRounding(m, st.of_channel, q);
-  };
-  // Search the coarsest uniform scaling of the budgeted steps whose measured worst error stays
-  // within the tolerance (geometric bisection over [1/16, 64]).
+  std::vector<Variant> variants = {{false, 1.0}};
+  if (chain) variants.push_back({true, kChainRederivedSubtreeWeight});
   const std::vector<std::vector<Vec3>> reference = AllPositions(m);
-  auto good = [&](double log2_scale) {
-    const Steps st = steps_for(log2_scale);
-    return quantize(st, &q).ok() && WorstError(m, reference, q, st.of_channel) <= tol;
-  };
-  double lo = -4, hi = 6;  // log2 of the scale: lo good (or the best effort), hi bad
-  // Steps so fine that a value reaches 2^40 of them are not representable: start above.
-  while (lo < hi && !QuantizeRounding(m, steps_for(lo).of_channel, &q).ok()) lo += 1;
-  if (good(lo)) {
-    if (good(hi)) lo = hi;
-    for (int it = 0; it < 12 && hi - lo > 0.02; ++it) {
-      const double mid = (lo + hi) / 2;
-      (good(mid) ? lo : hi) = mid;
-    }
-  }  // else even the finest setting misses: use it anyway (documented best effort)
-  const Steps st = steps_for(lo);
-  P25_RETURN_IF_ERROR(quantize(st, &q));
-  return WriteStream(m, st, o, q);
+  std::vector<uint8_t> best;
+  for (const Variant& v : variants) {
+    auto steps_for = [&](double log2_scale) {
+      const double budget = tol * std::exp2(log2_scale);
+      return MakeSteps(s, budget, chain ? kChainTranslationFraction * tol : budget / double(depth),
+                       o.scale_frac_bits, v.subtree_weight);
+    };
+    auto quantize = [&](const Steps& st, std::vector<int64_t>* out) {
+      return chain ? QuantizeChain(m, st.of_channel, tol, period, v.rederive, out)
+                   : QuantizeRounding(m, st.of_channel, out);
+    };
+    // Search the coarsest uniform scaling of the budgeted steps whose measured worst error
+    // stays within the tolerance (geometric bisection over [1/16, 64]).
+    auto good = [&](double log2_scale) {
+      const Steps st = steps_for(log2_scale);
+      return quantize(st, &q).ok() && WorstError(m, reference, q, st.of_channel) <= tol;
+    };
+    double lo = -4, hi = 6;  // log2 of the scale: lo good (or the best effort), hi bad
+    // Steps so fine that a value reaches 2^40 of them are not representable: start above.
+    while (lo < hi && !QuantizeRounding(m, steps_for(lo).of_channel, &q).ok()) lo += 1;
+    if (good(lo)) {
+      if (good(hi)) lo = hi;
+      for (int it = 0; it < 12 && hi - lo > 0.02; ++it) {
+        const double mid = (lo + hi) / 2;
+        (good(mid) ? lo : hi) = mid;
+      }
+    }  // else even the finest setting misses: use it anyway (documented best effort)
+    const Steps st = steps_for(lo);
+    P25_RETURN_IF_ERROR(quantize(st, &q));
+    P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, WriteStream(m, st, o, q));
+    if (best.empty() || bytes.size() < best.size()) best = std::move(bytes);
+  }
+  return best;
 }
 
 }  // namespace p25::bba

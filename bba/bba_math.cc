@@ -28,6 +28,20 @@ Mat4 MatMul(const Mat4& a, const Mat4& b) {
   return r;
 }
 
+Mat4 MatMulAffine(const Mat4& a, const Mat4& b) {
+  Mat4 r{};
+  for (int c = 0; c < 4; ++c) {
+    for (int row = 0; row < 3; ++row) {
+      double v =
+          El(a, row, 0) * El(b, 0, c) + El(a, row, 1) * El(b, 1, c) + El(a, row, 2) * El(b, 2, c);
+      if (c == 3) v += El(a, row, 3);
+      El(r, row, c) = v;
+    }
+  }
+  El(r, 3, 3) = 1;
+  return r;
+}
+
 Mat4 MatTranslation(const Vec3& t) {
   Mat4 m = scene::IdentityMat4();
   m[12] = t[0];

@@ -26,6 +26,10 @@ inline double RadToDeg(double r) { return r * (180.0 / kPi); }
 
 // a * b (apply b first).
 Mat4 MatMul(const Mat4& a, const Mat4& b);
+// a * b for matrices whose last row is 0 0 0 1 (every joint matrix): MatMul's result bit for
+// bit for finite input (the terms MatMul adds from the last row are exact zeros and ones), at
+// about half its cost.
+Mat4 MatMulAffine(const Mat4& a, const Mat4& b);
 Mat4 MatTranslation(const Vec3& t);
 Mat4 MatScale(const Vec3& s);
 // Right-handed rotation by `radians` about axis 0 (X), 1 (Y) or 2 (Z).

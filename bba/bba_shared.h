@@ -7,6 +7,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -82,8 +83,11 @@ class PredictorState {
 };
 
 // Per-joint rotation step in degrees for a position tolerance (see BbaEncodeOptions). Only the
-// encoder calls it; the steps travel in the stream.
-inline std::vector<double> RotationSteps(const Skeleton& s, double tolerance) {
+// encoder calls it; the steps travel in the stream. The lever of a joint is its subtree's
+// (below) raised to `subtree_weight`, times its own bone's (the farthest child or End Site) to
+// 1 - subtree_weight: 1 = the subtree alone, for quantizers whose errors pile up down the chain.
+inline std::vector<double> RotationSteps(const Skeleton& s, double tolerance,
+                                         double subtree_weight = 1.0) {
   const size_t n = s.size();
   std::vector<size_t> depth(n, 1);
   size_t max_depth = 1;
@@ -99,6 +103,19 @@ inline std::vector<double> RotationSteps(const Skeleton& s, double tolerance) {
     for (const Vec3& e : s.joints[j].end_sites) lever[j] = std::max(lever[j], Norm(e));
     const int p = s.joints[j].parent;
     if (p >= 0) lever[p] = std::max(lever[p], Norm(s.joints[j].offset) + lever[j]);
+  }
+  if (subtree_weight < 1) {
+    std::vector<double> bone(n, 0.0);
+    for (size_t j = 0; j < n; ++j) {
+      for (const Vec3& e : s.joints[j].end_sites) bone[j] = std::max(bone[j], Norm(e));
+      const int p = s.joints[j].parent;
+      if (p >= 0) bone[p] = std::max(bone[p], Norm(s.joints[j].offset));
+    }
+    for (size_t j = 0; j < n; ++j) {
+      if (bone[j] > 0 && lever[j] > 0) {
+        lever[j] = std::pow(bone[j], 1 - subtree_weight) * std::pow(lever[j], subtree_weight);
+      }
+    }
   }
   std::vector<double> steps(n);
   for (size_t j = 0; j < n; ++j) {

@@ -34,11 +34,11 @@ Mat4 JointLocalMatrix(const Joint& joint, const double* v) {
     if (IsPosition(ch)) {
       if (v) t[axis] = x;  // a position channel replaces the offset on its axis
     } else if (IsRotation(ch)) {
-      if (x != 0) m = MatMul(m, MatAxisRotation(axis, DegToRad(x)));
+      if (x != 0) m = MatMulAffine(m, MatAxisRotation(axis, DegToRad(x)));
     } else if (v) {  // scale: absent from the rest pose (all channels 0 would collapse it)
       Vec3 sc{1, 1, 1};
       sc[axis] = x;
-      m = MatMul(m, MatScale(sc));
+      m = MatMulAffine(m, MatScale(sc));
     }
   }
   m[12] = t[0];
@@ -58,7 +58,7 @@ std::vector<Mat4> GlobalMatrices(const Skeleton& s, const double* frame) {
     const Joint& joint = s.joints[j];
     const Mat4 ops = JointLocalMatrix(joint, frame ? frame + offsets[j] : nullptr);
     const int p = joint.parent;
-    g[j] = p >= 0 ? MatMul(g[p], ops) : ops;
+    g[j] = p >= 0 ? MatMulAffine(g[p], ops) : ops;
   }
   return g;
 }

@@ -63,9 +63,9 @@ uint64_t MotionHash(const Motion& m) {
   return h;
 }
 
-// The 30:1 target is NOT reached at 1 mm (26.7:1 with the chain quantizer, 19.8:1 with
+// The 30:1 target is NOT reached at 1 mm (28.9:1 with the chain quantizer, 19.8:1 with
 // plain rounding; see docs/bba.md); the assertions below guard the achieved ratios.
-TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout26To1) {
+TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout29To1) {
   P25_REQUIRE_SHARED();
   const std::string path = SharedPath("corpus/bvh/cmu/01_01.bvh");
   const Motion m = Load("corpus/bvh/cmu/01_01.bvh");
@@ -83,11 +83,8 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout26To1) {
   std::printf("CMU 01_01: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst joint error %.3f mm\n",
               text.size(), bytes->size(), ratio, err_mm);
   EXPECT_LT(err_mm, 1.0);
-  EXPECT_GE(ratio, 26.0);
-  // Determinism.
-  auto again = EncodeBba(m, BbaEncodeOptions());
-  ASSERT_TRUE(again.ok());
-  EXPECT_TRUE(*again == *bytes);
+  EXPECT_GE(ratio, 28.5);
+  // (Determinism: BandaiRoundTripWithinOneMillimetre, on a shorter clip.)
   // A looser explicit tolerance (4 mm) reaches 30:1.
   BbaEncodeOptions loose;
   loose.tolerance = 4.0 / kCmuUnitMm;
@@ -112,14 +109,15 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout26To1) {
   std::printf("CMU 01_01, plain rounding: %zu bytes (%.1f:1), worst %.3f mm\n", rb->size(),
               double(text.size()) / rb->size(), rounding_mm);
   EXPECT_LT(rounding_mm, 1.0);
-  EXPECT_LT(double(bytes->size()), 0.8 * double(rb->size()));
+  EXPECT_LT(double(bytes->size()), 0.72 * double(rb->size()));
   // Random access: every segment starts with an intra frame; a coarser setting is smaller.
-  BbaEncodeOptions coarse;
+  BbaEncodeOptions coarse;  // plain rounding: the segments, not the quantizer, are tested here
+  coarse.quantizer = BbaEncodeOptions::Quantizer::kRounding;
   coarse.tolerance = 0.05;
   coarse.intra_period = 1000;
   auto small = EncodeBba(m, coarse);
   ASSERT_TRUE(small.ok());
-  EXPECT_LT(small->size(), bytes->size());
+  EXPECT_LT(small->size(), rb->size());
   auto info = ReadBbaInfo(bytes->data(), bytes->size(), DecodeLimits());
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->joints, 31u);
@@ -145,6 +143,11 @@ TEST(BbaCodec, BandaiRoundTripWithinOneMillimetre) {
     std::printf("%s: BVH %zu -> BBA %zu bytes (%.1f:1), worst error %.3f mm\n", name,
                 text.size(), bytes->size(), double(text.size()) / bytes->size(), err_mm);
     EXPECT_LT(err_mm, 1.0);
+    if (std::string(name) == "dash_normal_001") {  // determinism
+      auto again = EncodeBba(m, BbaEncodeOptions());
+      ASSERT_TRUE(again.ok());
+      EXPECT_TRUE(*again == *bytes);
+    }
   }
 }
 
