@@ -74,6 +74,8 @@ struct Header {
   double steps[3] = {0, 0, 0};  // [0] unused: rotation steps are per joint
   std::vector<double> rotation_steps;
   uint32_t intra_period = 0;
+  uint8_t version = 0;
+  BbaPriors priors;  // version 2
 };
 
 Status ReadHeader(Reader& r, const DecodeLimits& limits, Header* h) {
@@ -82,10 +84,11 @@ Status ReadHeader(Reader& r, const DecodeLimits& limits, Header* h) {
   if (std::memcmp(magic, kBbaMagic, 4) != 0) return r.Corrupt("magic", "is not 'p25B'");
   uint8_t version, flags;
   P25_RETURN_IF_ERROR(r.U8("version", &version));
-  if (version != kBbaVersion) {
+  if (version < 1 || version > kBbaVersion) {
     return UnsupportedError("bba: stream version " + std::to_string(version) +
-                            " (this decoder reads version 1)");
+                            " (this decoder reads versions 1 and 2)");
   }
+  h->version = version;
   P25_RETURN_IF_ERROR(r.U8("flags", &flags));
   if (flags != 0) return r.Corrupt("flags", "has reserved bits set");
   uint32_t joints;
@@ -165,6 +168,29 @@ Status ReadHeader(Reader& r, const DecodeLimits& limits, Header* h) {
   if (h->intra_period == 0 || h->intra_period > 65535) {
     return r.Corrupt("intra_period", std::to_string(h->intra_period) + " is not in 1..65535");
   }
+  if (h->version >= kBbaVersionPriors) {
+    P25_RETURN_IF_ERROR(r.U8("prior_weight", &h->priors.weight));
+    if (h->priors.weight != 0) {
+      const uint8_t* ratios;
+      P25_RETURN_IF_ERROR(r.Span(kBbaResidualContexts, "prior_ratios", &ratios));
+      std::memcpy(h->priors.ratio, ratios, kBbaResidualContexts);
+    }
+    uint8_t has_lengths;
+    P25_RETURN_IF_ERROR(r.U8("intra_lengths_present", &has_lengths));
+    if (has_lengths > 1) return r.Corrupt("intra_lengths_present", "is not 0 or 1");
+    if (has_lengths) {
+      const size_t nc = s.ChannelCount();
+      const uint8_t* lengths;
+      P25_RETURN_IF_ERROR(r.Span(nc, "intra_lengths", &lengths));
+      for (size_t c = 0; c < nc; ++c) {
+        if (lengths[c] >= kBbaIntraLengthSymbols) {
+          return CorruptDataError("bba: intra length " + std::to_string(lengths[c]) +
+                                  " of channel " + std::to_string(c) + " is above 41");
+        }
+      }
+      h->priors.intra_length.assign(lengths, lengths + nc);
+    }
+  }
   P25_RETURN_IF_ERROR(CheckLimit(frames, limits.max_frames, "bba: frame_count"));
   const uint64_t segments = (uint64_t(frames) + h->intra_period - 1) / h->intra_period;
   if (segments * 4 > r.left()) {
@@ -190,6 +216,9 @@ StatusOr<BbaStreamInfo> ReadBbaInfo(const uint8_t* data, size_t size, const Deco
   Header h;
   P25_RETURN_IF_ERROR(ReadHeader(r, limits, &h));
   BbaStreamInfo info;
+  info.version = h.version;
+  info.priors = h.priors.weight != 0;
+  info.intra_lengths = !h.priors.intra_length.empty();
   info.joints = static_cast<uint32_t>(h.motion.skeleton.size());
   info.frames = static_cast<uint32_t>(h.motion.frame_count);
   info.channels = static_cast<uint32_t>(h.motion.skeleton.ChannelCount());
@@ -250,6 +279,7 @@ StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits&
   std::vector<int64_t> q(frames * nc);
   const std::vector<size_t> offsets = s.ChannelOffsets();
   const size_t period = h.intra_period;
+  std::vector<AdaptiveDataModel> intra, resid;
   for (size_t seg = 0; seg < frames; seg += period) {
     uint32_t payload_size;
     P25_RETURN_IF_ERROR(r.U32("segment_size", &payload_size));
@@ -257,8 +287,13 @@ StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits&
     const uint8_t* payload;
     P25_RETURN_IF_ERROR(r.Span(payload_size, "segment", &payload));
     ArithmeticDecoder ac(payload, payload_size);
-    std::vector<AdaptiveDataModel> intra(3, AdaptiveDataModel(kBbaSymbols));
-    std::vector<AdaptiveDataModel> resid(kBbaResidualContexts, AdaptiveDataModel(kBbaSymbols));
+    const bool v2 = h.version >= kBbaVersionPriors;
+    if (v2) {
+      ResetIntraModels(h.priors, nc, &intra);
+    } else {
+      intra.assign(3, AdaptiveDataModel(kBbaSymbols));
+    }
+    ResetResidualModels(h.priors, &resid);  // weight 0 (version 1): uniform
     AdaptiveBitModel intra_unary, resid_unary;
     std::vector<AdaptiveBitModel> mask(s.size());
     std::vector<int64_t> prev_res(nc, 0);
@@ -274,9 +309,14 @@ StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits&
       int64_t* cur = q.data() + f * nc;
       if (k == 0) {
         for (size_t c = 0; c < nc; ++c) {
-          uint64_t u;
-          if (!codec::DecodeUIntAcEgc(ac, intra[static_cast<int>(cls[c])], intra_unary, 0,
-                                      kBbaEscape, &u)) {
+          uint64_t u = 0;
+          if (v2) {
+            // Bit length (0..41), then the bits below the leading one.
+            const uint32_t length = ac.DecodeSymbol(intra[IntraModelOf(h.priors, c, cls[c])]);
+            if (length > 0) u = 1;
+            for (uint32_t b = 1; b < length; ++b) u = u << 1 | ac.DecodeStaticBit();
+          } else if (!codec::DecodeUIntAcEgc(ac, intra[static_cast<size_t>(cls[c])], intra_unary, 0,
+                                             kBbaEscape, &u)) {
             return bad("intra value escape too long");
           }
           const int64_t v = codec::ZigZagDecode(u);

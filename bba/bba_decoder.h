@@ -23,6 +23,8 @@ StatusOr<Motion> DecodeBba(const uint8_t* data, size_t size, const DecodeLimits&
 
 // Summary of a stream header, for tools (p25info) and tests.
 struct BbaStreamInfo {
+  uint32_t version = 0;
+  bool priors = false, intra_lengths = false;  // version 2 header parts present
   uint32_t joints = 0, frames = 0, channels = 0, intra_period = 0;
   double frame_time = 0;
   double rotation_step = 0;  // the finest joint's

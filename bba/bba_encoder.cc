@@ -29,6 +29,8 @@ constexpr double kChainTranslationFraction = 0.3;
 // parent's error is compensated whole, not only by +-1 step), and then the rotation steps can
 // lean on the joint's own bone: lever = subtree^0.5 * bone^0.5.
 constexpr double kChainRederivedSubtreeWeight = 0.5;
+// Prior weights the encoder tries (version 2): about 32, 128 or 512 observations per model.
+constexpr uint8_t kPriorWeights[] = {8, 32, 128};
 
 void WriteFloat64(ByteWriter* w, double v) {
   uint64_t bits;
@@ -280,20 +282,25 @@ double WorstError(const Motion& m, const std::vector<std::vector<Vec3>>& referen
   return worst;
 }
 
-// Codes the frames of `q` segment by segment (docs/bba.md §4) after the stream header.
+// Codes the frames of `q` segment by segment (docs/bba.md §4) after the stream header, in
+// version 2 with `priors`. With `histogram`, also counts per residual context the symbols coded
+// (the escape symbol for every escaped value): what the priors are fitted to.
 void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int64_t>& q,
-                   size_t period, ByteWriter* w) {
+                   size_t period, const BbaPriors& priors, ByteWriter* w,
+                   std::vector<std::vector<uint32_t>>* histogram = nullptr) {
   const size_t nc = s.ChannelCount();
   std::vector<BbaClass> cls;
   for (size_t j = 0; j < s.size(); ++j) {
     for (ChannelType c : s.joints[j].channels) cls.push_back(ClassOf(c));
   }
+  if (histogram) histogram->assign(kBbaResidualContexts, std::vector<uint32_t>(kBbaSymbols, 0));
   const std::vector<size_t> offsets = s.ChannelOffsets();
+  std::vector<AdaptiveDataModel> intra, resid;
   for (size_t seg = 0; seg < frame_count; seg += period) {
     ArithmeticEncoder ac;
-    std::vector<AdaptiveDataModel> intra(3, AdaptiveDataModel(kBbaSymbols));
-    std::vector<AdaptiveDataModel> resid(kBbaResidualContexts, AdaptiveDataModel(kBbaSymbols));
-    AdaptiveBitModel intra_unary, resid_unary;
+    ResetIntraModels(priors, nc, &intra);
+    ResetResidualModels(priors, &resid);
+    AdaptiveBitModel resid_unary;
     std::vector<AdaptiveBitModel> mask(s.size());
     std::vector<int64_t> prev_res(nc, 0);
     PredictorState pred(nc);
@@ -304,8 +311,11 @@ void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int6
       const int64_t* cur = q.data() + f * nc;
       if (k == 0) {
         for (size_t c = 0; c < nc; ++c) {
-          codec::EncodeUIntAcEgc(ac, intra[static_cast<int>(cls[c])], intra_unary, kBbaEscape,
-                                 codec::ZigZagEncode(cur[c]));
+          const uint64_t z = codec::ZigZagEncode(cur[c]);
+          uint32_t length = 0;
+          while (length < 64 && (z >> length) != 0) ++length;
+          ac.EncodeSymbol(length, intra[IntraModelOf(priors, c, cls[c])]);
+          for (uint32_t b = length; b-- > 1;) ac.EncodeStaticBit(uint32_t(z >> (b - 1)) & 1);
         }
         continue;
       }
@@ -322,8 +332,10 @@ void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int6
           const int64_t r = cur[c] - pred.Predict(c, k, p1[c], p2[c]);
           pred.Update(c, k, p1[c], p2[c], cur[c]);
           if (any) {
-            AdaptiveDataModel& model = resid[ResidualContext(cls[c], prev_res[c], neighbour)];
-            codec::EncodeUIntAcEgc(ac, model, resid_unary, kBbaEscape, codec::ZigZagEncode(r));
+            const int ctx = ResidualContext(cls[c], prev_res[c], neighbour);
+            const uint64_t z = codec::ZigZagEncode(r);
+            codec::EncodeUIntAcEgc(ac, resid[ctx], resid_unary, kBbaEscape, z);
+            if (histogram) ++(*histogram)[ctx][std::min<uint64_t>(z, kBbaSymbols - 1)];
           }
           prev_res[c] = r;
           neighbour = r;
@@ -334,6 +346,24 @@ void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int6
     w->WriteUInt32(static_cast<uint32_t>(payload.size()));
     w->WriteBytes(payload.data(), payload.size());
   }
+}
+
+// Priors fitted to a histogram of residual symbols: per context the geometric ratio whose mean
+// matches the symbols' (escapes counted as the escape symbol), with `weight`.
+BbaPriors FitPriors(const std::vector<std::vector<uint32_t>>& histogram, uint8_t weight) {
+  BbaPriors p;
+  p.weight = weight;
+  for (int c = 0; c < kBbaResidualContexts; ++c) {
+    uint64_t n = 0, sum = 0;
+    for (uint32_t z = 0; z < kBbaSymbols; ++z) {
+      n += histogram[c][z];
+      sum += uint64_t(histogram[c][z]) * z;
+    }
+    if (n == 0) continue;
+    const double mean = double(sum) / double(n);
+    p.ratio[c] = static_cast<uint8_t>(std::clamp(std::lround(256 * mean / (1 + mean)), 1L, 255L));
+  }
+  return p;
 }
 
 // The whole stream for the steps `st` and the quantized values `q`.
@@ -372,7 +402,54 @@ StatusOr<std::vector<uint8_t>> WriteStream(const Motion& m, const Steps& st,
   WriteFloat64(&w, st.translation);
   WriteFloat64(&w, st.scale);
   w.WriteUInt32(static_cast<uint32_t>(o.intra_period));
-  WriteSegments(s, m.frame_count, q, static_cast<size_t>(o.intra_period), &w);
+  // Version 2 priors: fitted to a first pass, then the weight (none, or about 32, 128 or 512
+  // observations) that gives the fewest bytes.
+  const size_t period = static_cast<size_t>(o.intra_period);
+  std::vector<std::vector<uint32_t>> histogram;
+  ByteWriter plain;
+  WriteSegments(s, m.frame_count, q, period, BbaPriors(), &plain, &histogram);
+  BbaPriors best_priors;
+  std::vector<uint8_t> best = plain.Release();
+  size_t best_cost = best.size();  // segments + the priors' header bytes
+  auto header_bytes = [&](const BbaPriors& p) {
+    return (p.weight ? kBbaResidualContexts : 0) + p.intra_length.size();
+  };
+  auto consider = [&](const BbaPriors& p) {
+    ByteWriter trial;
+    WriteSegments(s, m.frame_count, q, period, p, &trial);
+    if (trial.size() + header_bytes(p) < best_cost) {
+      best_cost = trial.size() + header_bytes(p);
+      best_priors = p;
+      best = trial.Release();
+    }
+  };
+  for (uint8_t weight : kPriorWeights) consider(FitPriors(histogram, weight));
+  // Then each channel's median intra bit length, when it pays for its header bytes.
+  const size_t nc = s.ChannelCount();
+  if (nc > 0 && m.frame_count > period) {
+    BbaPriors p = best_priors;
+    p.intra_length.resize(nc);
+    std::vector<uint8_t> lengths;
+    for (size_t c = 0; c < nc; ++c) {
+      lengths.clear();
+      for (size_t f = 0; f < m.frame_count; f += period) {
+        const uint64_t z = codec::ZigZagEncode(q[f * nc + c]);
+        uint8_t length = 0;
+        while ((z >> length) != 0) ++length;
+        lengths.push_back(length);
+      }
+      std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+      p.intra_length[c] = lengths[lengths.size() / 2];
+    }
+    consider(p);
+  }
+  w.WriteUChar(best_priors.weight);
+  if (best_priors.weight != 0) w.WriteBytes(best_priors.ratio, kBbaResidualContexts);
+  w.WriteUChar(best_priors.intra_length.empty() ? 0 : 1);
+  if (!best_priors.intra_length.empty()) {
+    w.WriteBytes(best_priors.intra_length.data(), best_priors.intra_length.size());
+  }
+  w.WriteBytes(best.data(), best.size());
   return w.Release();
 }
 

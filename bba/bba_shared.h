@@ -17,11 +17,18 @@
 namespace p25::bba {
 
 inline constexpr uint8_t kBbaMagic[4] = {'p', '2', '5', 'B'};
-inline constexpr uint8_t kBbaVersion = 1;
+// The version the encoder writes. Version 1 (sessions 2-8): uniform initial models, intra
+// values as AC/EGC. Version 2 (session 9): residual models start from priors the header gives,
+// intra values as an adaptive bit length and raw bits (docs/bba.md §4). Decoders read both.
+inline constexpr uint8_t kBbaVersion = 2;
+inline constexpr uint8_t kBbaVersionPriors = 2;
 // Residual binarization: values below kBbaEscape are one adaptive symbol, others escape to
 // Exp-Golomb order 0 (the SC3DMC AC/EGC scheme of codec/entropy).
 inline constexpr uint32_t kBbaEscape = 24;
 inline constexpr uint32_t kBbaSymbols = kBbaEscape + 2;
+// Version 2 intra values: the bit length of zigzag(q) (0..41, as |q| < 2^40) as one adaptive
+// symbol, then the bits below the leading one.
+inline constexpr uint32_t kBbaIntraLengthSymbols = 42;
 inline constexpr uint32_t kBbaMaxNameBytes = 1024;
 inline constexpr uint32_t kBbaMaxChannelsPerJoint = 64;
 inline constexpr uint32_t kBbaMaxEndSites = 64;
@@ -52,6 +59,65 @@ inline int ResidualContext(BbaClass cls, int64_t previous_residual, int64_t neig
   return (static_cast<int>(cls) * 6 + mag) * 3 + nb;
 }
 inline constexpr int kBbaResidualContexts = 3 * 6 * 3;
+
+// Version 2 prior of a residual model, in integers only (both sides build the same counts): a
+// geometric law over the kBbaSymbols symbols with ratio `ratio` / 256 (1..255) and about
+// 4 * `weight` (weight 1..255) observations in all, the escape symbol taking the law's tail.
+// Every count is at least 1 and at most 1020, so the sum (at most 26,520) stays below the
+// model's limit (2^15).
+inline void BbaPriorCounts(uint32_t ratio, uint32_t weight, uint32_t* counts) {
+  uint64_t v = 4 * uint64_t(weight) * (256 - ratio);  // in 1/256 of a count
+  for (uint32_t k = 0; k + 1 < kBbaSymbols; ++k) {
+    counts[k] = static_cast<uint32_t>(std::max<uint64_t>(1, (v + 128) >> 8));
+    v = (v * ratio) >> 8;
+  }
+  const uint64_t tail = v * 256 / (256 - ratio);
+  counts[kBbaSymbols - 1] = static_cast<uint32_t>(std::max<uint64_t>(1, (tail + 128) >> 8));
+}
+
+// Version 2 model priors (header): weight 0 = none (every model uniform, as version 1); else
+// one ratio per residual context, 0 = that model uniform. `intra_length`, when not empty, holds
+// one expected intra bit length per channel (0..41): each channel then has its own intra model,
+// starting peaked there (counts 64, 16, 4 at distance 0, 1, 2, else 1); when empty, the intra
+// models are one per channel class, uniform.
+struct BbaPriors {
+  uint8_t weight = 0;
+  uint8_t ratio[kBbaResidualContexts] = {};
+  std::vector<uint8_t> intra_length;
+};
+
+// The intra models of a segment and the model index of each channel.
+inline void ResetIntraModels(const BbaPriors& p, size_t channels,
+                             std::vector<codec::AdaptiveDataModel>* m) {
+  if (p.intra_length.empty()) {
+    m->assign(3, codec::AdaptiveDataModel(kBbaIntraLengthSymbols));
+    return;
+  }
+  m->assign(channels, codec::AdaptiveDataModel(kBbaIntraLengthSymbols));
+  uint32_t counts[kBbaIntraLengthSymbols];
+  for (size_t c = 0; c < channels; ++c) {
+    for (uint32_t l = 0; l < kBbaIntraLengthSymbols; ++l) {
+      const uint32_t d = l > p.intra_length[c] ? l - p.intra_length[c] : p.intra_length[c] - l;
+      counts[l] = d == 0 ? 64 : d == 1 ? 16 : d == 2 ? 4 : 1;
+    }
+    (*m)[c].ResetWithCounts(counts);
+  }
+}
+inline size_t IntraModelOf(const BbaPriors& p, size_t channel, BbaClass cls) {
+  return p.intra_length.empty() ? static_cast<size_t>(cls) : channel;
+}
+
+// The residual models of a segment, reset to the priors.
+inline void ResetResidualModels(const BbaPriors& p, std::vector<codec::AdaptiveDataModel>* m) {
+  m->assign(kBbaResidualContexts, codec::AdaptiveDataModel(kBbaSymbols));
+  if (p.weight == 0) return;
+  uint32_t counts[kBbaSymbols];
+  for (int c = 0; c < kBbaResidualContexts; ++c) {
+    if (p.ratio[c] == 0) continue;
+    BbaPriorCounts(p.ratio[c], p.weight, counts);
+    (*m)[c].ResetWithCounts(counts);
+  }
+}
 
 // Backward-adaptive temporal prediction of a channel's quantized value from the decoded
 // history of its segment. Frame 0 of a segment is intra (no prediction), frame 1 uses the

@@ -91,12 +91,14 @@ std::string Sc3dmcParameters(const std::vector<uint8_t>& sample, const DecodeLim
 std::string BbaParameters(const std::vector<uint8_t>& sample, const DecodeLimits& limits) {
   auto info = bba::ReadBbaInfo(sample.data(), sample.size(), limits);
   if (!info.ok()) return "header: " + info.status().message();
-  char buf[256];
+  char buf[320];
   std::snprintf(buf, sizeof buf,
-                "%u joints, %u channels, %u frames at %.6g fps, intra every %u frames, finest "
-                "rotation step %.3g deg, translation step %.3g",
-                info->joints, info->channels, info->frames, 1.0 / info->frame_time,
-                info->intra_period, info->rotation_step, info->translation_step);
+                "BBA version %u%s%s, %u joints, %u channels, %u frames at %.6g fps, intra every %u "
+                "frames, finest rotation step %.3g deg, translation step %.3g",
+                info->version, info->priors ? ", model priors" : "",
+                info->intra_lengths ? ", intra lengths" : "", info->joints, info->channels,
+                info->frames, 1.0 / info->frame_time, info->intra_period, info->rotation_step,
+                info->translation_step);
   return buf;
 }
 

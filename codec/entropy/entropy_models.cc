@@ -1,5 +1,6 @@
 #include "codec/entropy/entropy_models.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace p25::codec {
@@ -37,6 +38,19 @@ void AdaptiveDataModel::Reset() {
   update_cycle_ = num_symbols_;
   for (uint32_t k = 0; k < num_symbols_; ++k) symbol_count_[k] = 1;
   Update(/*decoder=*/true);  // as FastAC: one update that also builds the decoder table
+  symbols_until_update_ = update_cycle_ = (num_symbols_ + 6) >> 1;
+}
+
+void AdaptiveDataModel::ResetWithCounts(const uint32_t* counts) {
+  total_count_ = 0;
+  uint32_t sum = 0;
+  for (uint32_t k = 0; k < num_symbols_; ++k) {
+    symbol_count_[k] = std::max<uint32_t>(1, counts[k]);
+    sum += symbol_count_[k];
+  }
+  assert(sum <= kDataModelMaxCount);
+  update_cycle_ = sum;
+  Update(/*decoder=*/true);
   symbols_until_update_ = update_cycle_ = (num_symbols_ + 6) >> 1;
 }
 

@@ -56,6 +56,10 @@ class AdaptiveDataModel {
   // `num_symbols` must be in [2, 2048] (callers validate stream-derived values first).
   explicit AdaptiveDataModel(uint32_t num_symbols);
   void Reset();
+  // Reset() with the symbol counts `counts[0 .. num_symbols)` (each raised to at least 1, their
+  // sum at most kDataModelMaxCount) in place of all ones: a prior the first updates start from.
+  // Same call on both sides. Not part of Open3DGC's coder (p25 BBA version 2 uses it).
+  void ResetWithCounts(const uint32_t* counts);
 
   uint32_t num_symbols() const { return num_symbols_; }
   uint32_t last_symbol() const { return num_symbols_ - 1; }

@@ -63,9 +63,9 @@ uint64_t MotionHash(const Motion& m) {
   return h;
 }
 
-// The 30:1 target is NOT reached at 1 mm (28.9:1 with the chain quantizer, 19.8:1 with
-// plain rounding; see docs/bba.md); the assertions below guard the achieved ratios.
-TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout29To1) {
+// The target: 30:1 against the BVH text within 1 mm on the CMU clip at the default
+// settings (30.4:1 with the chain quantizer and version 2; plain rounding 20.2:1; docs/bba.md).
+TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtLeast30To1) {
   P25_REQUIRE_SHARED();
   const std::string path = SharedPath("corpus/bvh/cmu/01_01.bvh");
   const Motion m = Load("corpus/bvh/cmu/01_01.bvh");
@@ -83,7 +83,7 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout29To1) {
   std::printf("CMU 01_01: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst joint error %.3f mm\n",
               text.size(), bytes->size(), ratio, err_mm);
   EXPECT_LT(err_mm, 1.0);
-  EXPECT_GE(ratio, 28.5);
+  EXPECT_GE(ratio, 30.0);
   // (Determinism: BandaiRoundTripWithinOneMillimetre, on a shorter clip.)
   // A looser explicit tolerance (4 mm) reaches 30:1.
   BbaEncodeOptions loose;
@@ -96,9 +96,9 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout29To1) {
   std::printf("CMU 01_01 at 4 mm: %zu bytes (%.1f:1), worst %.3f mm\n", lb->size(),
               double(text.size()) / lb->size(), loose_mm);
   EXPECT_LE(loose_mm, 4.0);
-  EXPECT_GE(double(text.size()) / lb->size(), 38.0);
+  EXPECT_GE(double(text.size()) / lb->size(), 42.0);
   // Plain rounding (the quantizer of sessions 2-8) also keeps the bound, and the chain
-  // quantizer is at least 20% smaller than it: the same decoder reads both.
+  // quantizer is at least 28% smaller than it: the same decoder reads both.
   BbaEncodeOptions rounding;
   rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
   auto rb = EncodeBba(m, rounding);
@@ -124,6 +124,9 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtAbout29To1) {
   EXPECT_EQ(info->frames, 2752u);
   EXPECT_EQ(info->channels, 96u);
   EXPECT_EQ(info->intra_period, 120u);
+  EXPECT_EQ(info->version, 2u);
+  EXPECT_TRUE(info->priors);  // 23 segments: priors and intra lengths pay for themselves
+  EXPECT_TRUE(info->intra_lengths);
 }
 
 TEST(BbaCodec, BandaiRoundTripWithinOneMillimetre) {
@@ -178,14 +181,40 @@ Motion Synthetic() {
   return m;
 }
 
-// Golden stream: tests/data/bba/synthetic_v1.bba, Synthetic() at default settings, frozen with
-// bitstream version 1 (a synthetic clip, so the repository carries no corpus-derived data).
-// Regenerate only with a version bump (P25_UPDATE_GOLDEN=1), which also rewrites the fuzz
-// regression input derived from it.
-constexpr uint64_t kGoldenDecodeHash = 0x66fda87c13b3ae8cull;
+// Golden streams (synthetic clips, so the repository carries no corpus-derived data):
+// tests/data/bba/synthetic_v1.bba, Synthetic() at the session-2 defaults, frozen with bitstream
+// version 1 (its fuzz regression tests/data/bba/regress/huge_step.bba sets its translation_step,
+// offset 184, to 1e300); tests/data/bba/synthetic_v2.bba, Synthetic() at today's defaults,
+// frozen with version 2. Regenerate the newest only, with P25_UPDATE_GOLDEN=1, and only with a
+// version bump (a new file, the old ones kept).
+constexpr uint64_t kGoldenDecodeHash = 0x66fda87c13b3ae8cull;    // synthetic_v1.bba
+constexpr uint64_t kGoldenV2DecodeHash = 0x943bfbb6dc80c6c1ull;  // synthetic_v2.bba
 
 TEST(BbaCodec, GoldenStreamDecodesToKnownHash) {
+  std::vector<uint8_t> bytes;
   const std::string golden = p25::testing::RepoPath("tests/data/bba/synthetic_v1.bba");
+  ASSERT_TRUE(ReadFileBytes(golden, 1 << 20, &bytes).ok()) << golden;
+  auto m = DecodeBba(bytes.data(), bytes.size(), DecodeLimits());
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->skeleton.size(), 3u);
+  EXPECT_EQ(m->frame_count, 30u);
+  EXPECT_EQ(MotionHash(*m), kGoldenDecodeHash) << std::hex << MotionHash(*m);
+  // Version 2 changes only the entropy coding: the rounding quantizer's stream today decodes to
+  // the version-1 golden's values (on this 30-frame clip in about as many bytes: the version-2
+  // header has two more, and nothing there for priors to learn).
+  BbaEncodeOptions rounding;
+  rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
+  auto now = EncodeBba(Synthetic(), rounding);
+  ASSERT_TRUE(now.ok());
+  EXPECT_EQ((*now)[4], 2);  // version
+  auto now_back = DecodeBba(now->data(), now->size(), DecodeLimits());
+  ASSERT_TRUE(now_back.ok());
+  EXPECT_EQ(MotionHash(*now_back), kGoldenDecodeHash);
+  EXPECT_LE(now->size(), bytes.size() + 16);
+}
+
+TEST(BbaCodec, GoldenVersion2StreamDecodesToKnownHash) {
+  const std::string golden = p25::testing::RepoPath("tests/data/bba/synthetic_v2.bba");
   const char* update = std::getenv("P25_UPDATE_GOLDEN");
   if (update && std::string(update) == "1") {
     auto bytes = EncodeBba(Synthetic(), BbaEncodeOptions());
@@ -195,25 +224,16 @@ TEST(BbaCodec, GoldenStreamDecodesToKnownHash) {
     ASSERT_TRUE(back.ok());
     std::printf("golden written: %zu bytes, decode hash 0x%016llx\n", bytes->size(),
                 static_cast<unsigned long long>(MotionHash(*back)));
-    // Fuzz find (bba_decoder_fuzzer): a huge translation_step (offset 184) made q * step
-    // infinite; now refused (steps must be <= 1e30).
-    std::vector<uint8_t> bad = *bytes;
-    const double huge = 1e300;
-    std::memcpy(bad.data() + 184, &huge, 8);
-    ASSERT_TRUE(
-        WriteFileAtomic(p25::testing::RepoPath("tests/data/bba/regress/huge_step.bba"), bad).ok());
   }
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(ReadFileBytes(golden, 1 << 20, &bytes).ok()) << golden;
+  ASSERT_GT(bytes.size(), 4u);
+  EXPECT_EQ(bytes[4], 2);
   auto m = DecodeBba(bytes.data(), bytes.size(), DecodeLimits());
   ASSERT_TRUE(m.ok()) << m.status().ToString();
-  EXPECT_EQ(m->skeleton.size(), 3u);
   EXPECT_EQ(m->frame_count, 30u);
-  EXPECT_EQ(MotionHash(*m), kGoldenDecodeHash) << std::hex << MotionHash(*m);
-  // The current encoder, with the quantizer that made it, still produces the golden bytes.
-  BbaEncodeOptions rounding;
-  rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
-  auto now = EncodeBba(Synthetic(), rounding);
+  EXPECT_EQ(MotionHash(*m), kGoldenV2DecodeHash) << std::hex << MotionHash(*m);
+  auto now = EncodeBba(Synthetic(), BbaEncodeOptions());
   ASSERT_TRUE(now.ok());
   EXPECT_TRUE(*now == bytes) << "encoder output changed: bump the bitstream version";
 }
@@ -324,10 +344,16 @@ TEST(BbaCodec, HeaderMutationsGiveCleanErrors) {
       EXPECT_FALSE(r.ok()) << "byte " << i << " bit " << bit;
     }
   }
-  std::vector<uint8_t> v2 = *bytes;
-  v2[4] = 2;
-  EXPECT_EQ(DecodeBba(v2.data(), v2.size(), DecodeLimits()).status().code(),
+  std::vector<uint8_t> v3 = *bytes;
+  v3[4] = 3;
+  EXPECT_EQ(DecodeBba(v3.data(), v3.size(), DecodeLimits()).status().code(),
             StatusCode::kUnsupported);
+  // A version-2 stream relabelled version 1 (whose intra values and models differ): an error
+  // or some motion, never a crash.
+  std::vector<uint8_t> v1 = *bytes;
+  v1[4] = 1;
+  auto as_v1 = DecodeBba(v1.data(), v1.size(), DecodeLimits());
+  if (as_v1.ok()) EXPECT_TRUE(as_v1->Validate().ok());
   // Every other byte, every value: no crash, and either a clean error or a valid motion.
   for (size_t i = 6; i < bytes->size(); ++i) {
     for (int v : {0x00, 0xFF, bytes->at(i) ^ 0x01, bytes->at(i) ^ 0x80}) {
