@@ -31,6 +31,7 @@ constexpr double kChainTranslationFraction = 0.3;
 constexpr double kChainRederivedSubtreeWeight = 0.5;
 // Prior weights the encoder tries (version 2): about 32, 128 or 512 observations per model.
 constexpr uint8_t kPriorWeights[] = {8, 32, 128};
+constexpr double kNoStop = 1e300;
 
 void WriteFloat64(ByteWriter* w, double v) {
   uint64_t bits;
@@ -106,8 +107,15 @@ Status QuantizeRounding(const Motion& m, const std::vector<double>& step_of,
 // So rounding errors are corrected where they occur instead of piling up down the chain. The
 // caller still measures the result. Scale channels and joints with more than three rotation
 // channels keep plain rounding.
+//
+// Also measures what the decoder will give: `*worst` = the largest distance of a joint or End
+// Site to the input over the frames quantized (the same forward kinematics as the decoder's
+// output). It stops after the first frame above `stop_above` (q then incomplete): a search only
+// needs to know that these steps miss.
 Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double target,
-                     size_t period, bool rederive, std::vector<int64_t>* q) {
+                     size_t period, bool rederive, double stop_above, double* worst,
+                     std::vector<int64_t>* q) {
+  *worst = 0;
   P25_RETURN_IF_ERROR(QuantizeRounding(m, step_of, q));
   const Skeleton& s = m.skeleton;
   const size_t nc = step_of.size(), nj = s.size();
@@ -162,8 +170,16 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
         auto predicted = [&](size_t c) -> int64_t {
           return k == 0 ? std::llround(exact[c] / step_of[c]) : pred.Predict(c, k, p1[c], p2[c]);
         };
+        // The joint's global matrix for the current `vals`, cached until they change (the
+        // choice is usually the last combination tried).
+        bool cached = false;
+        Mat4 cache;
         auto set = [&](const std::vector<size_t>& chs, const std::vector<int64_t>& v) {
-          for (size_t i = 0; i < chs.size(); ++i) vals[chs[i]] = double(v[i]) * step_of[chs[i]];
+          for (size_t i = 0; i < chs.size(); ++i) {
+            const double x = double(v[i]) * step_of[chs[i]];
+            if (x != vals[chs[i]]) cached = false;
+            vals[chs[i]] = x;
+          }
         };
         auto choose = [&](const std::vector<size_t>& chs, const auto& error) {
           const size_t nch = chs.size();
@@ -229,7 +245,11 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
           set(chs, *chosen);
           for (size_t i = 0; i < nch; ++i) cur[chs[i]] = (*chosen)[i];
         };
-        auto local = [&] { return MatMulAffine(pm, JointLocalMatrix(joint, vals.data() + b)); };
+        auto local = [&] {
+          if (!cached) cache = MatMulAffine(pm, JointLocalMatrix(joint, vals.data() + b));
+          cached = true;
+          return cache;
+        };
         const Vec3 own = MatGetTranslation(ref[j]);
         choose(pos_ch, [&] { return Norm(Sub(MatGetTranslation(local()), own)); });
         points.clear();
@@ -261,6 +281,17 @@ Status QuantizeChain(const Motion& m, const std::vector<double>& step_of, double
           for (size_t c = b; c < b + n; ++c) pred.Update(c, k, p1[c], p2[c], cur[c]);
         }
       }
+      double frame_worst = 0;
+      for (size_t j = 0; j < nj; ++j) {
+        frame_worst = std::max(frame_worst,
+                               Norm(Sub(MatGetTranslation(decoded[j]), MatGetTranslation(ref[j]))));
+        for (const Vec3& e : s.joints[j].end_sites) {
+          frame_worst =
+              std::max(frame_worst, Norm(Sub(MatApply(decoded[j], e), MatApply(ref[j], e))));
+        }
+      }
+      *worst = std::max(*worst, frame_worst);
+      if (*worst > stop_above) return Status::Ok();
     }
   }
   return Status::Ok();
@@ -516,7 +547,9 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
   };
   std::vector<Variant> variants = {{false, 1.0}};
   if (chain) variants.push_back({true, kChainRederivedSubtreeWeight});
-  const std::vector<std::vector<Vec3>> reference = AllPositions(m);
+  // (The chain measures its own error frame by frame.)
+  const std::vector<std::vector<Vec3>> reference =
+      chain ? std::vector<std::vector<Vec3>>() : AllPositions(m);
   std::vector<uint8_t> best;
   for (const Variant& v : variants) {
     auto steps_for = [&](double log2_scale) {
@@ -524,15 +557,22 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
       return MakeSteps(s, budget, chain ? kChainTranslationFraction * tol : budget / double(depth),
                        o.scale_frac_bits, v.subtree_weight);
     };
-    auto quantize = [&](const Steps& st, std::vector<int64_t>* out) {
-      return chain ? QuantizeChain(m, st.of_channel, tol, period, v.rederive, out)
-                   : QuantizeRounding(m, st.of_channel, out);
+    // Quantizes with the steps `st`; `*worst` = the measured worst error (for the chain, only
+    // up to the first frame above `stop_above`).
+    auto quantize = [&](const Steps& st, double stop_above, double* worst,
+                        std::vector<int64_t>* out) {
+      if (chain) {
+        return QuantizeChain(m, st.of_channel, tol, period, v.rederive, stop_above, worst, out);
+      }
+      P25_RETURN_IF_ERROR(QuantizeRounding(m, st.of_channel, out));
+      *worst = WorstError(m, reference, *out, st.of_channel);
+      return Status::Ok();
     };
     // Search the coarsest uniform scaling of the budgeted steps whose measured worst error
     // stays within the tolerance (geometric bisection over [1/16, 64]).
     auto good = [&](double log2_scale) {
-      const Steps st = steps_for(log2_scale);
-      return quantize(st, &q).ok() && WorstError(m, reference, q, st.of_channel) <= tol;
+      double worst = 0;
+      return quantize(steps_for(log2_scale), tol, &worst, &q).ok() && worst <= tol;
     };
     double lo = -4, hi = 6;  // log2 of the scale: lo good (or the best effort), hi bad
     // Steps so fine that a value reaches 2^40 of them are not representable: start above.
@@ -545,7 +585,8 @@ StatusOr<std::vector<uint8_t>> EncodeBba(const Motion& m, const BbaEncodeOptions
       }
     }  // else even the finest setting misses: use it anyway (documented best effort)
     const Steps st = steps_for(lo);
-    P25_RETURN_IF_ERROR(quantize(st, &q));
+    double worst = 0;
+    P25_RETURN_IF_ERROR(quantize(st, kNoStop, &worst, &q));
     P25_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, WriteStream(m, st, o, q));
     if (best.empty() || bytes.size() < best.size()) best = std::move(bytes);
   }

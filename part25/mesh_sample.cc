@@ -913,23 +913,19 @@ StatusOr<std::vector<uint8_t>> EncodeMeshSample(const scene::Mesh& mesh,
     tuple_info.decoded = want ? &tuple_mesh : nullptr;
     auto a = EncodeVertexTuples(mesh, settings, &tuple_info, form != SampleForm::kWelded);
     if (!a.ok() && a.status().code() != StatusCode::kUnsupported) return a.status();
-    if (a.ok() && form == SampleForm::kWelded) {
+    auto tuples = [&] {  // the vertex-tuple sample is the result
       if (info) {
         *info = std::move(tuple_info);
         info->decoded = want;
         if (want) *want = std::move(tuple_mesh);
       }
-      return a;
-    }
+      return std::move(a);
+    };
+    if (a.ok() && form == SampleForm::kWelded) return tuples();
     if (!a.ok()) return EncodeUnwelded(mesh, std::move(welded), settings, info);
     auto b = EncodeUnwelded(mesh, std::move(welded), settings, info);
     if (!b.ok() || b->size() <= a->size()) return b;
-    if (info) {
-      *info = std::move(tuple_info);
-      info->decoded = want;
-      if (want) *want = std::move(tuple_mesh);
-    }
-    return a;
+    return tuples();
   }
   if (form == SampleForm::kWelded) return EncodeWelded(mesh, std::move(welded), settings, info);
   P25_ASSIGN_OR_RETURN(AdaptedMesh unwelded, MeshToArrays(mesh, false));
