@@ -1,4 +1,4 @@
-// p25 bba: BBA decoder (p25 stream syntax version 1, docs/bba.md).
+// p25 bba: BBA decoder (p25 stream syntax versions 1 and 2, docs/bba.md).
 //
 // Safety contract: safe for untrusted input. Every read is bounds-checked (codec::ByteReader);
 // joint, channel, end-site and frame counts are checked against DecodeLimits and the bytes left

@@ -1,4 +1,4 @@
-// p25 bba: BBA encoder (p25 stream syntax version 1, docs/bba.md). Trusted input only: the
+// p25 bba: BBA encoder (p25 stream syntax version 2, docs/bba.md). Trusted input only: the
 // motion must pass Motion::Validate().
 #pragma once
 
