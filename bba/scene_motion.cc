@@ -178,6 +178,50 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
   return out;
 }
 
+int PlaceInHumanoid(const MotionInScene& placed, const std::string& name, scene::Scene* scene) {
+  std::unordered_set<std::string> ids;
+  for (const Node& n : scene->nodes) ids.insert(n.id);
+  Node h;
+  h.kind = NodeKind::kHumanoid;
+  h.name = name;
+  h.id = name;
+  for (int k = 2; ids.count(h.id); ++k) h.id = name + "_" + std::to_string(k);
+  ids.insert(h.id);
+  for (int r : placed.roots) h.children.push_back({r, false});
+  // H-Anim puts sites in segments: each joint's End Sites move into one HAnimSegment.
+  for (int j : placed.joint_nodes) {
+    Node seg;
+    seg.kind = NodeKind::kSegment;
+    std::vector<scene::ChildRef> kept;
+    for (const scene::ChildRef& c : scene->nodes[j].children) {
+      (scene->nodes[c.node].kind == NodeKind::kSite ? seg.children : kept).push_back(c);
+    }
+    if (seg.children.empty()) continue;
+    seg.name = scene->nodes[j].name + "_segment";
+    seg.id = seg.name;
+    for (int k = 2; ids.count(seg.id); ++k) seg.id = seg.name + "_" + std::to_string(k);
+    ids.insert(seg.id);
+    kept.push_back({static_cast<int>(scene->nodes.size()), false});
+    scene->nodes[j].children = std::move(kept);
+    scene->nodes.push_back(std::move(seg));
+  }
+  const int node = static_cast<int>(scene->nodes.size());
+  scene->nodes.push_back(std::move(h));
+  std::vector<int> roots;
+  bool placed_humanoid = false;
+  for (int r : scene->roots) {
+    if (std::find(placed.roots.begin(), placed.roots.end(), r) == placed.roots.end()) {
+      roots.push_back(r);
+    } else if (!placed_humanoid) {
+      roots.push_back(node);
+      placed_humanoid = true;
+    }
+  }
+  if (!placed_humanoid) roots.push_back(node);
+  scene->roots = std::move(roots);
+  return node;
+}
+
 StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOptions& opt) {
   return MotionFromScene(sc, opt, nullptr);
 }
@@ -339,6 +383,8 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
       m.skeleton.joints[item.parent_joint].end_sites.push_back(
           MatGetTranslation(scene::ComposeTransform(n.transforms)));
       continue;
+    } else if (n.kind == NodeKind::kSegment && n.transforms.empty() && item.parent_joint >= 0) {
+      // An H-Anim segment (no transform of its own): its sites are the joint's End Sites.
     } else if (!is_start) {
       continue;  // a non-joint below a joint: not part of the skeleton
     }
@@ -425,7 +471,7 @@ StatusOr<Motion> MotionFromScene(const scene::Scene& sc, const SceneMotionOption
         const bool rotation = p == "rotation" && smp.output_components == 4;
         scene::SampleAnimation(smp, t,
                                !rotation ? scene::SampleMode::kComponents
-                               : x3d     ? scene::SampleMode::kAxisAngle
+                               : x3d     ? scene::SampleMode::kQuaternionAsAxisAngle
                                          : scene::SampleMode::kQuaternion,
                                &v);
         if (x3d) {

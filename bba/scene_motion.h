@@ -50,6 +50,14 @@ struct MotionInScene {
 StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& name,
                                          scene::Scene* scene);
 
+// Puts the root joints `placed` added under one new H-Anim humanoid node (NodeKind::kHumanoid,
+// named `name`, identity transform) in their place among scene->roots, and each joint's End
+// Sites into one transform-less segment (NodeKind::kSegment, "<joint>_segment"), so that the
+// X3D writer gives an HAnimHumanoid of HAnimJoint, HAnimSegment and HAnimSite nodes (the X3D
+// H-Anim form of the motion; other writers see plain nodes). MotionFromScene reads the sites of
+// such a segment as its joint's End Sites. Returns the humanoid's node index.
+int PlaceInHumanoid(const MotionInScene& placed, const std::string& name, scene::Scene* scene);
+
 struct SceneMotionOptions {
   int root = -1;       // root node; -1: every kJoint node without a joint parent
   int animation = 0;   // animation to sample; -1 for none (rest pose, one frame)

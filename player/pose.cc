@@ -127,7 +127,7 @@ StatusOr<Pose> EvaluatePose(const scene::Scene& sc, double time, const PoseOptio
       const bool quat = IsQuaternionTarget(node, ch, k);
       const bool x3d = op_ok && ops[ch.target_transform].kind == TransformKind::kX3dTransform;
       const scene::SampleMode mode = x3d && p == "rotation" && k == 4
-                                         ? scene::SampleMode::kAxisAngle
+                                         ? scene::SampleMode::kQuaternionAsAxisAngle
                                      : quat ? scene::SampleMode::kQuaternion
                                             : scene::SampleMode::kComponents;
       scene::SampleAnimation(*b.sampler, time, mode, &v);

@@ -110,6 +110,11 @@ void SampleAnimation(const AnimationSampler& s, double t, SampleMode mode,
     ToAxisAngle({(*out)[0], (*out)[1], (*out)[2], (*out)[3]}, out);
     return;
   }
+  if (mode == SampleMode::kQuaternionAsAxisAngle) {
+    SampleAnimation(s, t, SampleMode::kQuaternion, out);
+    ToAxisAngle({(*out)[0], (*out)[1], (*out)[2], (*out)[3]}, out);
+    return;
+  }
   const bool quat = mode == SampleMode::kQuaternion;
   out->assign(k, 0.0);
   const size_t hi = static_cast<size_t>(

@@ -22,6 +22,9 @@ enum class SampleMode {
   kQuaternion,  // 4 components x, y, z, w: shortest-arc slerp (normalized result)
   kAxisAngle,   // 4 components axis x, y, z, angle in radians (X3D OrientationInterpolator):
                 // the slerp of their quaternions, returned as axis-angle
+  kQuaternionAsAxisAngle,  // keys x, y, z, w as kQuaternion (how the X3D reader stores an
+                           // OrientationInterpolator's keys), the result as axis x, y, z, angle
+                           // (for a kX3dTransform op's rotation field)
 };
 
 // Checks what SampleAnimation relies on: 1..16 output components, one value (or, for cubic

@@ -1,5 +1,6 @@
 #include "tools/p25dec_lib.h"
 
+#include <algorithm>
 #include <set>
 
 #include "base/file_io.h"
@@ -105,9 +106,10 @@ StatusOr<scene::Scene> ReadS3d(const std::string& path, const DecodeLimits& limi
 }
 
 // A BVH clip as a scene (its joints as nodes, its motion as an animation), the motion itself in
-// `rep` as a decoded stream's would be.
+// `rep` as a decoded stream's would be. With `humanoid` (an X3D output), the joints go under an
+// H-Anim humanoid named after the file (bba::PlaceInHumanoid).
 StatusOr<scene::Scene> ReadMotionScene(const std::string& path, const DecodeLimits& limits,
-                                       part25::SceneDecodeReport* rep) {
+                                       bool humanoid, part25::SceneDecodeReport* rep) {
   P25_ASSIGN_OR_RETURN(bba::Motion m, bba::ReadBvhFile(path, limits));
   scene::Scene s;
   s.source_path = path;
@@ -115,6 +117,7 @@ StatusOr<scene::Scene> ReadMotionScene(const std::string& path, const DecodeLimi
   name = name.substr(0, name.find_last_of('.'));
   P25_ASSIGN_OR_RETURN(bba::MotionInScene placed,
                        bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s));
+  if (humanoid) bba::PlaceInHumanoid(placed, name.empty() ? "humanoid" : name, &s);
   part25::DecodedMotion dm;
   dm.animation = placed.animation;
   dm.motion = std::move(m);
@@ -218,9 +221,11 @@ int P25DecMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   scene::ReadReport report;
   const std::string in_ext = FileExtension(input);
   part25::SceneDecodeReport decode_report;
+  const bool x3d_out = std::any_of(outputs.begin(), outputs.end(),
+                                   [](const std::string& o) { return FileExtension(o) == "x3d"; });
   StatusOr<scene::Scene> loaded =
       in_ext == "mp4"   ? part25::DecodeSceneFile(input, read_options.limits, &decode_report)
-      : in_ext == "bvh" ? ReadMotionScene(input, read_options.limits, &decode_report)
+      : in_ext == "bvh" ? ReadMotionScene(input, read_options.limits, x3d_out, &decode_report)
       : in_ext == "s3d" ? ReadS3d(input, read_options.limits)
                         : parsers::ReadScene(input, read_options, &report);
   if (!loaded.ok()) {

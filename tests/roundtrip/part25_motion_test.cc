@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -445,6 +446,43 @@ TEST(Part25Motion, TinyClipThroughTheTools) {
   for (size_t f = 0; f < 12; ++f) {
     const auto pa = bba::WorldPositions(*a, f), pb = bba::WorldPositions(*b, f);
     for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(pa[j], pb[j]), tol) << f << " " << j;
+  }
+}
+
+// X3D H-Anim: a BVH clip written as X3D is an HAnimHumanoid of HAnimJoints (End Sites as
+// HAnimSites in HAnimSegments) driven by interpolators, and reads back as the same motion. (Until
+// session 9 the motion extraction took the X3D reader's quaternion keys for axis-angle ones:
+// this clip came back 0.3 of its size off.)
+TEST(Part25Motion, BvhThroughX3dHAnimComesBack) {
+  const std::string dir = testing::TempDir("part25_motion_hanim");
+  const std::string clip = testing::RepoPath("tests/data/bba/tiny.bvh");
+  std::ostringstream out, err;
+  ASSERT_EQ(tools::P25DecMain({"-i", clip, "-o", dir + "/t.x3d", "-q"}, out, err), 0) << err.str();
+  std::vector<uint8_t> x3d;
+  ASSERT_TRUE(ReadFileBytes(dir + "/t.x3d", 1 << 20, &x3d).ok());
+  const std::string text(x3d.begin(), x3d.end());
+  for (const char* tag : {"<HAnimHumanoid", "<HAnimJoint", "<HAnimSegment", "<HAnimSite",
+                          "<OrientationInterpolator"}) {
+    EXPECT_NE(text.find(tag), std::string::npos) << tag;
+  }
+  EXPECT_EQ(text.find("<Transform"), std::string::npos);
+  if (!testing::SharedDir().empty() && std::system("xmllint --version > /dev/null 2>&1") == 0) {
+    const std::string cmd = "xmllint --noout --nonet --schema '" +
+                            testing::SharedPath("corpus/schemas/x3d-4.0.xsd") + "' '" + dir +
+                            "/t.x3d' > '" + dir + "/xmllint.log' 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/xmllint.log";
+  }
+  ASSERT_EQ(tools::P25DecMain({"-i", dir + "/t.x3d", "-o", dir + "/back.bvh", "-q"}, out, err), 0)
+      << err.str();
+  auto a = bba::ReadBvhFile(clip, {}), b = bba::ReadBvhFile(dir + "/back.bvh", {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(b->frame_count, a->frame_count);
+  ASSERT_EQ(b->skeleton.size(), a->skeleton.size());
+  EXPECT_EQ(b->skeleton.joints[1].end_sites, a->skeleton.joints[1].end_sites);
+  const double tol = 1e-5 * bba::SkeletonSize(a->skeleton);
+  for (size_t f = 0; f < a->frame_count; ++f) {
+    const auto pa = bba::WorldPositions(*a, f), pb = bba::WorldPositions(*b, f);
+    for (size_t j = 0; j < pa.size(); ++j) EXPECT_LE(Distance(pa[j], pb[j]), tol) << f << " " << j;
   }
 }
 
