@@ -167,5 +167,35 @@ TEST(PlayerPose, HostileSamplersAreErrors) {
   EXPECT_FALSE(p->reached[1]);
 }
 
+// An X3D OrientationInterpolator from 0 to 90 degrees about Z: halfway, a child 1 unit along X
+// sits at 45 degrees. Independent of bba/ (which shared the player's session-8 mistake of
+// reading the X3D reader's quaternion keys as axis-angle ones).
+TEST(Pose, X3dOrientationInterpolatorTurnsTheTransform) {
+  const std::string x3d = R"(<X3D version="4.0"><Scene>
+<TimeSensor DEF="T" cycleInterval="2"/>
+<OrientationInterpolator DEF="I" key="0 1" keyValue="0 0 1 0 0 0 1 1.5707964"/>
+<Transform DEF="R"><Transform DEF="C" translation="1 0 0"/></Transform>
+<ROUTE fromNode="T" fromField="fraction_changed" toNode="I" toField="set_fraction"/>
+<ROUTE fromNode="I" fromField="value_changed" toNode="R" toField="set_rotation"/>
+</Scene></X3D>)";
+  auto sc = parsers::ReadSceneFromMemory(reinterpret_cast<const uint8_t*>(x3d.data()), x3d.size(),
+                                         "turn.x3d", scene::SourceFormat::kX3d, {}, nullptr);
+  ASSERT_TRUE(sc.ok()) << sc.status().ToString();
+  ASSERT_EQ(sc->animations.size(), 1u);
+  int child = -1;
+  for (size_t i = 0; i < sc->nodes.size(); ++i) {
+    if (sc->nodes[i].id == "C") child = static_cast<int>(i);
+  }
+  ASSERT_GE(child, 0);
+  for (double t : {0.0, 1.0, 2.0}) {
+    auto p = EvaluatePose(*sc, t, PoseOptions());
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    const double a = t / 2 * M_PI / 2;  // 0, 45 and 90 degrees
+    const Mat4& w = p->world[static_cast<size_t>(child)];
+    EXPECT_NEAR(w[12], std::cos(a), 1e-5) << t;
+    EXPECT_NEAR(w[13], std::sin(a), 1e-5) << t;
+  }
+}
+
 }  // namespace
 }  // namespace p25::player
