@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "bba/bba_shared.h"
+#include "codec/binarization/binarization_shared.h"
 #include "codec/bitio/byte_reader.h"
 #include "codec/bitio/byte_writer.h"
 #include "codec/entropy/arithmetic_encoder.h"
@@ -343,8 +344,7 @@ void WriteSegments(const Skeleton& s, size_t frame_count, const std::vector<int6
       if (k == 0) {
         for (size_t c = 0; c < nc; ++c) {
           const uint64_t z = codec::ZigZagEncode(cur[c]);
-          uint32_t length = 0;
-          while (length < 64 && (z >> length) != 0) ++length;
+          const uint32_t length = codec::BitLength(z);
           ac.EncodeSymbol(length, intra[IntraModelOf(priors, c, cls[c])]);
           for (uint32_t b = length; b-- > 1;) ac.EncodeStaticBit(uint32_t(z >> (b - 1)) & 1);
         }
@@ -464,10 +464,8 @@ StatusOr<std::vector<uint8_t>> WriteStream(const Motion& m, const Steps& st,
     for (size_t c = 0; c < nc; ++c) {
       lengths.clear();
       for (size_t f = 0; f < m.frame_count; f += period) {
-        const uint64_t z = codec::ZigZagEncode(q[f * nc + c]);
-        uint8_t length = 0;
-        while ((z >> length) != 0) ++length;
-        lengths.push_back(length);
+        lengths.push_back(
+            static_cast<uint8_t>(codec::BitLength(codec::ZigZagEncode(q[f * nc + c]))));
       }
       std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
       p.intra_length[c] = lengths[lengths.size() / 2];
