@@ -110,6 +110,20 @@ void AddTrack(scene::Animation* anim, const std::vector<float>& times, int node,
   anim->channels.push_back(std::move(ch));
 }
 
+std::unordered_set<std::string> NodeIds(const scene::Scene& s) {
+  std::unordered_set<std::string> ids;
+  for (const Node& n : s.nodes) ids.insert(n.id);
+  return ids;
+}
+
+// `want`, or `want_2`, `want_3`... the first not in `ids`; added to them.
+std::string UniqueId(const std::string& want, std::unordered_set<std::string>* ids) {
+  std::string id = want;
+  for (int k = 2; ids->count(id); ++k) id = want + "_" + std::to_string(k);
+  ids->insert(id);
+  return id;
+}
+
 }  // namespace
 
 StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& name,
@@ -118,14 +132,8 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
   const Skeleton& s = m.skeleton;
   MotionInScene out;
   const int base = static_cast<int>(scene->nodes.size());
-  std::unordered_set<std::string> ids;
-  for (const Node& n : scene->nodes) ids.insert(n.id);
-  auto unique_id = [&](const std::string& want) {
-    std::string id = want;
-    for (int k = 2; ids.count(id); ++k) id = want + "_" + std::to_string(k);
-    ids.insert(id);
-    return id;
-  };
+  std::unordered_set<std::string> ids = NodeIds(*scene);
+  auto unique_id = [&](const std::string& want) { return UniqueId(want, &ids); };
   for (size_t j = 0; j < s.size(); ++j) {
     const Joint& joint = s.joints[j];
     Node n;
@@ -179,14 +187,11 @@ StatusOr<MotionInScene> AddMotionToScene(const Motion& m, const std::string& nam
 }
 
 int PlaceInHumanoid(const MotionInScene& placed, const std::string& name, scene::Scene* scene) {
-  std::unordered_set<std::string> ids;
-  for (const Node& n : scene->nodes) ids.insert(n.id);
+  std::unordered_set<std::string> ids = NodeIds(*scene);
   Node h;
   h.kind = NodeKind::kHumanoid;
   h.name = name;
-  h.id = name;
-  for (int k = 2; ids.count(h.id); ++k) h.id = name + "_" + std::to_string(k);
-  ids.insert(h.id);
+  h.id = UniqueId(name, &ids);
   for (int r : placed.roots) h.children.push_back({r, false});
   // H-Anim puts sites in segments: each joint's End Sites move into one HAnimSegment.
   for (int j : placed.joint_nodes) {
@@ -198,9 +203,7 @@ int PlaceInHumanoid(const MotionInScene& placed, const std::string& name, scene:
     }
     if (seg.children.empty()) continue;
     seg.name = scene->nodes[j].name + "_segment";
-    seg.id = seg.name;
-    for (int k = 2; ids.count(seg.id); ++k) seg.id = seg.name + "_" + std::to_string(k);
-    ids.insert(seg.id);
+    seg.id = UniqueId(seg.name, &ids);
     kept.push_back({static_cast<int>(scene->nodes.size()), false});
     scene->nodes[j].children = std::move(kept);
     scene->nodes.push_back(std::move(seg));
