@@ -69,47 +69,48 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtLeast30To1) {
   P25_REQUIRE_SHARED();
   const std::string path = SharedPath("corpus/bvh/cmu/01_01.bvh");
   const Motion m = Load("corpus/bvh/cmu/01_01.bvh");
-  auto bytes = EncodeBba(m, BbaEncodeOptions());
-  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
-  auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
-  ASSERT_TRUE(back.ok()) << back.status().ToString();
-  ASSERT_EQ(back->frame_count, m.frame_count);
-  ASSERT_EQ(back->skeleton.size(), m.skeleton.size());
-  EXPECT_EQ(back->frame_time, m.frame_time);
-  const double err_mm = WorstPositionError(m, *back) * kCmuUnitMm;
   std::vector<uint8_t> text;
   ASSERT_TRUE(ReadFileBytes(path, 1 << 30, &text).ok());
-  const double ratio = double(text.size()) / bytes->size();
-  std::printf("CMU 01_01: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst joint error %.3f mm\n",
-              text.size(), bytes->size(), ratio, err_mm);
+  // Encodes with `o`, decodes, checks the counts, prints the figures; the stream and its worst
+  // joint / End Site error in mm.
+  auto round_trip = [&](const BbaEncodeOptions& o, const char* what, double* err_mm) {
+    auto bytes = EncodeBba(m, o);
+    EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
+    if (!bytes.ok()) return std::vector<uint8_t>();
+    auto back = DecodeBba(bytes->data(), bytes->size(), DecodeLimits());
+    EXPECT_TRUE(back.ok()) << back.status().ToString();
+    if (!back.ok()) return std::vector<uint8_t>();
+    EXPECT_EQ(back->frame_count, m.frame_count);
+    EXPECT_EQ(back->skeleton.size(), m.skeleton.size());
+    EXPECT_EQ(back->frame_time, m.frame_time);
+    *err_mm = WorstPositionError(m, *back) * kCmuUnitMm;
+    std::printf("CMU 01_01, %s: BVH %zu bytes -> BBA %zu bytes (%.1f:1), worst %.3f mm\n", what,
+                text.size(), bytes->size(), double(text.size()) / bytes->size(), *err_mm);
+    return std::move(bytes).value();
+  };
+  double err_mm = 0;
+  const std::vector<uint8_t> bytes = round_trip(BbaEncodeOptions(), "defaults", &err_mm);
+  ASSERT_FALSE(bytes.empty());
   EXPECT_LT(err_mm, 1.0);
-  EXPECT_GE(ratio, 30.0);
+  EXPECT_GE(double(text.size()) / bytes.size(), 30.0);
   // (Determinism: BandaiRoundTripWithinOneMillimetre, on a shorter clip.)
-  // A looser explicit tolerance (4 mm) reaches 30:1.
+  // A looser explicit tolerance (4 mm) reaches 42:1.
   BbaEncodeOptions loose;
   loose.tolerance = 4.0 / kCmuUnitMm;
-  auto lb = EncodeBba(m, loose);
-  ASSERT_TRUE(lb.ok());
-  auto lback = DecodeBba(lb->data(), lb->size(), DecodeLimits());
-  ASSERT_TRUE(lback.ok());
-  const double loose_mm = WorstPositionError(m, *lback) * kCmuUnitMm;
-  std::printf("CMU 01_01 at 4 mm: %zu bytes (%.1f:1), worst %.3f mm\n", lb->size(),
-              double(text.size()) / lb->size(), loose_mm);
+  double loose_mm = 0;
+  const std::vector<uint8_t> lb = round_trip(loose, "4 mm", &loose_mm);
+  ASSERT_FALSE(lb.empty());
   EXPECT_LE(loose_mm, 4.0);
-  EXPECT_GE(double(text.size()) / lb->size(), 42.0);
+  EXPECT_GE(double(text.size()) / lb.size(), 42.0);
   // Plain rounding (the quantizer of sessions 2-8) also keeps the bound, and the chain
   // quantizer is at least 28% smaller than it: the same decoder reads both.
   BbaEncodeOptions rounding;
   rounding.quantizer = BbaEncodeOptions::Quantizer::kRounding;
-  auto rb = EncodeBba(m, rounding);
-  ASSERT_TRUE(rb.ok());
-  auto rback = DecodeBba(rb->data(), rb->size(), DecodeLimits());
-  ASSERT_TRUE(rback.ok());
-  const double rounding_mm = WorstPositionError(m, *rback) * kCmuUnitMm;
-  std::printf("CMU 01_01, plain rounding: %zu bytes (%.1f:1), worst %.3f mm\n", rb->size(),
-              double(text.size()) / rb->size(), rounding_mm);
+  double rounding_mm = 0;
+  const std::vector<uint8_t> rb = round_trip(rounding, "plain rounding", &rounding_mm);
+  ASSERT_FALSE(rb.empty());
   EXPECT_LT(rounding_mm, 1.0);
-  EXPECT_LT(double(bytes->size()), 0.72 * double(rb->size()));
+  EXPECT_LT(double(bytes.size()), 0.72 * double(rb.size()));
   // Random access: every segment starts with an intra frame; a coarser setting is smaller.
   BbaEncodeOptions coarse;  // plain rounding: the segments, not the quantizer, are tested here
   coarse.quantizer = BbaEncodeOptions::Quantizer::kRounding;
@@ -117,8 +118,8 @@ TEST(BbaCodec, CmuRoundTripWithinOneMillimetreAtLeast30To1) {
   coarse.intra_period = 1000;
   auto small = EncodeBba(m, coarse);
   ASSERT_TRUE(small.ok());
-  EXPECT_LT(small->size(), rb->size());
-  auto info = ReadBbaInfo(bytes->data(), bytes->size(), DecodeLimits());
+  EXPECT_LT(small->size(), rb.size());
+  auto info = ReadBbaInfo(bytes.data(), bytes.size(), DecodeLimits());
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->joints, 31u);
   EXPECT_EQ(info->frames, 2752u);
@@ -353,7 +354,9 @@ TEST(BbaCodec, HeaderMutationsGiveCleanErrors) {
   std::vector<uint8_t> v1 = *bytes;
   v1[4] = 1;
   auto as_v1 = DecodeBba(v1.data(), v1.size(), DecodeLimits());
-  if (as_v1.ok()) EXPECT_TRUE(as_v1->Validate().ok());
+  if (as_v1.ok()) {
+    EXPECT_TRUE(as_v1->Validate().ok());
+  }
   // Every other byte, every value: no crash, and either a clean error or a valid motion.
   for (size_t i = 6; i < bytes->size(); ++i) {
     for (int v : {0x00, 0xFF, bytes->at(i) ^ 0x01, bytes->at(i) ^ 0x80}) {
