@@ -47,9 +47,7 @@ const char* InterpolationName(Interpolation i) {
   return "LINEAR";
 }
 
-namespace {
-
-Mat4 Mul(const Mat4& a, const Mat4& b) {
+Mat4 MulMat4(const Mat4& a, const Mat4& b) {
   Mat4 r{};
   for (int c = 0; c < 4; ++c) {
     for (int row = 0; row < 4; ++row) {
@@ -60,6 +58,61 @@ Mat4 Mul(const Mat4& a, const Mat4& b) {
   }
   return r;
 }
+
+bool InvertAffine(const Mat4& m, Mat4* out) {
+  // The 3x3 inverse by cofactors, then the translation.
+  const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6],
+               i = m[10];
+  const double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
+  const double det = a * A + b * B + c * C;
+  Mat4 r = IdentityMat4();
+  if (!(det != 0) || !std::isfinite(det)) {
+    *out = r;
+    return false;
+  }
+  const double inv[9] = {A, -(b * i - c * h), b * f - c * e, B, a * i - c * g, -(a * f - c * d),
+                         C, -(a * h - b * g), a * e - b * d};  // row-major, times det
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) r[col * 4 + row] = inv[row * 3 + col] / det;
+  }
+  for (int row = 0; row < 3; ++row) {
+    r[12 + row] = -(r[row] * m[12] + r[4 + row] * m[13] + r[8 + row] * m[14]);
+  }
+  *out = r;
+  return true;
+}
+
+std::vector<Mat4> RestWorldMatrices(const Scene& scene) {
+  const size_t n = scene.nodes.size();
+  std::vector<Mat4> world(n, IdentityMat4());
+  std::vector<bool> seen(n, false);
+  std::vector<std::pair<size_t, Mat4>> stack;
+  auto walk = [&](size_t root) {
+    stack.push_back({root, IdentityMat4()});
+    while (!stack.empty()) {
+      auto [i, parent] = stack.back();
+      stack.pop_back();
+      if (seen[i]) continue;
+      seen[i] = true;
+      world[i] = MulMat4(parent, ComposeTransform(scene.nodes[i].transforms));
+      const auto& kids = scene.nodes[i].children;
+      for (auto c = kids.rbegin(); c != kids.rend(); ++c) {
+        if (c->node >= 0 && static_cast<size_t>(c->node) < n && !seen[c->node]) {
+          stack.push_back({static_cast<size_t>(c->node), world[i]});
+        }
+      }
+    }
+  };
+  for (int r : scene.roots) {
+    if (r >= 0 && static_cast<size_t>(r) < n) walk(static_cast<size_t>(r));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!seen[i]) walk(i);
+  }
+  return world;
+}
+
+namespace {
 
 Mat4 Translation(double x, double y, double z) {
   Mat4 m = IdentityMat4();
@@ -183,16 +236,16 @@ Mat4 ComposeTransform(const std::vector<TransformOp>& ops) {
         Mat4 ci = Translation(-v[14], -v[15], -v[16]);
         Mat4 sr = AxisAngle(v[10], v[11], v[12], v[13]);
         Mat4 sri = AxisAngle(v[10], v[11], v[12], -v[13]);
-        t = Mul(Translation(v[0], v[1], v[2]), c);
-        t = Mul(t, AxisAngle(v[3], v[4], v[5], v[6]));
-        t = Mul(t, sr);
-        t = Mul(t, Scaling(v[7], v[8], v[9]));
-        t = Mul(t, sri);
-        t = Mul(t, ci);
+        t = MulMat4(Translation(v[0], v[1], v[2]), c);
+        t = MulMat4(t, AxisAngle(v[3], v[4], v[5], v[6]));
+        t = MulMat4(t, sr);
+        t = MulMat4(t, Scaling(v[7], v[8], v[9]));
+        t = MulMat4(t, sri);
+        t = MulMat4(t, ci);
         break;
       }
     }
-    m = Mul(m, t);
+    m = MulMat4(m, t);
   }
   return m;
 }

@@ -59,6 +59,12 @@ struct TransformOp {
 // Composes `ops` left to right (parent-most first) into one matrix.
 Mat4 ComposeTransform(const std::vector<TransformOp>& ops);
 
+// a * b (column-major, a applied after b).
+Mat4 MulMat4(const Mat4& a, const Mat4& b);
+// Inverse of an affine matrix (3x3 part and translation; the last row is taken as 0 0 0 1).
+// False, and *out the identity, when the 3x3 part is singular or not finite.
+bool InvertAffine(const Mat4& m, Mat4* out);
+
 // ---------------------------------------------------------------------------------------------
 // Geometry
 
@@ -311,6 +317,12 @@ struct Scene {
   // Total number of primitives (meshes) over all geometries.
   size_t MeshCount() const;
 };
+
+// Every node's world matrix with no animation applied (its transform ops), along its first path
+// from Scene::roots depth first; nodes no root reaches (library nodes) are treated as roots.
+// Iterative, each node visited once: safe on cyclic or deep links (out-of-range children are
+// ignored).
+std::vector<Mat4> RestWorldMatrices(const Scene& scene);
 
 // What a reader did not take into the model: one line per skipped or kept-opaque element, with
 // the file and line ("duck.dae:120: <light> kept as extra").

@@ -66,17 +66,6 @@ bool IsIdentity(const scene::Mat4& m) {
   return true;
 }
 
-scene::Mat4 Mul(const scene::Mat4& a, const scene::Mat4& b) {
-  scene::Mat4 r{};
-  for (int c = 0; c < 4; ++c)
-    for (int row = 0; row < 4; ++row) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a[k * 4 + row] * b[c * 4 + k];
-      r[c * 4 + row] = s;
-    }
-  return r;
-}
-
 float Clamp01(float v) { return std::isnan(v) ? 0.0f : std::min(1.0f, std::max(0.0f, v)); }
 
 class Writer {
@@ -894,7 +883,7 @@ class Writer {
           for (size_t j = 0; j < s.joints.size(); ++j) {
             scene::Mat4 ibm = j < s.inverse_bind_matrices.size() ? s.inverse_bind_matrices[j]
                                                                  : scene::IdentityMat4();
-            if (!IsIdentity(s.bind_shape_matrix)) ibm = Mul(ibm, s.bind_shape_matrix);
+            if (!IsIdentity(s.bind_shape_matrix)) ibm = scene::MulMat4(ibm, s.bind_shape_matrix);
             for (double v : ibm) m.push_back(static_cast<float>(v));
           }
           g["inverseBindMatrices"] = AddFloatAccessor(m, 16, 0, false);

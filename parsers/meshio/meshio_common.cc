@@ -121,17 +121,6 @@ class Collector {
     return true;
   }
 
-  static scene::Mat4 Mul(const scene::Mat4& a, const scene::Mat4& b) {
-    scene::Mat4 r{};
-    for (int c = 0; c < 4; ++c)
-      for (int row = 0; row < 4; ++row) {
-        double v = 0;
-        for (int k = 0; k < 4; ++k) v += a[k * 4 + row] * b[c * 4 + k];
-        r[c * 4 + row] = v;
-      }
-    return r;
-  }
-
   Status Visit(int ni, const scene::Mat4& parent, bool parent_identity, uint64_t depth,
                std::vector<DrawItem>* out) {
     if (depth > max_depth_) {
@@ -141,7 +130,8 @@ class Collector {
     const scene::Node& n = s_.nodes[static_cast<size_t>(ni)];
     scene::Mat4 local = scene::ComposeTransform(n.transforms);
     bool local_identity = IsIdentity(local);
-    scene::Mat4 world = local_identity ? parent : (parent_identity ? local : Mul(parent, local));
+    scene::Mat4 world =
+        local_identity ? parent : (parent_identity ? local : scene::MulMat4(parent, local));
     bool identity = parent_identity && local_identity;
     for (const scene::GeometryInstance& gi : n.geometries) {
       if (gi.geometry < 0) continue;

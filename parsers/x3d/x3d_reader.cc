@@ -1182,40 +1182,6 @@ Status Reader::FinishAnimations() {
   return Status::Ok();
 }
 
-void InvertAffine(const scene::Mat4& m, scene::Mat4* out) {
-  // General 4x4 inverse via cofactors of the 3x3 part (affine matrices).
-  double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
-  double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
-  double det = a * A + b * B + c * C;
-  scene::Mat4 r = scene::IdentityMat4();
-  if (det == 0) {
-    *out = r;
-    return;
-  }
-  double inv[9] = {A, -(b * i - c * h), b * f - c * e, B, a * i - c * g, -(a * f - c * d),
-                   C, -(a * h - b * g), a * e - b * d};
-  // inv is row-major of the 3x3 inverse * det.
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) r[col * 4 + row] = inv[row * 3 + col] / det;
-  }
-  for (int row = 0; row < 3; ++row) {
-    r[12 + row] = -(r[row] * m[12] + r[4 + row] * m[13] + r[8 + row] * m[14]);
-  }
-  *out = r;
-}
-
-scene::Mat4 MulMat(const scene::Mat4& a, const scene::Mat4& b) {
-  scene::Mat4 r{};
-  for (int c = 0; c < 4; ++c) {
-    for (int row = 0; row < 4; ++row) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a[k * 4 + row] * b[c * 4 + k];
-      r[c * 4 + row] = s;
-    }
-  }
-  return r;
-}
-
 Status Reader::FinishSkins() {
   for (const Humanoid& h : humanoids_) {
     if (!h.skin_coord) continue;
@@ -1285,10 +1251,10 @@ Status Reader::FinishSkins() {
         chain.push_back(p);
       }
       for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-        m = MulMat(m, scene::ComposeTransform(scene_.nodes[*it].transforms));
+        m = scene::MulMat4(m, scene::ComposeTransform(scene_.nodes[*it].transforms));
       }
       scene::Mat4 inv;
-      InvertAffine(m, &inv);
+      scene::InvertAffine(m, &inv);
       skin.inverse_bind_matrices.push_back(inv);
     }
     if (skin.geometry < 0) {
