@@ -11,6 +11,7 @@
 #include "bba/bba_decoder.h"
 #include "bba/scene_motion.h"
 #include "parsers/scene_io.h"
+#include "parsers/xmt/xmt_skin.h"
 #include "part25/gzip.h"
 #include "part25/mesh_sample.h"
 #include "part25/motion_streams.h"
@@ -99,10 +100,13 @@ bool UnitVectors(const std::vector<float>& v) {
 void ReportSchemaLimits(const scene::Scene& s, scene::SourceFormat df,
                         std::vector<std::string>* out) {
   if (df == scene::SourceFormat::kXmt) {
-    if (!s.skins.empty()) {
-      out->push_back(std::to_string(s.skins.size()) +
-                     " skins are not carried by the XMT-A scene description (BIFS needs BBA "
-                     "streams); their meshes stay unskinned");
+    // Skins are SBSkinnedModels when BBA can say them (parsers/xmt/xmt_skin.h).
+    const std::vector<parsers::XmtSkinPlan> plans = parsers::PlanXmtSkins(s);
+    for (size_t k = 0; k < plans.size(); ++k) {
+      if (plans[k].carried) continue;
+      out->push_back("skin '" + s.skins[k].id +
+                     "' is not carried by the XMT-A scene description (no SBSkinnedModel: " +
+                     plans[k].why_not + "); its mesh stays unskinned");
     }
     size_t inline_animations = 0;
     for (const scene::Animation& a : s.animations) inline_animations += a.stream_url.empty();
@@ -511,8 +515,19 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     k.stream = -1;
     auto it = position_renumbering.find(k.geometry);
     if (it != position_renumbering.end()) RenumberInfluences(it->second, &k);
-    // Into the mesh's sample: the influences then list the sample's decoded positions.
-    if (!settings.skin_streams || df != scene::SourceFormat::kCollada || k.geometry < 0 ||
+  }
+  // Into the mesh's sample: the influences then list the sample's decoded positions. COLLADA
+  // says so in the skin's vertex_weights, XMT-A by an SBSkinnedModel whose bones list none.
+  const std::vector<parsers::XmtSkinPlan> xmt_plans = df == scene::SourceFormat::kXmt
+                                                          ? parsers::PlanXmtSkins(s, true)
+                                                          : std::vector<parsers::XmtSkinPlan>();
+  for (scene::SkinPayload& sp : payloads.skins) {
+    scene::Skin& k = s.skins[static_cast<size_t>(sp.skin)];
+    auto it = position_renumbering.find(k.geometry);
+    const bool schema_carries =
+        df == scene::SourceFormat::kCollada ||
+        (df == scene::SourceFormat::kXmt && xmt_plans[static_cast<size_t>(sp.skin)].carried);
+    if (!settings.skin_streams || !schema_carries || k.geometry < 0 ||
         skins_per_geometry[k.geometry] != 1) {
       continue;
     }

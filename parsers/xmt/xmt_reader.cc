@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cstring>
+#include <map>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -13,6 +14,7 @@
 #include "parsers/common/xml_util.h"
 #include "parsers/xmt/xmt_descriptors.h"
 #include "parsers/xmt/xmt_internal.h"
+#include "parsers/xmt/xmt_skin.h"
 
 namespace p25::parsers {
 namespace {
@@ -77,6 +79,7 @@ class Reader {
         Kept(c, "<" + Name(c) + "> under <XMT-A>");
       }
     }
+    P25_RETURN_IF_ERROR(FinishSkinnedModels());
     if (options_.load_textures) {
       for (scene::Texture& t : scene_.textures) {
         if (!XmtOdUrlTarget(t.uri).empty()) {
@@ -278,7 +281,7 @@ class Reader {
 
   static bool IsGroupNode(const xmlNode* c) {
     return IsElement(c, "Transform") || IsElement(c, "Group") || IsElement(c, "OrderedGroup") ||
-           IsElement(c, "Inline") || IsElement(c, "SBBone");
+           IsElement(c, "Inline") || IsElement(c, "SBBone") || IsElement(c, "SBSkinnedModel");
   }
 
   int NewNode() {
@@ -401,8 +404,22 @@ class Reader {
         node.bone_id = id;
       }
       consumed.push_back("boneID");
+      P25_RETURN_IF_ERROR(ReadBoneInfluences(el, ni));
+      consumed.insert(consumed.end(), {"skinCoordIndex", "skinCoordWeight"});
     }
-    if (IsElement(el, "Transform") || bone) {
+    const bool model = IsElement(el, "SBSkinnedModel");
+    if (model) {
+      // ISO/IEC 14496-16 SBSkinnedModel: a Transform-like node; its skin becomes a scene::Skin
+      // once the whole scene is read (FinishSkinnedModels).
+      SkinnedModel sm;
+      sm.el = el;
+      sm.node = ni;
+      sm.name = Attr(el, "name");
+      models_.push_back(std::move(sm));
+      consumed.push_back("name");
+      scene_.nodes[static_cast<size_t>(ni)].extras.push_back(MakeExtra("@skinned-model", "", -1));
+    }
+    if (IsElement(el, "Transform") || bone || model) {
       static const double kZero[3] = {0, 0, 0}, kOne[3] = {1, 1, 1}, kRot[4] = {0, 0, 1, 0};
       scene::TransformOp op;
       op.kind = scene::TransformKind::kX3dTransform;
@@ -423,12 +440,17 @@ class Reader {
     }
     std::string shell = Shell(el, consumed,
                               !IsElement(el, "Transform") && !IsElement(el, "Group") &&
-                                  !IsElement(el, "Inline") && !IsElement(el, "SBBone"));
+                                  !IsElement(el, "Inline") && !IsElement(el, "SBBone") && !model);
     if (!shell.empty()) {
       scene_.nodes[static_cast<size_t>(ni)].extras.push_back(MakeExtra("@node", shell, -1));
     }
     for (xmlNode* f : ChildElements(el)) {
-      if (!IsElement(f, "children")) {
+      const bool kids_field = IsElement(f, "children") || (model && IsElement(f, "skeleton"));
+      if (model && !kids_field) {
+        P25_RETURN_IF_ERROR(ReadSkinnedModelField(f, ni, depth));
+        continue;
+      }
+      if (!kids_field) {
         scene_.nodes[static_cast<size_t>(ni)].extras.push_back(
             MakeExtra("@field", SerializeNode(f), -1));
         Kept(f, "<" + Name(f) + "> field of <" + Name(el) + ">");
@@ -458,6 +480,193 @@ class Reader {
       }
     }
     open_.erase(ni);
+    return Status::Ok();
+  }
+
+  // --- SBSkinnedModel (xmt_skin.h) -------------------------------------------------------
+
+  struct SkinnedModel {
+    xmlNode* el = nullptr;
+    int node = -1;
+    std::string name;
+    std::vector<size_t> shapes;  // indices into the node's geometries: the skin field's Shapes
+    std::vector<std::pair<xmlNode*, int>> bones;  // bones entries: element, node (-1: a USE)
+  };
+
+  // SBBone skinCoordIndex / skinCoordWeight: the vertices the bone moves and by how much.
+  Status ReadBoneInfluences(const xmlNode* el, int ni) {
+    if (!HasAttr(el, "skinCoordIndex") && !HasAttr(el, "skinCoordWeight")) return Status::Ok();
+    BoneInfluences b;
+    P25_RETURN_IF_ERROR(ReadIndexList(el, "skinCoordIndex", &b.vertices));
+    P25_RETURN_IF_ERROR(ParseFloats(Attr(el, "skinCoordWeight").c_str(), limits_.max_array_elements,
+                                    Where(path_, el) + ": SBBone.skinCoordWeight", &b.weights));
+    if (b.vertices.size() != b.weights.size()) {
+      return CorruptDataError(Where(path_, el) + ": SBBone has " +
+                              std::to_string(b.vertices.size()) + " skinCoordIndex and " +
+                              std::to_string(b.weights.size()) + " skinCoordWeight values");
+    }
+    bone_influences_[ni] = {el, std::move(b)};
+    return Status::Ok();
+  }
+
+  // One field of an SBSkinnedModel other than skeleton (read as its children).
+  Status ReadSkinnedModelField(xmlNode* f, int ni, uint64_t depth) {
+    if (IsElement(f, "skin")) {
+      std::vector<xmlNode*> kids = ChildElements(f);
+      for (size_t i = 0; i < kids.size(); ++i) {
+        xmlNode* c = kids[i];
+        bool modeled = false;
+        scene::GeometryInstance gi;
+        if (IsElement(c, "Shape")) P25_RETURN_IF_ERROR(ReadShape(c, depth + 1, &gi, &modeled));
+        if (modeled) {
+          ModelOf(ni).shapes.push_back(scene_.nodes[static_cast<size_t>(ni)].geometries.size());
+          scene_.nodes[static_cast<size_t>(ni)].geometries.push_back(std::move(gi));
+          continue;
+        }
+        scene_.nodes[static_cast<size_t>(ni)].extras.push_back(
+            MakeExtra(Name(c), SerializeNode(c), static_cast<int>(i)));
+        Kept(c, "<" + Name(c) + "> in the skin of <SBSkinnedModel> (not skinned)");
+      }
+      return Status::Ok();
+    }
+    if (IsElement(f, "bones")) {
+      for (xmlNode* c : ChildElements(f)) {
+        if (!IsElement(c, "SBBone")) {
+          return CorruptDataError(Where(path_, c) + ": <" + Name(c) +
+                                  "> in SBSkinnedModel.bones, expected an SBBone");
+        }
+        if (HasAttr(c, "USE")) {
+          ModelOf(ni).bones.push_back({c, -1});
+          continue;
+        }
+        // A bone defined in the list: it joins the model's skeleton.
+        scene::ChildRef ref;
+        P25_RETURN_IF_ERROR(ReadGroupNode(c, depth + 1, &ref));
+        scene_.nodes[static_cast<size_t>(ni)].children.push_back(ref);
+        ModelOf(ni).bones.push_back({c, ref.node});
+      }
+      return Status::Ok();
+    }
+    if (IsElement(f, "skinCoord")) {
+      // The skin's Coordinate, DEF'd here for the skin Shapes to USE (or a USE of theirs).
+      if (xmlNode* c = FirstElement(f); c && IsElement(c, "Coordinate")) {
+        Attribute a;
+        P25_RETURN_IF_ERROR(ReadAttributeNode(c, "point", AttributeSemantic::kPosition, 3, &a));
+        return Status::Ok();
+      }
+    }
+    Skipped(f, "SBSkinnedModel." + Name(f) +
+                   " (muscles, segments, sites, skinNormal and weighsComputationSkinCoord are not "
+                   "read; the skin Shapes' own arrays are used)");
+    return Status::Ok();
+  }
+
+  SkinnedModel& ModelOf(int ni) {
+    for (auto it = models_.rbegin(); it != models_.rend(); ++it) {
+      if (it->node == ni) return *it;
+    }
+    return models_.back();  // not reached: a model's fields are read after it is registered
+  }
+
+  // Every SBSkinnedModel into a scene::Skin, now that every bone and world matrix is known.
+  Status FinishSkinnedModels() {
+    if (models_.empty()) {
+      for (const auto& [ni, b] : bone_influences_) {
+        Skipped(b.first, "skinCoordIndex/skinCoordWeight of a bone no SBSkinnedModel lists");
+      }
+      return Status::Ok();
+    }
+    const std::vector<scene::Mat4> world = scene::RestWorldMatrices(scene_);
+    std::unordered_set<int> used_lists;
+    for (const SkinnedModel& sm : models_) {
+      const std::string where = Where(path_, sm.el) + ": SBSkinnedModel";
+      scene::Node& node = scene_.nodes[static_cast<size_t>(sm.node)];
+      if (sm.shapes.size() != 1) {
+        Warn(sm.el, "SBSkinnedModel with " + std::to_string(sm.shapes.size()) +
+                        " skin Shapes is read unskinned (p25 reads skins of one Shape)");
+        continue;
+      }
+      const int geometry = node.geometries[sm.shapes[0]].geometry;
+      if (geometry < 0 || scene_.geometries[static_cast<size_t>(geometry)].primitives.size() != 1) {
+        Warn(sm.el, "SBSkinnedModel skin Shape has no IndexedFaceSet: read unskinned");
+        continue;
+      }
+      scene::Skin skin;
+      skin.id = node.id;
+      skin.name = sm.name;
+      skin.geometry = geometry;
+      std::unordered_set<int> distinct;
+      for (const auto& [el, bone_node] : sm.bones) {
+        int j = bone_node;
+        if (j < 0) {
+          auto d = defs_.find(Attr(el, "USE"));
+          if (d == defs_.end() || d->second.kind != DefKind::kNode) {
+            return CorruptDataError(Where(path_, el) + ": SBSkinnedModel.bones USE='" +
+                                    Attr(el, "USE") + "' names no SBBone of the scene");
+          }
+          j = d->second.index;
+        }
+        if (scene_.nodes[static_cast<size_t>(j)].kind != scene::NodeKind::kJoint) {
+          return CorruptDataError(Where(path_, el) + ": SBSkinnedModel.bones USE='" +
+                                  Attr(el, "USE") + "' is not an SBBone");
+        }
+        if (!distinct.insert(j).second) {
+          return CorruptDataError(Where(path_, el) + ": SBSkinnedModel.bones lists '" +
+                                  scene_.nodes[static_cast<size_t>(j)].id + "' twice");
+        }
+        skin.joints.push_back(j);
+        skin.joint_names.push_back(scene_.nodes[static_cast<size_t>(j)].id);
+      }
+      if (skin.joints.empty()) {
+        Warn(sm.el, "SBSkinnedModel without bones is read unskinned");
+        continue;
+      }
+      // BBA binds in the rest pose: IBM_j = W_j(rest)^-1 * W_model (xmt_skin.h).
+      const scene::Mat4& model_world = world[static_cast<size_t>(sm.node)];
+      for (int j : skin.joints) {
+        scene::Mat4 inverse;
+        if (!scene::InvertAffine(world[static_cast<size_t>(j)], &inverse)) {
+          return CorruptDataError(where + ": bone '" + scene_.nodes[static_cast<size_t>(j)].id +
+                                  "' has a singular rest transform");
+        }
+        skin.inverse_bind_matrices.push_back(scene::MulMat4(inverse, model_world));
+      }
+      const scene::Mesh& mesh = scene_.geometries[static_cast<size_t>(geometry)].primitives[0];
+      std::vector<BoneInfluences> lists(skin.joints.size());
+      bool any = false;
+      for (size_t j = 0; j < skin.joints.size(); ++j) {
+        auto it = bone_influences_.find(skin.joints[j]);
+        if (it == bone_influences_.end()) continue;
+        lists[j] = it->second.second;
+        used_lists.insert(skin.joints[j]);
+        any = true;
+      }
+      const int pa = mesh.position_attribute();
+      const size_t positions = pa < 0 ? 0 : mesh.attributes[static_cast<size_t>(pa)].count();
+      if (any) {
+        if (!mesh.stream_url.empty() && pa < 0) {
+          return CorruptDataError(where +
+                                  ": its bones list skinCoordIndex values, but its mesh's "
+                                  "arrays are in stream " +
+                                  mesh.stream_url +
+                                  " (the influences of a streamed mesh travel in that stream)");
+        }
+        P25_RETURN_IF_ERROR(
+            InfluencesFromBones(lists, positions, limits_.max_array_elements, where, &skin));
+      } else if (!mesh.stream_url.empty()) {
+        skin.stream_url = mesh.stream_url;  // the influences are in the mesh's sample
+      } else {
+        Warn(sm.el, "SBSkinnedModel: no bone lists skinCoordIndex values; the skin does not move");
+        skin.influence_counts.assign(positions, 0);
+      }
+      node.geometries[sm.shapes[0]].skin = static_cast<int>(scene_.skins.size());
+      scene_.skins.push_back(std::move(skin));
+    }
+    for (const auto& [ni, b] : bone_influences_) {
+      if (!used_lists.count(ni)) {
+        Skipped(b.first, "skinCoordIndex/skinCoordWeight of a bone no SBSkinnedModel lists");
+      }
+    }
     return Status::Ok();
   }
 
@@ -942,6 +1151,8 @@ class Reader {
   std::vector<scene::GeometryInstance> shapes_;
   std::vector<Attribute> attr_defs_;
   std::vector<xmlNode*> material_defs_pending_;
+  std::vector<SkinnedModel> models_;
+  std::map<int, std::pair<const xmlNode*, BoneInfluences>> bone_influences_;  // SBBone lists
 };
 
 }  // namespace

@@ -29,6 +29,11 @@
 //    above; the BitWrapper element without its node child — type, url, buffer as written — is
 //    kept on the Geometry as an Extra tag "BitWrapper"; FindXmtBitWrapper() parses it; an "od:"
 //    url is also set as the mesh's Mesh::stream_url, the Part 25 stream binding).
+//  * SBBone (a kJoint node, Transform's fields, boneID) and SBSkinnedModel (a node with the
+//    model's transform, tagged "@skinned-model", holding its skin Shape and, ISO style, a
+//    skeleton as its children) with its skin: joints from the bones field, inverse bind matrices
+//    from the bones' rest pose, influences from the SBBones' skinCoordIndex/skinCoordWeight or
+//    the skin mesh's stream (xmt_skin.h, docs/binding.md).
 //  * Everything else (2D nodes, sensors, interpolators, Viewpoint/Background/Layer nodes, Switch,
 //    Collision, Script, ProtoDeclare/ProtoInstance, ROUTE, Conditional...) is kept verbatim as an
 //    Extra on the node whose <children> held it (Extra::position = index among those children;

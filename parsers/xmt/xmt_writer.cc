@@ -13,6 +13,7 @@
 #include "parsers/common/resolver.h"
 #include "parsers/common/xml_util.h"
 #include "parsers/xmt/xmt_descriptors.h"
+#include "parsers/xmt/xmt_skin.h"
 
 namespace p25::parsers {
 namespace {
@@ -231,6 +232,7 @@ class Writer {
     }
     for (int r : s_.roots) ++refs_[r];
     NumberBones();
+    PlanSkins();
     for (const scene::Geometry& g : s_.geometries) {
       for (const scene::Mesh& m : g.primitives) {
         if (m.material >= static_cast<int>(s_.materials.size())) {
@@ -275,6 +277,98 @@ class Writer {
         for (auto c = kids.rbegin(); c != kids.rend(); ++c) stack.push_back(c->node);
       }
     }
+  }
+
+  // Skins written as SBSkinnedModel nodes (xmt_skin.h): their instances leave their nodes, their
+  // joints need DEFs for the bones list, inline influences go onto the SBBones.
+  void PlanSkins() {
+    plans_ = PlanXmtSkins(s_);
+    for (size_t k = 0; k < plans_.size(); ++k) {
+      const XmtSkinPlan& p = plans_[k];
+      if (!p.carried) continue;
+      carried_[{p.node, p.instance}] = static_cast<int>(k);
+      const scene::Skin& skin = s_.skins[k];
+      for (int j : skin.joints) must_def_.insert(j);
+      if (!p.inline_influences) continue;
+      std::vector<BoneInfluences> bones = InfluencesByBone(skin);
+      for (size_t j = 0; j < bones.size(); ++j) {
+        bone_influences_[skin.joints[j]] = std::move(bones[j]);
+      }
+    }
+  }
+
+  // A node the XMT-A reader made for an SBSkinnedModel that holds nothing but its skin: the
+  // SBSkinnedModel written from the skin replaces it.
+  bool HollowSkinnedModel(int ni) const {
+    const scene::Node& n = s_.nodes[static_cast<size_t>(ni)];
+    if (!FindExtra(n.extras, "@skinned-model") || !n.children.empty()) return false;
+    for (size_t g = 0; g < n.geometries.size(); ++g) {
+      if (!carried_.count({ni, g})) return false;
+    }
+    return true;
+  }
+
+  static void SetTransformFields(xmlNode* el, const std::vector<double>& v) {
+    static const double kDefaults[17] = {0, 0, 0, 0, 0, 1, 0, 1, 1, 1, 0, 0, 1, 0, 0, 0, 0};
+    struct {
+      const char* name;
+      size_t at, count;
+    } kFields[] = {{"translation", 0, 3},
+                   {"rotation", 3, 4},
+                   {"scale", 7, 3},
+                   {"scaleOrientation", 10, 4},
+                   {"center", 14, 3}};
+    for (const auto& f : kFields) {
+      bool dflt = true;
+      for (size_t k = 0; k < f.count; ++k) dflt &= v[f.at + k] == kDefaults[f.at + k];
+      if (!dflt) SetAttr(el, f.name, Numbers(&v[f.at], f.count));
+    }
+  }
+
+  // The SBSkinnedModel's transform fields for T, a mean of per-joint products with rounding
+  // noise: a scale uniform to 1e-6 is written uniform (no scaleOrientation), angles under 1e-7
+  // and values within 1e-12 of their default as the default, so that the fields do not carry
+  // noise (an arbitrary scaleOrientation axis) and a re-encode writes the same ones.
+  static std::vector<double> ModelFields(const scene::Mat4& t) {
+    std::vector<double> v = DecomposeToX3d(t);
+    const double smax = std::max({std::fabs(v[7]), std::fabs(v[8]), std::fabs(v[9])});
+    if (std::fabs(v[7] - v[8]) <= 1e-6 * smax && std::fabs(v[8] - v[9]) <= 1e-6 * smax &&
+        v[7] > 0 && v[8] > 0 && v[9] > 0) {
+      // Uniform scale: scaleOrientation is any rotation; the rotation stays R * SR * SR^-1 = R.
+      const double mean = (v[7] + v[8] + v[9]) / 3;
+      v[7] = v[8] = v[9] = std::fabs(mean - 1) <= 1e-12 ? 1.0 : mean;
+      v[10] = 0, v[11] = 0, v[12] = 1, v[13] = 0;
+    }
+    if (std::fabs(v[6]) < 1e-7) v[3] = 0, v[4] = 0, v[5] = 1, v[6] = 0;
+    if (std::fabs(v[13]) < 1e-7) v[10] = 0, v[11] = 0, v[12] = 1, v[13] = 0;
+    const double size = 1 + std::fabs(v[0]) + std::fabs(v[1]) + std::fabs(v[2]);
+    for (int i = 0; i < 3; ++i) {
+      if (std::fabs(v[static_cast<size_t>(i)]) <= 1e-12 * size) v[static_cast<size_t>(i)] = 0;
+    }
+    return v;
+  }
+
+  // <SBSkinnedModel> for carried skin `k`: its transform T, its Shape in `skin`, its joints as
+  // SBBone USEs in the skin's joint order in `bones` (the bones stay where the tree has them).
+  Status WriteSkinnedModel(size_t k, std::vector<xmlNode*>* items) {
+    const scene::Skin& skin = s_.skins[k];
+    const XmtSkinPlan& p = plans_[k];
+    xmlNode* el = NewElem("SBSkinnedModel");
+    items->push_back(el);
+    std::string def =
+        UniqueDef(skin.id.empty() ? skin.name : skin.id, "Skin", static_cast<int>(k), false);
+    if (!def.empty()) SetAttr(el, "DEF", def);
+    if (!skin.name.empty()) SetAttr(el, "name", skin.name);
+    SetTransformFields(el, ModelFields(p.model));
+    std::vector<xmlNode*> shapes;
+    const scene::Node& n = s_.nodes[static_cast<size_t>(p.node)];
+    Status st = WriteInstance(n.geometries[p.instance], &shapes);
+    xmlNode* skin_field = AddElem(el, "skin");
+    for (xmlNode* shape : shapes) xmlAddChild(skin_field, shape);  // `el` owns them now
+    P25_RETURN_IF_ERROR(st);
+    xmlNode* bones = AddElem(el, "bones");
+    for (int j : skin.joints) SetAttr(AddElem(bones, "SBBone"), "USE", NodeDef(j));
+    return Status::Ok();
   }
 
   xmlNode* Fragment(const std::string& text) { return ParseFragment(doc_, text); }
@@ -391,6 +485,7 @@ class Writer {
     std::vector<xmlNode*> items;
     for (int r : s_.roots) {
       const scene::Node& n = s_.nodes[static_cast<size_t>(r)];
+      if (HollowSkinnedModel(r)) continue;
       Status st;
       if (FindExtra(n.extras, "@implicit") && n.children.empty()) {
         st = WriteShapes(n, &items);
@@ -399,6 +494,14 @@ class Writer {
         st = WriteNode(r, false, 1, &el);
         if (el) items.push_back(el);
       }
+      if (!st.ok()) {
+        for (xmlNode* i : items) xmlFreeNode(i);
+        return st;
+      }
+    }
+    for (size_t k = 0; k < plans_.size(); ++k) {
+      if (!plans_[k].carried) continue;
+      Status st = WriteSkinnedModel(k, &items);
       if (!st.ok()) {
         for (xmlNode* i : items) xmlFreeNode(i);
         return st;
@@ -463,7 +566,7 @@ class Writer {
     auto it = node_defs_.find(ni);
     if (it != node_defs_.end()) return it->second;
     const scene::Node& n = s_.nodes[static_cast<size_t>(ni)];
-    bool needed = refs_[ni] > 1;
+    bool needed = refs_[ni] > 1 || must_def_.count(ni);
     for (const scene::Node& m : s_.nodes) {
       for (const scene::ChildRef& c : m.children) needed |= c.node == ni && c.is_instance;
     }
@@ -516,19 +619,14 @@ class Writer {
     ApplyShell(shell, el);
     if (bone != bone_ids_.end()) SetAttr(el, "boneID", std::to_string(bone->second));
     if (!n.transforms.empty()) {
-      std::vector<double> v = x3d_op ? n.transforms[0].values
-                                     : DecomposeToX3d(scene::ComposeTransform(n.transforms));
-      static const double kDefaults[17] = {0, 0, 0, 0, 0, 1, 0, 1, 1, 1, 0, 0, 1, 0, 0, 0, 0};
-      struct {
-        const char* name;
-        size_t at, count;
-      } kFields[] = {{"translation", 0, 3}, {"rotation", 3, 4}, {"scale", 7, 3},
-                     {"scaleOrientation", 10, 4}, {"center", 14, 3}};
-      for (const auto& f : kFields) {
-        bool dflt = true;
-        for (size_t k = 0; k < f.count; ++k) dflt &= v[f.at + k] == kDefaults[f.at + k];
-        if (!dflt) SetAttr(el, f.name, Numbers(&v[f.at], f.count));
-      }
+      SetTransformFields(el, x3d_op ? n.transforms[0].values
+                                    : DecomposeToX3d(scene::ComposeTransform(n.transforms)));
+    }
+    auto influences = bone_influences_.find(ni);
+    if (influences != bone_influences_.end() && !influences->second.vertices.empty()) {
+      const BoneInfluences& b = influences->second;
+      SetAttr(el, "skinCoordIndex", JoinInts(b.vertices.data(), b.vertices.size()));
+      SetAttr(el, "skinCoordWeight", JoinNumbers(b.weights.data(), b.weights.size()));
     }
     if (n.kind == scene::NodeKind::kInline && !n.urls.empty()) {
       SetAttr(el, "url", FormatXmtMfString(n.urls));
@@ -548,6 +646,7 @@ class Writer {
       return st;
     };
     for (const scene::ChildRef& c : n.children) {
+      if (HollowSkinnedModel(c.node)) continue;
       xmlNode* child = nullptr;
       Status st = WriteNode(c.node, c.is_instance, depth + 1, &child);
       if (!st.ok()) return fail(st);
@@ -575,38 +674,50 @@ class Writer {
   }
 
   Status WriteShapes(const scene::Node& n, std::vector<xmlNode*>* items) {
-    for (const scene::GeometryInstance& gi : n.geometries) {
-      if (gi.is_use && !gi.def_name.empty() && written_shapes_.count(gi.def_name)) {
-        xmlNode* shape = NewElem("Shape");
-        SetAttr(shape, "USE", written_shapes_[gi.def_name]);
-        items->push_back(shape);
-        continue;
+    const int ni = static_cast<int>(&n - s_.nodes.data());
+    for (size_t g = 0; g < n.geometries.size(); ++g) {
+      if (carried_.count({ni, g})) continue;  // written in its SBSkinnedModel
+      P25_RETURN_IF_ERROR(WriteInstance(n.geometries[g], items));
+    }
+    return Status::Ok();
+  }
+
+  // The Shapes of one geometry instance (one per primitive).
+  Status WriteInstance(const scene::GeometryInstance& gi, std::vector<xmlNode*>* items) {
+    if (gi.is_use && !gi.def_name.empty() && written_shapes_.count(gi.def_name)) {
+      xmlNode* shape = NewElem("Shape");
+      SetAttr(shape, "USE", written_shapes_[gi.def_name]);
+      items->push_back(shape);
+      return Status::Ok();
+    }
+    if (gi.geometry < 0) {
+      xmlNode* shape = NewElem("Shape");
+      std::string def = UniqueDef(gi.def_name, "S", 0, false);
+      if (!def.empty()) SetAttr(shape, "DEF", def);
+      if (!gi.materials.empty() && gi.materials[0].material >= 0) {
+        WriteAppearance(gi.materials[0].material, shape);
       }
-      if (gi.geometry < 0) {
-        xmlNode* shape = NewElem("Shape");
+      items->push_back(shape);
+      return Status::Ok();
+    }
+    const scene::Geometry& g = s_.geometries[static_cast<size_t>(gi.geometry)];
+    for (size_t p = 0; p < g.primitives.size(); ++p) {
+      const scene::Mesh& m = g.primitives[p];
+      xmlNode* shape = NewElem("Shape");
+      if (p == 0 && !gi.def_name.empty()) {
         std::string def = UniqueDef(gi.def_name, "S", 0, false);
-        if (!def.empty()) SetAttr(shape, "DEF", def);
-        if (!gi.materials.empty() && gi.materials[0].material >= 0) {
-          WriteAppearance(gi.materials[0].material, shape);
-        }
-        items->push_back(shape);
-        continue;
+        SetAttr(shape, "DEF", def);
+        written_shapes_[gi.def_name] = def;
       }
-      const scene::Geometry& g = s_.geometries[static_cast<size_t>(gi.geometry)];
-      for (size_t p = 0; p < g.primitives.size(); ++p) {
-        const scene::Mesh& m = g.primitives[p];
-        xmlNode* shape = NewElem("Shape");
-        if (p == 0 && !gi.def_name.empty()) {
-          std::string def = UniqueDef(gi.def_name, "S", 0, false);
-          SetAttr(shape, "DEF", def);
-          written_shapes_[gi.def_name] = def;
-        }
-        int mat = InstanceMaterial(gi, m);
-        if (mat >= 0) WriteAppearance(mat, shape);
-        xmlNode* geom_field = AddElem(shape, "geometry");
-        P25_RETURN_IF_ERROR(WriteGeometry(gi.geometry, p, geom_field));
-        items->push_back(shape);
+      int mat = InstanceMaterial(gi, m);
+      if (mat >= 0) WriteAppearance(mat, shape);
+      xmlNode* geom_field = AddElem(shape, "geometry");
+      Status st = WriteGeometry(gi.geometry, p, geom_field);
+      if (!st.ok()) {
+        xmlFreeNode(shape);
+        return st;
       }
+      items->push_back(shape);
     }
     return Status::Ok();
   }
@@ -864,6 +975,10 @@ class Writer {
 
   const scene::Scene& s_;
   std::unordered_map<int, int> bone_ids_;  // joint node -> boneID
+  std::vector<XmtSkinPlan> plans_;         // per skin
+  std::map<std::pair<int, size_t>, int> carried_;  // (node, instance) -> skin in an SBSkinnedModel
+  std::set<int> must_def_;                         // nodes a bones list USEs
+  std::unordered_map<int, BoneInfluences> bone_influences_;  // joint node -> inline influences
   const std::vector<std::string>& uris_;
   xmlDoc* doc_ = nullptr;
   std::set<std::string> used_defs_;

@@ -24,8 +24,13 @@
 //    points -> PointSet (both read back as kept Extras). Position, normal, texcoord set 0 (2
 //    components) and color set 0 (RGB; alpha dropped) are written; further sets, tangents,
 //    joints/weights and generic attributes, and COLLADA holes cannot be said in BIFS and are
-//    dropped. Skins and animations are dropped, except animations carried by a BBA stream
+//    dropped. Animations are dropped, except those carried by a BBA stream
 //    (Animation::stream_url): one SBVCAnimation each, with that url.
+//  * Skins: a skin BBA can say (its bind pose is its skeleton's rest pose, xmt_skin.h) is a
+//    top-level SBSkinnedModel after the node tree: its transform, its Shape (moved out of the
+//    instancing node), its bones as SBBone USEs in skin joint order; influences in the mesh's
+//    stream (Skin::stream_url) or as the SBBones' skinCoordIndex/skinCoordWeight. Any other skin's
+//    mesh is written unskinned where it is instanced.
 //  * A geometry with a "BitWrapper" Extra is written inside that BitWrapper's <node> field; a mesh
 //    with a Mesh::stream_url (and no such Extra) gets a BitWrapper whose url is that stream.
 //  * Materials: Appearance/Material (diffuse, specular, emissive, ambientIntensity =

@@ -18,6 +18,7 @@
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
 #include "tests/testing/shared_data.h"
+#include "tests/testing/skinning.h"
 
 namespace p25 {
 namespace {
@@ -211,6 +212,88 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
   for (size_t i = 0; i < skins[0].influence_weights.size(); ++i) {
     ASSERT_NEAR(skins[0].influence_weights[i], skins[1].influence_weights[i], 0.5 / 255 + 1e-6)
         << i;
+  }
+}
+
+// An XMT-A description carries the stormtrooper's skin as an SBSkinnedModel (its bind pose is
+// its rest pose, parsers/xmt/xmt_skin.h): the influences travel in the mesh's stream, the bones
+// in the tree are listed by USE, and the decoded scene deforms the mesh like the input, at rest
+// and in another pose, within the quantization of positions and weights.
+TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
+  P25_REQUIRE_SHARED();
+  auto in = parsers::ReadScene(
+      testing::SharedPath("corpus/collada/threejs/stormtrooper/stormtrooper.dae"), {}, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  part25::SceneEncodeSettings ss;
+  ss.description = scene::SourceFormat::kXmt;
+  ss.animations = part25::SceneEncodeSettings::Animations::kBba;
+  ss.mesh.keep_vertex_order = ss.mesh.keep_triangle_order = true;  // compare vertex by vertex
+  part25::SceneEncodeReport rep;
+  auto file = part25::EncodeScene(*in, ss, &rep);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("skin"), std::string::npos) << w;
+  auto bytes = mp4::WritePart25File(*file);
+  ASSERT_TRUE(bytes.ok());
+  auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
+  ASSERT_TRUE(back.ok());
+  const std::vector<uint8_t>& stored = back->scene.samples[0].data;
+  auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
+  ASSERT_TRUE(xml.ok());
+  const std::string description(xml->begin(), xml->end());
+  EXPECT_NE(description.find("<SBSkinnedModel DEF=\"Armature_Stormtrooper-skin\""),
+            std::string::npos);
+  EXPECT_EQ(description.find("skinCoordIndex"), std::string::npos);  // in the stream instead
+  auto out = part25::DecodeScene(*back, {});
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_EQ(out->skins.size(), 1u);
+  const scene::Skin& a = in->skins[0];
+  const scene::Skin& b = out->skins[0];
+  ASSERT_EQ(b.joints.size(), a.joints.size());
+  for (size_t j = 0; j < a.joints.size(); ++j) {
+    EXPECT_EQ(out->nodes[static_cast<size_t>(b.joints[j])].id,  // the SBBone DEF
+              in->nodes[static_cast<size_t>(a.joints[j])].id);
+  }
+  // Kept order: the input's influences, vertex by vertex (weights within half an 8-bit step).
+  EXPECT_EQ(b.influence_counts, a.influence_counts);
+  EXPECT_EQ(b.influence_joints, a.influence_joints);
+  ASSERT_EQ(b.influence_weights.size(), a.influence_weights.size());
+  for (size_t i = 0; i < a.influence_weights.size(); ++i) {
+    ASSERT_NEAR(b.influence_weights[i], a.influence_weights[i], 0.5 / 255 + 1e-6) << i;
+  }
+  // Deformed alike, at rest and in a pose of every joint: as closely as the COLLADA description
+  // of the same streams gives it (the error is the streams' 12-bit positions and 8-bit weights,
+  // whose sum moves by up to a step), and within 1 % of the mesh's size.
+  ss.description = scene::SourceFormat::kCollada;
+  auto dae_file = part25::EncodeScene(*in, ss);
+  ASSERT_TRUE(dae_file.ok());
+  auto dae = part25::DecodeScene(*dae_file, {});
+  ASSERT_TRUE(dae.ok());
+  for (int posed = 0; posed < 2; ++posed) {
+    SCOPED_TRACE(posed ? "posed" : "rest");
+    scene::Scene sa = *in, sb = *out, sc = *dae;
+    if (posed) {
+      testing::PoseSkinJoints(&sa, 0);
+      testing::PoseSkinJoints(&sb, 0);
+      testing::PoseSkinJoints(&sc, 0);
+    }
+    const std::vector<double> pa = testing::SkinnedPositions(sa, 0);
+    const std::vector<double> pb = testing::SkinnedPositions(sb, 0);
+    const std::vector<double> pc = testing::SkinnedPositions(sc, 0);
+    ASSERT_EQ(pa.size(), pb.size());
+    ASSERT_EQ(pa.size(), pc.size());
+    const double extent = testing::Extent3(pa);
+    double worst = 0, worst_dae = 0, apart = 0;
+    for (size_t i = 0; i < pa.size(); ++i) {
+      worst = std::max(worst, std::fabs(pa[i] - pb[i]));
+      worst_dae = std::max(worst_dae, std::fabs(pa[i] - pc[i]));
+      apart = std::max(apart, std::fabs(pb[i] - pc[i]));
+    }
+    EXPECT_LT(worst, 0.01 * extent);
+    EXPECT_LT(apart, 1e-4 * extent);  // XMT-A and COLLADA descriptions: the same deformation
+    std::printf(
+        "stormtrooper %s: worst skinned coordinate error %.3g via XMT-A, %.3g via COLLADA "
+        "(%.3g apart; mesh %.3g)\n",
+        posed ? "posed" : "at rest", worst, worst_dae, apart, extent);
   }
 }
 
