@@ -34,13 +34,6 @@ Q Slerp(const Q& a, Q b, double u) {
       {wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z, wa * a.w + wb * b.w});
 }
 
-Q FromAxisAngle(double x, double y, double z, double angle) {
-  const double len = std::sqrt(x * x + y * y + z * z);
-  if (!(len > 0)) return Q{};
-  const double s = std::sin(angle / 2) / len;
-  return {x * s, y * s, z * s, std::cos(angle / 2)};
-}
-
 void ToAxisAngle(Q q, std::vector<double>* out) {
   q = Normalize(q);
   if (q.w < 0) q = {-q.x, -q.y, -q.z, -q.w};
@@ -92,24 +85,6 @@ void SampleAnimation(const AnimationSampler& s, double t, SampleMode mode,
   const size_t base = three ? k : 0;
   auto val = [&](size_t key, size_t c) { return double(s.output[key * stride + base + c]); };
   if (k != 4) mode = SampleMode::kComponents;
-  if (mode == SampleMode::kAxisAngle) {
-    // Convert the bracketing keys to quaternions and slerp them.
-    AnimationSampler q;
-    q.input = s.input;
-    q.output_components = 4;
-    q.interpolation =
-        s.interpolation == Interpolation::kStep ? Interpolation::kStep : Interpolation::kLinear;
-    q.per_key_interpolation = s.per_key_interpolation;
-    q.output.resize(4 * n);
-    for (size_t i = 0; i < n; ++i) {
-      const Q r = FromAxisAngle(val(i, 0), val(i, 1), val(i, 2), val(i, 3));
-      q.output[4 * i] = float(r.x), q.output[4 * i + 1] = float(r.y);
-      q.output[4 * i + 2] = float(r.z), q.output[4 * i + 3] = float(r.w);
-    }
-    SampleAnimation(q, t, SampleMode::kQuaternion, out);
-    ToAxisAngle({(*out)[0], (*out)[1], (*out)[2], (*out)[3]}, out);
-    return;
-  }
   if (mode == SampleMode::kQuaternionAsAxisAngle) {
     SampleAnimation(s, t, SampleMode::kQuaternion, out);
     ToAxisAngle({(*out)[0], (*out)[1], (*out)[2], (*out)[3]}, out);

@@ -18,10 +18,8 @@
 namespace p25::scene {
 
 enum class SampleMode {
-  kComponents,  // every component on its own
-  kQuaternion,  // 4 components x, y, z, w: shortest-arc slerp (normalized result)
-  kAxisAngle,   // 4 components axis x, y, z, angle in radians (X3D OrientationInterpolator):
-                // the slerp of their quaternions, returned as axis-angle
+  kComponents,             // every component on its own
+  kQuaternion,             // 4 components x, y, z, w: shortest-arc slerp (normalized result)
   kQuaternionAsAxisAngle,  // keys x, y, z, w as kQuaternion (how the X3D reader stores an
                            // OrientationInterpolator's keys), the result as axis x, y, z, angle
                            // (for a kX3dTransform op's rotation field)
@@ -33,8 +31,8 @@ enum class SampleMode {
 Status ValidateSampler(const AnimationSampler& sampler, const std::string& what);
 
 // The value of `sampler` at time `t` in *out (output_components values). Precondition: the sampler
-// passed ValidateSampler. Quaternion and axis-angle modes need 4 components (otherwise the
-// components are interpolated on their own).
+// passed ValidateSampler. The quaternion modes need 4 components (otherwise the components are
+// interpolated on their own).
 void SampleAnimation(const AnimationSampler& sampler, double t, SampleMode mode,
                      std::vector<double>* out);
 

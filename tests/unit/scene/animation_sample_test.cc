@@ -61,21 +61,22 @@ TEST(AnimationSample, QuaternionsTakeTheShorterArc) {
   EXPECT_NEAR(2 * std::atan2(v[2], v[3]), M_PI / 8, 1e-6);
 }
 
-TEST(AnimationSample, AxisAngleKeysSlerpAsRotations) {
-  // X3D OrientationInterpolator: 0 rad about X, then 90 degrees about Z. Halfway is not the
-  // component-wise mean; it is 45 degrees about Z.
+TEST(AnimationSample, QuaternionKeysSlerpToAnAxisAngle) {
+  // How the X3D reader stores an OrientationInterpolator: quaternion keys (identity, then 90
+  // degrees about Z); the value for a Transform's rotation field is axis-angle. Halfway is 45
+  // degrees about Z, not the component-wise mean of the keys.
   AnimationSampler s;
   s.input = {0, 1};
-  s.output = {1, 0, 0, 0, 0, 0, 1, float(M_PI / 2)};
+  s.output = {0, 0, 0, 1, 0, 0, float(std::sqrt(0.5)), float(std::sqrt(0.5))};
   s.output_components = 4;
   std::vector<double> v;
-  SampleAnimation(s, 0.5, SampleMode::kAxisAngle, &v);
+  SampleAnimation(s, 0.5, SampleMode::kQuaternionAsAxisAngle, &v);
   ASSERT_EQ(v.size(), 4u);
   EXPECT_NEAR(v[2], 1, 1e-6);
   EXPECT_NEAR(v[3], M_PI / 4, 1e-6);
   // The same keys as components give the naive mean, which is what kComponents asks for.
   SampleAnimation(s, 0.5, SampleMode::kComponents, &v);
-  EXPECT_NEAR(v[0], 0.5, 1e-6);
+  EXPECT_NEAR(v[2], 0.5 * std::sqrt(0.5), 1e-6);
 }
 
 TEST(AnimationSample, ValidationNamesTheProblem) {
