@@ -23,15 +23,17 @@ constexpr uint8_t kMagic[4] = {'P', '2', '5', 'M'};
 // Version 2 is written for every sample that is not welded (so that their bytes stay those of
 // the golden streams); version 5 for welded samples (octahedral normal blocks) and samples with
 // polygon edges; version 6 for samples that use one of its three additions: vertex tuples,
-// skin neighbour copies, texture coordinates predicted from a nearby triangle. Versions 3
+// skin neighbour copies, texture coordinates predicted from a nearby triangle; version 7 for
+// skins whose weights sum to one exactly (the last weight of a position not coded). Versions 3
 // (welded, interleaved corner blocks) and 4 (welded, no octahedral blocks) are read, no longer
 // written.
-constexpr uint8_t kVersion = 6;  // the latest; every version from 1 is read
+constexpr uint8_t kVersion = 7;  // the latest; every version from 1 is read
 constexpr uint8_t kVersionWelded = 5;
 constexpr uint8_t kVersionVertexTuples = 6;
 constexpr uint8_t kVersionNearbyUv = 6;  // texture coordinates from a nearby triangle
 constexpr uint8_t kVersionSkin = 4;  // the least version with skin influences
 constexpr uint8_t kVersionSkinCopies = 6;  // ... whose positions may copy a neighbour's
+constexpr uint8_t kVersionSkinExactSum = 7;  // ... whose last weights make the sum one
 constexpr uint8_t kVersionUnwelded = 2;
 constexpr uint8_t kFlagUnwelded = 1 << 0;
 constexpr uint8_t kFlagFaceSizes = 1 << 1;
@@ -244,9 +246,10 @@ StatusOr<scene::Mesh> MeshFromDecodedArrays(codec::MeshArrays arrays, const uint
       if (version >= kVersionSkinCopies) {
         nb = MeshNeighbours(mesh.face_sizes, mesh.corner_indices, positions);
       }
-      P25_ASSIGN_OR_RETURN(SkinInfluences s,
-                           DecodeSkinInfluences(positions, limits, &r,
-                                                version >= kVersionSkinCopies ? &nb : nullptr));
+      P25_ASSIGN_OR_RETURN(
+          SkinInfluences s,
+          DecodeSkinInfluences(positions, limits, &r, version >= kVersionSkinCopies ? &nb : nullptr,
+                               version >= kVersionSkinExactSum));
       if (influences) *influences = std::move(s);
     }
     if (r.remaining() != 0) {
@@ -373,10 +376,13 @@ Status AppendSkinInfluences(uint32_t bits, SkinInfluences* influences,
   const PositionNeighbours nb =
       MeshNeighbours(decoded.face_sizes, decoded.corner_indices, positions);
   codec::ByteWriter w;
-  bool copies = false;
-  P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w, &nb, &copies));
-  // The flag needs version 4, copies version 6; the rest reads the same.
-  (*sample)[side + 4] = std::max((*sample)[side + 4], copies ? kVersionSkinCopies : kVersionSkin);
+  bool copies = false, exact_sum = true;
+  P25_RETURN_IF_ERROR(EncodeSkinInfluences(bits, influences, &w, &nb, &copies, &exact_sum));
+  // The flag needs version 4, copies version 6, exact sums version 7; the rest reads the same.
+  const uint8_t needed = exact_sum ? kVersionSkinExactSum
+                         : copies  ? kVersionSkinCopies
+                                   : kVersionSkin;
+  (*sample)[side + 4] = std::max((*sample)[side + 4], needed);
   (*sample)[side + 5] |= kFlagSkin;
   sample->insert(sample->end(), w.bytes().begin(), w.bytes().end());
   return Status::Ok();

@@ -23,6 +23,10 @@ constexpr uint32_t kWeightEscape = 32;  // AC/EGC threshold of the weight residu
 constexpr uint32_t kMaxJoints = 1u << 20;
 constexpr uint8_t kFlagSumToOne = 1;  // a position's last weight is predicted by 1 - the others
 constexpr uint8_t kFlagCopies = 2;    // version 6: a position may copy a decoded neighbour's
+constexpr uint8_t kFlagExactSum = 4;  // version 7: a position's largest weight is 1 - the others
+constexpr int64_t kDerived = -1;      // quantized slot of the weight that is not coded
+constexpr uint32_t kDerivedSlots = 16;        // the derived weight is one of a position's first 16
+constexpr uint32_t kDerivedContexts = 8 * 5;  // (min(count, 9) - 2) x the previous one's slot
 constexpr uint32_t kCopyCandidates = 4;  // distinct neighbour lists a position may copy
 
 uint64_t ZigZag(int64_t v) { return v >= 0 ? uint64_t(v) << 1 : ((uint64_t(-(v + 1)) << 1) | 1); }
@@ -33,7 +37,8 @@ struct Models {
       : copy(kCopyCandidates, AdaptiveDataModel(kCopyCandidates + 1)),
         count(kCountContexts, AdaptiveDataModel(kCountEscape + 2)),
         joint(kSlotContexts, AdaptiveDataModel(kRecentJoints + 1)),
-        weight(2 * kSlotContexts + 1, AdaptiveDataModel(kWeightEscape + 2)) {}
+        weight(2 * kSlotContexts + 1, AdaptiveDataModel(kWeightEscape + 2)),
+        derived(kDerivedContexts, AdaptiveDataModel(kDerivedSlots)) {}
   // Context: the number of candidates - 1; symbol 0 codes the position, k copies candidate k.
   std::vector<AdaptiveDataModel> copy;
   std::vector<AdaptiveDataModel> count;
@@ -44,7 +49,23 @@ struct Models {
   // last weight, predicted by what makes the weights sum to one.
   std::vector<AdaptiveDataModel> weight;
   AdaptiveBitModel weight_unary;
+  // Exact sums: which slot's weight is derived (context: the count).
+  std::vector<AdaptiveDataModel> derived;
 };
+
+// Context of a position's derived slot: its count, and the previous position's derived slot
+// (min(slot, 3), 4 when it had none).
+uint32_t DerivedContext(uint32_t count, uint32_t previous_slot) {
+  return (std::min<uint32_t>(count, 9) - 2) * 5 + std::min<uint32_t>(previous_slot, 4);
+}
+
+// The derived slot among the `n` entries at `w` (kDerivedSlots + 1 when none).
+uint32_t DerivedSlot(const int64_t* w, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    if (w[i] == kDerived) return uint32_t(std::min<size_t>(i, 3));
+  }
+  return 4;
+}
 
 // The move-to-front list of recently used joints, identical on both sides.
 class RecentJoints {
@@ -98,11 +119,18 @@ struct WeightGrid {
   // The quantized weight that makes a position's weights sum to one, given the others: IEEE
   // double sums in order, then the same quantization as the values (every platform alike).
   int64_t SumToOne(const int64_t* others, size_t n) const {
-    double sum = 0;
-    for (size_t i = 0; i < n; ++i) sum += double(Value(others[i]));
-    const float rest = float(1.0 - sum);
+    const float rest = Rest(others, n);
     if (!std::isfinite(rest)) return 0;
     return codec::QuantizeValue(rest, mn, mx, bits);
+  }
+  // 1 - the others, in float: what SumToOne quantizes and, over a whole position, its derived
+  // weight (flags bit2: the kDerived entry is skipped).
+  float Rest(const int64_t* others, size_t n) const {
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (others[i] != kDerived) sum += double(Value(others[i]));
+    }
+    return float(1.0 - sum);
   }
 };
 
@@ -172,14 +200,15 @@ PositionNeighbours MeshNeighbours(const std::vector<uint32_t>& face_sizes,
 namespace {
 
 // The arithmetic-coded payload of `s` with its weights quantized as `q`.
+// With `exact_sum`, q holds kDerived for every position's last weight (not coded).
 std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<int64_t>& q,
-                                   const WeightGrid& grid, bool sum_to_one,
+                                   const WeightGrid& grid, bool sum_to_one, bool exact_sum,
                                    const PositionNeighbours* nb) {
   codec::ArithmeticEncoder ac;
   Models m;
   RecentJoints recent;
   Previous prev, cur;
-  uint32_t prev_count = 0;
+  uint32_t prev_count = 0, prev_derived = 4;
   size_t k = 0;
   std::vector<size_t> start(s.counts.size());
   for (size_t v = 0, at = 0; v < s.counts.size(); at += s.counts[v], ++v) start[v] = at;
@@ -198,6 +227,10 @@ std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<in
         if (pick) {
           cur.joints.assign(s.joints.begin() + ptrdiff_t(k), s.joints.begin() + ptrdiff_t(k + c));
           cur.weights.assign(q.begin() + ptrdiff_t(k), q.begin() + ptrdiff_t(k + c));
+          prev_derived = DerivedSlot(&q[k], c);
+          for (int64_t& x : cur.weights) {
+            if (x == kDerived) x = grid.SumToOne(&q[k], c);
+          }
           for (int32_t j : cur.joints) recent.Use(j);
           k += c;
           std::swap(prev, cur);
@@ -210,6 +243,15 @@ std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<in
                            m.count_unary, kCountEscape, c);
     cur.joints.clear();
     cur.weights.clear();
+    const size_t first = k;
+    uint32_t derived = c;  // the slot not coded (exact sums)
+    if (exact_sum && c) {
+      derived =
+          uint32_t(std::find(q.begin() + ptrdiff_t(k), q.begin() + ptrdiff_t(k + c), kDerived) -
+                   (q.begin() + ptrdiff_t(k)));
+      if (c >= 2) ac.EncodeSymbol(derived, m.derived[DerivedContext(c, prev_derived)]);
+    }
+    prev_derived = derived < c ? std::min<uint32_t>(derived, 3) : 4;
     for (uint32_t i = 0; i < c; ++i, ++k) {
       const int32_t joint = s.joints[k];
       AdaptiveDataModel& jm = m.joint[SlotContext(i)];
@@ -221,14 +263,19 @@ std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<in
         ac.EncodeExpGolomb(uint64_t(int64_t(joint) + 1), 0, m.joint_unary);
       }
       recent.Use(joint);
+      cur.joints.push_back(joint);
+      if (i == derived) {  // not coded: the weight that makes the sum one, once the rest is known
+        cur.weights.push_back(kDerived);
+        continue;
+      }
       bool same = false;
       const bool last = sum_to_one && i + 1 == c;
       const int64_t pred = last ? grid.SumToOne(&q[k - i], i) : prev.Predict(joint, i, &same);
       const uint32_t ctx = last ? 2 * kSlotContexts : (same ? kSlotContexts : 0) + SlotContext(i);
       codec::EncodeUIntAcEgc(ac, m.weight[ctx], m.weight_unary, kWeightEscape, ZigZag(q[k] - pred));
-      cur.joints.push_back(joint);
       cur.weights.push_back(q[k]);
     }
+    if (derived < c) cur.weights[derived] = grid.SumToOne(&q[first], c);
     std::swap(prev, cur);
     prev_count = c;
   }
@@ -238,7 +285,7 @@ std::vector<uint8_t> EncodePayload(const SkinInfluences& s, const std::vector<in
 }  // namespace
 
 Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter* w,
-                            const PositionNeighbours* neighbours, bool* copies) {
+                            const PositionNeighbours* neighbours, bool* copies, bool* exact_sum) {
   uint64_t total = 0;
   for (uint32_t c : s->counts) total += c;
   if (bits > 31 || total != s->joints.size() || total != s->weights.size() ||
@@ -261,21 +308,51 @@ Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter*
   const int64_t top = bits == 0 ? int64_t{0xFFFFFFFF} : int64_t((uint64_t{1} << bits) - 1);
   for (int64_t& x : q) x = std::clamp<int64_t>(x, 0, top);
   const WeightGrid grid{bits, mn, mx};
-  // Normalized skins (weights summing to one) code their last weights almost for free; others
-  // (the Khronos 4-influence test skin sums to 0.54-1) do better without: the smaller is kept.
-  // With the mesh's neighbours, copies of a neighbour's list too: the smallest of the four.
+  // Normalized skins (every position's weights sum to one within half a quantization step):
+  // with the caller's leave (exact_sum), a position's last weight is not coded but made 1 - the
+  // others, so that the decoded weights sum to one and a quantized skin does not drift from its
+  // joints (version 7). Otherwise normalized skins code their last weights almost for free by
+  // the sum-to-one prediction; others (the Khronos 4-influence test skin sums to 0.54-1) do
+  // better without: the smaller is kept. With the mesh's neighbours, copies of a neighbour's
+  // list too: the smallest of the combinations.
+  bool exact = exact_sum && *exact_sum && bits > 0 && mx > mn;
+  if (exact) {
+    const double half_step = 0.5 * (double(mx) - double(mn)) / double(top);
+    for (size_t v = 0, at = 0; v < s->counts.size() && exact; at += s->counts[v], ++v) {
+      double sum = 0;
+      for (uint32_t i = 0; i < s->counts[v]; ++i) sum += double(s->weights[at + i]);
+      exact = s->counts[v] == 0 || std::fabs(sum - 1.0) <= half_step;
+    }
+  }
+  // The derived weight is the position's largest (of its first 16): it absorbs the others'
+  // quantization errors, which are small beside it, so no derived weight turns negative.
+  std::vector<int64_t> coded = q;
+  if (exact) {
+    for (size_t v = 0, at = 0; v < s->counts.size(); at += s->counts[v], ++v) {
+      const uint32_t c = s->counts[v];
+      if (!c) continue;
+      const auto w0 = s->weights.begin() + ptrdiff_t(at);
+      const size_t d =
+          size_t(std::max_element(w0, w0 + ptrdiff_t(std::min<uint32_t>(c, kDerivedSlots))) - w0);
+      coded[at + d] = kDerived;
+    }
+  }
   std::vector<uint8_t> payload;
   uint8_t flags = 0;
+  bool first = true;
   for (const uint8_t f : {0, 1, 2, 3}) {
     if ((f & kFlagCopies) && !neighbours) continue;
-    std::vector<uint8_t> p =
-        EncodePayload(*s, q, grid, f & kFlagSumToOne, (f & kFlagCopies) ? neighbours : nullptr);
-    if (f == 0 || p.size() < payload.size()) {
+    if (exact && (f & kFlagSumToOne)) continue;  // nothing left to predict
+    std::vector<uint8_t> p = EncodePayload(*s, coded, grid, f & kFlagSumToOne, exact,
+                                           (f & kFlagCopies) ? neighbours : nullptr);
+    if (first || p.size() < payload.size()) {
       payload = std::move(p);
-      flags = f;
+      flags = uint8_t(f | (exact ? kFlagExactSum : 0));
+      first = false;
     }
   }
   if (copies) *copies = (flags & kFlagCopies) != 0;
+  if (exact_sum) *exact_sum = exact;
 
   w->WriteUInt32(s->joint_count);
   w->WriteUInt32(uint32_t(total));
@@ -287,13 +364,19 @@ Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* s, codec::ByteWriter*
   }
   w->WriteUInt32(uint32_t(payload.size()));
   w->WriteBytes(payload.data(), payload.size());
-  for (size_t i = 0; i < total; ++i) s->weights[i] = grid.Value(q[i]);
+  for (size_t v = 0, at = 0; v < s->counts.size(); at += s->counts[v], ++v) {
+    for (uint32_t i = 0; i < s->counts[v]; ++i) {
+      s->weights[at + i] =
+          coded[at + i] == kDerived ? grid.Rest(&coded[at], s->counts[v]) : grid.Value(q[at + i]);
+    }
+  }
   return Status::Ok();
 }
 
 StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimits& limits,
                                               codec::ByteReader* r,
-                                              const PositionNeighbours* neighbours) {
+                                              const PositionNeighbours* neighbours,
+                                              bool exact_sum_allowed) {
   SkinInfluences s;
   uint32_t total = 0;
   uint8_t bits = 0;
@@ -308,11 +391,19 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
   if (bits > 31) return r->Corrupt("skin influences weight bits", "above 31");
   uint8_t flags = 0;
   P25_RETURN_IF_ERROR(r->ReadUChar("skin influences flags", &flags));
-  if (flags & ~(kFlagSumToOne | kFlagCopies)) {
+  if (flags & ~(kFlagSumToOne | kFlagCopies | kFlagExactSum)) {
     return r->Corrupt("skin influences flags", "reserved bits set");
   }
   const bool sum_to_one = flags & kFlagSumToOne;
   const bool copies = flags & kFlagCopies;
+  const bool exact = flags & kFlagExactSum;
+  if (exact && !exact_sum_allowed) {
+    return r->Corrupt("skin influences flags", "exact sums in a sample before version 7");
+  }
+  if (exact && (sum_to_one || bits == 0)) {
+    return r->Corrupt("skin influences flags",
+                      "exact sums with the sum-to-one prediction or unquantized weights");
+  }
   if (copies && (!neighbours || neighbours->start.size() != positions + 1)) {
     return r->Corrupt("skin influences flags", "neighbour copies in a sample before version 6");
   }
@@ -341,7 +432,7 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
   q.reserve(guess);
   s.joints.reserve(guess);
   s.counts.resize(positions);
-  uint32_t prev_count = 0;
+  uint32_t prev_count = 0, prev_derived = 4;
   uint64_t decoded = 0;
   std::vector<size_t> start(copies ? positions : 0);
   const Decoded d{start, s.counts, s.joints, q};  // the candidates' lists (with copies)
@@ -376,6 +467,10 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
             cur.joints.push_back(joint);
             cur.weights.push_back(x);
           }
+          prev_derived = DerivedSlot(&q[q.size() - c], c);
+          for (int64_t& x : cur.weights) {
+            if (x == kDerived) x = grid.SumToOne(&q[q.size() - c], c);
+          }
           decoded += c;
           std::swap(prev, cur);
           prev_count = c;
@@ -393,6 +488,16 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
     s.counts[v] = uint32_t(c);
     cur.joints.clear();
     cur.weights.clear();
+    uint64_t derived = c;  // the slot not coded (exact sums)
+    if (exact && c == 1) derived = 0;
+    if (exact && c >= 2) {
+      derived = ac.DecodeSymbol(m.derived[DerivedContext(uint32_t(c), prev_derived)]);
+      if (derived >= c) {
+        return r->Corrupt("skin influences", "position " + std::to_string(v) + ": derived weight " +
+                                                 std::to_string(derived) + " of " +
+                                                 std::to_string(c));
+      }
+    }
     for (uint32_t i = 0; i < c; ++i) {
       const uint32_t sym = ac.DecodeSymbol(m.joint[SlotContext(i)]);
       int32_t joint = 0;
@@ -413,6 +518,13 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
         joint = int32_t(int64_t(j1) - 1);
       }
       recent.Use(joint);
+      if (i == derived) {  // not coded: 1 - the others, once they are known
+        s.joints.push_back(joint);
+        q.push_back(kDerived);
+        cur.joints.push_back(joint);
+        cur.weights.push_back(kDerived);
+        continue;
+      }
       bool same = false;
       const bool last = sum_to_one && i + 1 == c;
       const int64_t pred =
@@ -433,6 +545,8 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
       cur.joints.push_back(joint);
       cur.weights.push_back(x);
     }
+    if (derived < c) cur.weights[derived] = grid.SumToOne(q.data() + q.size() - c, size_t(c));
+    prev_derived = derived < c ? uint32_t(std::min<uint64_t>(derived, 3)) : 4;
     decoded += c;
     std::swap(prev, cur);
     prev_count = uint32_t(c);
@@ -446,9 +560,14 @@ StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimi
                                              std::to_string(total));
   }
   s.weights.resize(q.size());
+  size_t position_start = 0, position = 0;  // the position of entry i, for derived weights
   for (size_t i = 0; i < q.size(); ++i) {
+    while (i >= position_start + s.counts[position]) position_start += s.counts[position++];
     float out = 0;
-    if (bits == 0) {
+    if (q[i] == kDerived) {
+      out = grid.Rest(&q[position_start], s.counts[position]);
+      if (!std::isfinite(out)) return r->Corrupt("skin influences", "weight is not finite");
+    } else if (bits == 0) {
       if (!codec::OrderedIntToFloat(q[i], &out) || !std::isfinite(out)) {
         return r->Corrupt("skin influences", "weight is not a finite float");
       }

@@ -6,7 +6,8 @@
 // joints, or -1 for the bind shape) and weight. Joints are coded as their place in a
 // move-to-front list of recently used joints (neighbouring positions in the stream's order share
 // most of their joints); weights are quantized over their range (bits 0: float32 kept exactly)
-// and predicted by the weight the same joint had at the previous position. With the mesh's
+// and predicted by the weight the same joint had at the previous position (a normalized skin's
+// largest weight per position is 1 - the others, version 7). With the mesh's
 // neighbours (version 6, flags bit1), a position whose influences equal those of a neighbour
 // decoded before it says which one instead (docs/bitstream.md §2.4).
 #pragma once
@@ -44,16 +45,21 @@ PositionNeighbours MeshNeighbours(const std::vector<uint32_t>& face_sizes,
 // weights quantized at `bits` (0..31). On return `influences->weights` holds what the decoder
 // gives. With `neighbours` (for influences->counts.size() positions) the encoder may write
 // neighbour copies (flags bit1), which only a version-6 sample may carry; `*copies` says
-// whether it did.
+// whether it did. `exact_sum` (in: allowed, out: used; flags bit2, a version-7 sample): when
+// every position's weights sum to one within half a quantization step, each position's largest
+// weight is not coded but decoded as float(1 - the others), so decoded weights sum to one.
 Status EncodeSkinInfluences(uint32_t bits, SkinInfluences* influences, codec::ByteWriter* w,
-                            const PositionNeighbours* neighbours = nullptr, bool* copies = nullptr);
+                            const PositionNeighbours* neighbours = nullptr, bool* copies = nullptr,
+                            bool* exact_sum = nullptr);
 
 // Reads a block for a mesh of `positions` positions. Safe for untrusted input: every count is
 // checked against `limits` and the bytes left before allocating, every joint against the joint
 // count; a payload that runs out is kTruncated. `neighbours` (null: the sample is older than
 // version 6, so flags bit1 is kCorruptData) is the decoded mesh's table.
+// `exact_sum_allowed` (version 7 and later) lets flags bit2 through; before, it is kCorruptData.
 StatusOr<SkinInfluences> DecodeSkinInfluences(size_t positions, const DecodeLimits& limits,
                                               codec::ByteReader* r,
-                                              const PositionNeighbours* neighbours = nullptr);
+                                              const PositionNeighbours* neighbours = nullptr,
+                                              bool exact_sum_allowed = false);
 
 }  // namespace p25::part25

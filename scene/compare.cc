@@ -242,19 +242,24 @@ class Differ {
         const std::string at =
             where + " position " + std::to_string(pa) + " (" + std::to_string(pb) + ")";
         Eq(ia.size(), ib.size(), at + " influence count");
+        const double ptol = wtol * std::max<double>(1, double(ia.size()) - 1);
         for (size_t i = 0; i < ia.size() && i < ib.size(); ++i) {
           Eq(ia[i].first, ib[i].first, at + " influence joint");
-          Near(ia[i].second, ib[i].second, wtol, at + " weight");
+          Near(ia[i].second, ib[i].second, ptol, at + " weight");
         }
       }
     } else {
       Eq(a.influence_counts, b.influence_counts, where + " influence counts");
       Eq(a.influence_joints, b.influence_joints, where + " influence joints");
       Eq(a.influence_weights.size(), b.influence_weights.size(), where + " weight count");
-      for (size_t i = 0;
-           i < a.influence_weights.size() && i < b.influence_weights.size() && !Full(); ++i) {
-        Near(a.influence_weights[i], b.influence_weights[i], wtol,
-             where + " weight " + std::to_string(i));
+      for (size_t v = 0, i = 0; v < a.influence_counts.size() && !Full(); ++v) {
+        const double ptol = wtol * std::max<double>(1, double(a.influence_counts[v]) - 1);
+        for (uint32_t k = 0; k < a.influence_counts[v] && i < a.influence_weights.size() &&
+                             i < b.influence_weights.size();
+             ++k, ++i) {
+          Near(a.influence_weights[i], b.influence_weights[i], ptol,
+               where + " weight " + std::to_string(i));
+        }
       }
     }
     Eq(a.inverse_bind_matrices.size(), b.inverse_bind_matrices.size(), where + " inverse binds");

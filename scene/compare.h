@@ -13,6 +13,9 @@ struct CompareOptions {
   double transform_tolerance = 1e-6;  // on composed node matrices and transform op values
   double attribute_tolerance = 0.0;   // absolute, per component; 0 = exact
   // Per-semantic tolerance overrides (quantized round trips): <0 means use attribute_tolerance.
+  // weight_tolerance also bounds skin influence weights, times max(1, count - 1) for a vertex
+  // of `count` influences (a normalized vertex's largest weight carries the others' quantization
+  // errors, docs/bitstream.md 2.4).
   double position_tolerance = -1, normal_tolerance = -1, texcoord_tolerance = -1,
          color_tolerance = -1, weight_tolerance = -1;
   bool compare_transform_ops = true;  // false: only the composed matrices must agree

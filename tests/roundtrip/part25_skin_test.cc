@@ -45,6 +45,29 @@ std::vector<std::pair<std::string, float>> Influences(const scene::Scene& s, con
   return out;
 }
 
+// Skins `a` (as given, or decoded from a description) and `b` (decoded from a stream) with the
+// same counts and joints: each weight within half a quantization step, except that a normalized
+// position's largest weight is 1 - the others (P25M version 7) and may carry their errors (count
+// - 1 half steps); b's positions then sum to one.
+void ExpectWeightsWithinQuantization(const scene::Skin& a, const scene::Skin& b, double half_step) {
+  ASSERT_EQ(a.influence_counts, b.influence_counts);
+  ASSERT_EQ(a.influence_weights.size(), b.influence_weights.size());
+  for (size_t v = 0, w = 0; v < a.influence_counts.size(); ++v) {
+    const uint32_t c = a.influence_counts[v];
+    double sum_a = 0, sum_b = 0;
+    for (uint32_t i = 0; i < c; ++i, ++w) {
+      ASSERT_NEAR(a.influence_weights[w], b.influence_weights[w],
+                  std::max<double>(1, double(c) - 1) * half_step)
+          << "position " << v << " influence " << i;
+      sum_a += a.influence_weights[w];
+      sum_b += b.influence_weights[w];
+    }
+    if (c && std::fabs(sum_a - 1) <= half_step) {
+      ASSERT_NEAR(sum_b, 1, 1e-6) << "position " << v;
+    }
+  }
+}
+
 TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
   P25_REQUIRE_SHARED();
   namespace fs = std::filesystem;
@@ -61,7 +84,7 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
     }
   }
   std::sort(files.begin(), files.end());
-  size_t skinned = 0, corners = 0;
+  size_t skinned = 0, corners = 0, normalized_skins = 0;
   for (const std::string& rel : files) {
     SCOPED_TRACE(rel);
     auto in = parsers::ReadScene(testing::SharedPath(rel), {}, nullptr);
@@ -119,6 +142,14 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
         weight_tolerance =
             (double(*hi) - double(*lo)) / ((1u << ss.other.quant_bits) - 1) * 0.5 * 1.001 + 1e-7;
       }
+      // Every position's weights sum to one within half a step: the decoded ones sum to one.
+      bool normalized = !a.influence_weights.empty();
+      for (size_t v = 0, w = 0; v < a.influence_counts.size() && normalized; ++v) {
+        double sum = 0;
+        for (uint32_t i = 0; i < a.influence_counts[v]; ++i) sum += a.influence_weights[w++];
+        normalized = a.influence_counts[v] == 0 || std::fabs(sum - 1) <= weight_tolerance;
+      }
+      normalized_skins += normalized;
       size_t wrong = 0, at = 0;
       for (uint32_t n : ma.face_sizes) {
         uint32_t best = 0;
@@ -133,10 +164,17 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
           const int32_t p = ma.corner_indices[at + i], q = mb.corner_indices[at + (i + best) % n];
           const auto ia = Influences(*in, a, p), ib = Influences(*out, b, q);
           bool same = ia.size() == ib.size();
+          // A normalized position's largest weight is 1 - the others (P25M version 7), so it may
+          // carry their errors: count - 1 half steps. The sum then stays one.
+          const double slack = std::max<double>(1, double(ia.size()) - 1);
+          double sum_a = 0, sum_b = 0;
           for (size_t x = 0; same && x < ia.size(); ++x) {
             same = ia[x].first == ib[x].first &&
-                   std::fabs(double(ia[x].second) - ib[x].second) <= weight_tolerance;
+                   std::fabs(double(ia[x].second) - ib[x].second) <= slack * weight_tolerance;
+            sum_a += ia[x].second;
+            sum_b += ib[x].second;
           }
+          if (same && normalized) same = std::fabs(sum_b - 1) <= 1e-6;
           if (!same && wrong < 2) {
             std::string t;
             for (auto& x : ia) t += x.first + ":" + std::to_string(x.second) + " ";
@@ -152,8 +190,10 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
       corners += ma.corner_indices.size();
     }
   }
-  std::printf("%zu skinned corpus scenes, %zu corners\n", skinned, corners);
+  std::printf("%zu skinned corpus scenes (%zu normalized skins), %zu corners\n", skinned,
+              normalized_skins, corners);
   EXPECT_GE(skinned, 10u);
+  EXPECT_GE(normalized_skins, 5u);
 }
 
 // The stormtrooper (one skinned mesh, 65 joints): its influences travel in the mesh's sample, not
@@ -208,11 +248,7 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
   // Same influences either way: counts and joints exactly, weights within half an 8-bit step.
   EXPECT_EQ(skins[0].influence_counts, skins[1].influence_counts);
   EXPECT_EQ(skins[0].influence_joints, skins[1].influence_joints);
-  ASSERT_EQ(skins[0].influence_weights.size(), skins[1].influence_weights.size());
-  for (size_t i = 0; i < skins[0].influence_weights.size(); ++i) {
-    ASSERT_NEAR(skins[0].influence_weights[i], skins[1].influence_weights[i], 0.5 / 255 + 1e-6)
-        << i;
-  }
+  ExpectWeightsWithinQuantization(skins[0], skins[1], 0.5 / 255 + 1e-6);
 }
 
 // An XMT-A description carries the stormtrooper's skin as an SBSkinnedModel (its bind pose is
@@ -256,10 +292,7 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
   // Kept order: the input's influences, vertex by vertex (weights within half an 8-bit step).
   EXPECT_EQ(b.influence_counts, a.influence_counts);
   EXPECT_EQ(b.influence_joints, a.influence_joints);
-  ASSERT_EQ(b.influence_weights.size(), a.influence_weights.size());
-  for (size_t i = 0; i < a.influence_weights.size(); ++i) {
-    ASSERT_NEAR(b.influence_weights[i], a.influence_weights[i], 0.5 / 255 + 1e-6) << i;
-  }
+  ExpectWeightsWithinQuantization(a, b, 0.5 / 255 + 1e-6);
   // Deformed alike, at rest and in a pose of every joint: as closely as the COLLADA description
   // of the same streams gives it (the error is the streams' 12-bit positions and 8-bit weights,
   // whose sum moves by up to a step), and within 1 % of the mesh's size.
@@ -288,7 +321,7 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
       worst_dae = std::max(worst_dae, std::fabs(pa[i] - pc[i]));
       apart = std::max(apart, std::fabs(pb[i] - pc[i]));
     }
-    EXPECT_LT(worst, 0.01 * extent);
+    EXPECT_LT(worst, 0.001 * extent);  // weights summing to one (P25M version 7)
     EXPECT_LT(apart, 1e-4 * extent);  // XMT-A and COLLADA descriptions: the same deformation
     std::printf(
         "stormtrooper %s: worst skinned coordinate error %.3g via XMT-A, %.3g via COLLADA "

@@ -793,7 +793,7 @@ TEST(WeldedSample, HostileSideInfoFailsCleanly) {
   // Version 2 does not know bit3, version 4 not bit5, version 5 not bit6, version 7 is unknown;
   // welded and unwelded together; face sizes and polygon edges together; flip every byte of the
   // side info.
-  EXPECT_EQ(with(side + 4, 7).code(), StatusCode::kUnsupported);
+  EXPECT_EQ(with(side + 4, 8).code(), StatusCode::kUnsupported);  // the latest is 7
   EXPECT_EQ(with(side + 4, 2).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 4, 4).code(), StatusCode::kCorruptData);
   EXPECT_EQ(with(side + 5, b[side + 5] | 64).code(), StatusCode::kCorruptData);

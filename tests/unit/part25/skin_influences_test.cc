@@ -144,6 +144,74 @@ Tube RingTube(uint32_t rings, uint32_t around) {
   return t;
 }
 
+// Exact sums (flags bit2, version 7): a normalized skin's decoded weights sum to one, the
+// largest weight of each position carrying the others' quantization errors; the block is no
+// larger than without; a skin that is not normalized does not use it; a decoder of an older
+// sample refuses it; and a damaged block fails cleanly.
+TEST(SkinInfluences, ExactSumsKeepNormalizedWeightsSummingToOne) {
+  const SkinInfluences in = Chain(5000, 40);  // sums to one
+  SkinInfluences plain = in, exact = in;
+  codec::ByteWriter wp, we;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &plain, &wp).ok());
+  bool copies = false, used = true;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &exact, &we, nullptr, &copies, &used).ok());
+  EXPECT_TRUE(used);
+  EXPECT_LE(we.size(), wp.size());
+  const std::vector<uint8_t> good = we.bytes();
+  codec::ByteReader r(good.data(), good.size());
+  auto back = DecodeSkinInfluences(in.counts.size(), DecodeLimits(), &r, nullptr, true);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->joints, in.joints);
+  EXPECT_EQ(back->weights, exact.weights);
+  const double half = 0.5 / 255 + 1e-7;
+  double worst_sum_plain = 0;
+  for (size_t v = 0, at = 0; v < in.counts.size(); at += in.counts[v], ++v) {
+    const uint32_t c = in.counts[v];
+    double sum = 0, sum_plain = 0;
+    const size_t largest = size_t(std::max_element(in.weights.begin() + ptrdiff_t(at),
+                                                   in.weights.begin() + ptrdiff_t(at + c)) -
+                                  in.weights.begin());
+    for (uint32_t i = 0; i < c; ++i) {
+      const double err = std::fabs(double(in.weights[at + i]) - back->weights[at + i]);
+      ASSERT_LE(err, at + i == largest ? (c - 1) * half + 1e-7 : half) << v << " " << i;
+      ASSERT_GE(back->weights[at + i], 0.0f);
+      sum += back->weights[at + i];
+      sum_plain += plain.weights[at + i];
+    }
+    ASSERT_NEAR(sum, 1.0, 1e-6) << v;
+    worst_sum_plain = std::max(worst_sum_plain, std::fabs(sum_plain - 1));
+  }
+  EXPECT_GT(worst_sum_plain, 1e-3);  // what the sum drifted by before version 7
+  // Before version 7 the flag is refused.
+  codec::ByteReader r6(good.data(), good.size());
+  EXPECT_EQ(DecodeSkinInfluences(in.counts.size(), DecodeLimits(), &r6).status().code(),
+            StatusCode::kCorruptData);
+  // Weights that do not sum to one (a quarter short) keep every weight within half a step.
+  SkinInfluences short_sum = in;
+  for (float& x : short_sum.weights) x *= 0.75f;
+  codec::ByteWriter ws;
+  used = true;
+  ASSERT_TRUE(EncodeSkinInfluences(8, &short_sum, &ws, nullptr, nullptr, &used).ok());
+  EXPECT_FALSE(used);
+  // Damaged: never a crash, a count or joint out of range, or a negative weight sum.
+  std::mt19937 rng(11);
+  for (size_t len = 0; len < good.size(); len += 7) {
+    codec::ByteReader rl(good.data(), len);
+    EXPECT_FALSE(DecodeSkinInfluences(in.counts.size(), DecodeLimits(), &rl, nullptr, true).ok());
+  }
+  for (int trial = 0; trial < 1000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    bad[14 + rng() % (bad.size() - 14)] ^= uint8_t(1 + rng() % 255);
+    codec::ByteReader rb(bad.data(), bad.size());
+    auto b = DecodeSkinInfluences(in.counts.size(), DecodeLimits(), &rb, nullptr, true);
+    if (!b.ok()) continue;
+    size_t total = 0;
+    for (uint32_t c : b->counts) total += c;
+    ASSERT_EQ(total, b->weights.size());
+    for (float x : b->weights) ASSERT_TRUE(std::isfinite(x));
+  }
+}
+
 TEST(SkinInfluences, NeighbourCopiesMakeRingsCheapAndFailCleanly) {
   const Tube t = RingTube(60, 24);
   const size_t n = t.skin.counts.size();

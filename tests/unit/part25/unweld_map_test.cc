@@ -275,7 +275,7 @@ TEST(UnweldMapSample, HostileSideInfoFailsCleanly) {
   longer.push_back(0);
   EXPECT_EQ(DecodeMeshSample(longer.data(), longer.size(), DecodeLimits()).status().code(),
             StatusCode::kCorruptData);
-  EXPECT_EQ(with(side + 4, 7).code(), StatusCode::kUnsupported);
+  EXPECT_EQ(with(side + 4, 8).code(), StatusCode::kUnsupported);  // the latest is 7
   EXPECT_EQ(with(side + 4, 0).code(), StatusCode::kUnsupported);
   EXPECT_EQ(with(side + 5, b[side + 5] | 8).code(), StatusCode::kCorruptData);
   Status no_unweld = with(side + 5, b[side + 5] & ~1);
