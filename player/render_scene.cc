@@ -324,11 +324,7 @@ void Box::Add(const std::array<double, 3>& p) {
 
 StatusOr<RenderScene> FlattenScene(const scene::Scene& sc, const FlattenOptions& opt) {
   RenderScene rs;
-  if (sc.asset.up_axis == "Z_UP") {
-    rs.up_axis = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1};  // (x, y, z) -> (x, z, -y)
-  } else if (sc.asset.up_axis == "X_UP") {
-    rs.up_axis = {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // (x, y, z) -> (-y, x, z)
-  }
+  rs.up_axis = scene::UpAxisToYUp(sc.asset.up_axis);
   const int nn = static_cast<int>(sc.nodes.size());
   std::map<std::tuple<int, int, int>, int> mesh_of;  // (geometry, primitive, skin) -> mesh
   // Per skin: CSR starts and the vertex offset of each primitive of its geometry.

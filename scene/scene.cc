@@ -82,6 +82,28 @@ bool InvertAffine(const Mat4& m, Mat4* out) {
   return true;
 }
 
+Mat4 UpAxisToYUp(const std::string& up_axis) {
+  if (up_axis == "Z_UP") return {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1};
+  if (up_axis == "X_UP") return {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  return IdentityMat4();
+}
+
+const Scene& AsYUp(const Scene& scene, Scene* storage) {
+  if (scene.asset.up_axis != "Z_UP" && scene.asset.up_axis != "X_UP") return scene;
+  *storage = scene;
+  Node up;
+  TransformOp op;
+  op.kind = TransformKind::kMatrix;
+  const Mat4 m = UpAxisToYUp(scene.asset.up_axis);
+  op.values.assign(m.begin(), m.end());
+  up.transforms.push_back(std::move(op));
+  for (int r : scene.roots) up.children.push_back(ChildRef{r, false});
+  storage->nodes.push_back(std::move(up));
+  storage->roots = {static_cast<int>(storage->nodes.size()) - 1};
+  storage->asset.up_axis = "Y_UP";
+  return *storage;
+}
+
 std::vector<Mat4> RestWorldMatrices(const Scene& scene) {
   const size_t n = scene.nodes.size();
   std::vector<Mat4> world(n, IdentityMat4());

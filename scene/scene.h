@@ -318,6 +318,15 @@ struct Scene {
   size_t MeshCount() const;
 };
 
+// The rotation that takes a scene of Asset::up_axis `up_axis` to Y up: Z_UP (x, y, z) ->
+// (x, z, -y), X_UP (x, y, z) -> (-y, x, z), anything else the identity.
+Mat4 UpAxisToYUp(const std::string& up_axis);
+
+// `scene` for a writer of a Y-up format (X3D, XMT-A, glTF): itself when its up axis is Y, none
+// or unknown; else a copy in *storage whose roots hang under one new root node (appended, so
+// every other index stays valid) carrying UpAxisToYUp as a matrix, with up_axis "Y_UP".
+const Scene& AsYUp(const Scene& scene, Scene* storage);
+
 // Every node's world matrix with no animation applied (its transform ops), along its first path
 // from Scene::roots depth first; nodes no root reaches (library nodes) are treated as roots.
 // Iterative, each node visited once: safe on cyclic or deep links (out-of-range children are

@@ -1099,7 +1099,8 @@ Status WriteGltf(const scene::Scene& scene, const std::string& path, const Write
 Status WriteGltf(const scene::Scene& scene, const std::string& path, const WriteOptions& options,
                  std::vector<std::string>* notes) {
   try {
-    Writer w(scene, path, options, notes);
+    scene::Scene y_up;  // glTF is Y up: a Z_UP or X_UP scene is turned under one more root
+    Writer w(scene::AsYUp(scene, &y_up), path, options, notes);
     return w.Write();
   } catch (const std::bad_alloc&) {
     return ResourceLimitError(path + ": out of memory while writing glTF");

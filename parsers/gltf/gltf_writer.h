@@ -3,6 +3,8 @@
 // data: URIs when options.embed_textures). Output passes the Khronos glTF validator with no
 // errors for scenes read from glTF, and for scenes from other formats after these conversions:
 //  * polygons are fan-triangulated (glTF has only triangles, lines and points);
+//  * a Z_UP or X_UP scene (COLLADA asset) is turned to glTF's +Y up under one more root node
+//    (scene::AsYUp);
 //  * per-corner and per-face attributes are unwelded into per-vertex ones: one output vertex
 //    per distinct combination of (position index, attribute value indices); scenes whose
 //    attributes are all per-vertex keep their vertex order exactly;

@@ -1201,7 +1201,8 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
 
 StatusOr<std::string> WriteX3dString(const scene::Scene& scene, const std::string& out_path,
                                      const WriteOptions& options) {
-  Writer w(scene, options);
+  scene::Scene y_up;  // X3D is Y up: a Z_UP or X_UP scene is turned under one more root
+  Writer w(scene::AsYUp(scene, &y_up), options);
   return w.Run(out_path);
 }
 

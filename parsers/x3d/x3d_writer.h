@@ -1,6 +1,8 @@
 // X3D 4.0 XML writer: scene::Scene -> X3D document that validates against the X3D 4.0 schema.
 //
 // Accepts any scene model (from any reader). Conversion rules:
+//  * X3D is Y up: a Z_UP or X_UP scene (COLLADA asset) is turned under one more root Transform
+//    (scene::AsYUp), so that it stands as it did in its own format;
 //  * Nodes: kHumanoid/kJoint/kSegment/kSite become HAnimHumanoid/HAnimJoint/HAnimSegment/HAnimSite
 //    inside a humanoid (outside one, joints and sites become Transforms and segments Groups);
 //    kInline becomes Inline with its url list; other nodes become Transform (when they have
@@ -19,8 +21,9 @@
 //    per-face ones normalPerVertex/colorPerVertex="false". Texture coordinate sets after the
 //    first go into a MultiTextureCoordinate when they share the first set's indexing, else are
 //    dropped (and named in WriteOptions::notes); 3- and 4-component sets are TextureCoordinate3D
-//    and TextureCoordinate4D (which the reader reads too). kLines -> IndexedLineSet, kPoints -> PointSet. Tangents, joint indices/weights and
-//    generic attributes are not written (X3D has no place for them except H-Anim skins below).
+//    and TextureCoordinate4D (which the reader reads too). kLines -> IndexedLineSet, kPoints ->
+//    PointSet. Tangents, joint indices/weights and generic attributes are not written (X3D has no
+//    place for them except H-Anim skins below).
 //  * Materials: Phong/Blinn/Lambert -> Material, kPbr -> PhysicalMaterial, kUnlit ->
 //    UnlitMaterial, kConstant -> an Appearance without material (or UnlitMaterial when it has an
 //    emissive colour). Textures are written beside `out_path` (parsers/common/resolver.h

@@ -1017,7 +1017,8 @@ StatusOr<std::string> WriteXmtString(const scene::Scene& scene, const std::strin
                                      const WriteOptions& options) {
   (void)out_path;
   std::vector<std::string> uris = TextureUris(scene, options);
-  Writer w(scene, uris);
+  scene::Scene y_up;  // BIFS is Y up: a Z_UP or X_UP scene is turned under one more root
+  Writer w(scene::AsYUp(scene, &y_up), uris);
   return w.Build();
 }
 
@@ -1029,7 +1030,8 @@ Status WriteXmt(const scene::Scene& scene, const std::string& path, const WriteO
       if (!written[i].empty()) uris[i] = written[i];
     }
   }
-  Writer w(scene, uris);
+  scene::Scene y_up;
+  Writer w(scene::AsYUp(scene, &y_up), uris);
   P25_ASSIGN_OR_RETURN(std::string text, w.Build());
   return WriteFileAtomic(path, text);
 }

@@ -7,6 +7,8 @@
 //  * Body: the kept body children ("par", "@scene-par", commands; see xmt_descriptors.h) in their
 //    order; the model's root nodes go into the <Scene> of the "@scene-par" Extra, or into a new
 //    <par begin="0"><Replace><Scene> when the scene did not come from XMT-A.
+//  * BIFS is Y up: a Z_UP or X_UP scene (COLLADA asset) is turned under one more root Transform
+//    (scene::AsYUp), so that it stands as it did in its own format.
 //  * Nodes: a node with one kX3dTransform op is a Transform with those fields; a node with no op
 //    is a Group (or the element kept in its "@node" Extra, e.g. OrderedGroup); any other op list
 //    (COLLADA matrix/rotate/..., glTF TRS) is composed and decomposed exactly into one Transform

@@ -114,7 +114,7 @@ TEST(CrossFormat, CorpusGeometrySurvivesEveryWriter) {
   co.triangulate = true;
   co.attribute_tolerance = 1e-6;
   co.normal_tolerance = 1e-5;  // writers may renormalise
-  int compared = 0;
+  int compared = 0, turned_scenes = 0;
   for (const Case& c : cases) {
     const std::string in = testing::SharedPath(std::string("corpus/") + c.file);
     if (!testing::PathExists(in)) {
@@ -132,8 +132,19 @@ TEST(CrossFormat, CorpusGeometrySurvivesEveryWriter) {
       ASSERT_TRUE(st.ok()) << st.ToString();
       auto b = parsers::ReadScene(out, {}, nullptr);
       ASSERT_TRUE(b.ok()) << b.status().ToString();
-      auto diff = scene::CompareScenes(GeometryOnly(*a, ext), GeometryOnly(*b, ext), co);
+      // X3D, XMT-A and glTF are Y up: a Z_UP (or X_UP) scene comes back turned under one more
+      // root (scene::AsYUp), and must be the same as the source so turned.
+      const std::string target = ext;
+      const bool y_up_target = target != "dae";
+      scene::Scene turned;
+      const scene::Scene& expected = y_up_target ? scene::AsYUp(*a, &turned) : *a;
+      auto diff = scene::CompareScenes(GeometryOnly(expected, ext), GeometryOnly(*b, ext), co);
       for (const std::string& d : diff) ADD_FAILURE() << d;
+      if (y_up_target && a->asset.up_axis == "Z_UP") {
+        ++turned_scenes;
+        EXPECT_FALSE(
+            scene::CompareScenes(GeometryOnly(*a, ext), GeometryOnly(*b, ext), co).empty());
+      }
       if (compared == 0) {
         // The comparison sees a moved vertex (it could not pass vacuously).
         scene::Scene moved = GeometryOnly(*b, ext);
@@ -145,6 +156,7 @@ TEST(CrossFormat, CorpusGeometrySurvivesEveryWriter) {
     }
   }
   EXPECT_GE(compared, 25);
+  EXPECT_GE(turned_scenes, 6);  // Z_UP COLLADA sources written as X3D, XMT-A and glTF
 }
 
 }  // namespace

@@ -301,25 +301,34 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
   ASSERT_TRUE(dae_file.ok());
   auto dae = part25::DecodeScene(*dae_file, {});
   ASSERT_TRUE(dae.ok());
+  // The stormtrooper is Z_UP: BIFS is Y up, so the XMT-A scene is the input turned under one
+  // more root (scene::AsYUp); the COLLADA one keeps Z_UP.
+  scene::Scene turned;
+  const scene::Scene& in_y_up = scene::AsYUp(*in, &turned);
   for (int posed = 0; posed < 2; ++posed) {
     SCOPED_TRACE(posed ? "posed" : "rest");
-    scene::Scene sa = *in, sb = *out, sc = *dae;
+    scene::Scene sa = *in, sb = *out, sc = *dae, sa_y = in_y_up;
     if (posed) {
       testing::PoseSkinJoints(&sa, 0);
+      testing::PoseSkinJoints(&sa_y, 0);
       testing::PoseSkinJoints(&sb, 0);
       testing::PoseSkinJoints(&sc, 0);
     }
     const std::vector<double> pa = testing::SkinnedPositions(sa, 0);
+    const std::vector<double> pa_y = testing::SkinnedPositions(sa_y, 0);
     const std::vector<double> pb = testing::SkinnedPositions(sb, 0);
     const std::vector<double> pc = testing::SkinnedPositions(sc, 0);
     ASSERT_EQ(pa.size(), pb.size());
     ASSERT_EQ(pa.size(), pc.size());
     const double extent = testing::Extent3(pa);
+    // XMT-A against the turned input, COLLADA against the input; "apart": the two decodes, the
+    // COLLADA one turned the same way (y, z) -> (z, -y).
     double worst = 0, worst_dae = 0, apart = 0;
     for (size_t i = 0; i < pa.size(); ++i) {
-      worst = std::max(worst, std::fabs(pa[i] - pb[i]));
+      worst = std::max(worst, std::fabs(pa_y[i] - pb[i]));
       worst_dae = std::max(worst_dae, std::fabs(pa[i] - pc[i]));
-      apart = std::max(apart, std::fabs(pb[i] - pc[i]));
+      const double turned_c = i % 3 == 0 ? pc[i] : i % 3 == 1 ? pc[i + 1] : -pc[i - 1];
+      apart = std::max(apart, std::fabs(pb[i] - turned_c));
     }
     EXPECT_LT(worst, 0.001 * extent);  // weights summing to one (P25M version 7)
     EXPECT_LT(apart, 1e-4 * extent);  // XMT-A and COLLADA descriptions: the same deformation

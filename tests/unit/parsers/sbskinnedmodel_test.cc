@@ -53,14 +53,17 @@ TEST(XmtSkin, SkinnedModelDeformsLikeTheSourceInAnotherPose) {
     }
     // BBA binds in the rest pose: the read skin has no bind shape matrix of its own.
     EXPECT_TRUE(b.bind_shape_matrix == scene::IdentityMat4());
-    const std::vector<double> rest_a = testing::SkinnedPositions(*in, 0),
+    // XMT-A is Y up: a Z_UP source (the stormtrooper) comes back turned (scene::AsYUp).
+    scene::Scene turned;
+    scene::Scene ref = scene::AsYUp(*in, &turned);
+    const std::vector<double> rest_a = testing::SkinnedPositions(ref, 0),
                               rest_b = testing::SkinnedPositions(*out, 0);
     ASSERT_EQ(rest_a.size(), rest_b.size());
     const double tol = 1e-5 * testing::Extent3(rest_a);
     for (size_t i = 0; i < rest_a.size(); ++i) ASSERT_NEAR(rest_a[i], rest_b[i], tol) << i;
-    testing::PoseSkinJoints(&*in, 0);
+    testing::PoseSkinJoints(&ref, 0);
     testing::PoseSkinJoints(&*out, 0);
-    const std::vector<double> posed_a = testing::SkinnedPositions(*in, 0),
+    const std::vector<double> posed_a = testing::SkinnedPositions(ref, 0),
                               posed_b = testing::SkinnedPositions(*out, 0);
     double moved = 0;
     for (size_t i = 0; i < posed_a.size(); ++i) {

@@ -91,6 +91,40 @@ Scene TwoQuadScene() {
   return s;
 }
 
+// A Z_UP scene for a Y-up writer: one new root turns it so that +Z goes to +Y; the rest
+// (indices, transforms) is unchanged; a Y_UP scene is given back as it is.
+TEST(AsYUp, TurnsZUpAndXUpScenesUnderOneNewRoot) {
+  Scene s;
+  s.asset.up_axis = "Z_UP";
+  s.nodes.resize(2);
+  s.nodes[0].children.push_back(ChildRef{1, false});
+  TransformOp t;
+  t.kind = TransformKind::kTranslate;
+  t.values = {0, 0, 2};  // two units up
+  s.nodes[1].transforms.push_back(t);
+  s.roots = {0};
+  Scene storage;
+  const Scene& y = AsYUp(s, &storage);
+  ASSERT_EQ(&y, &storage);
+  ASSERT_EQ(y.nodes.size(), 3u);
+  EXPECT_EQ(y.roots, std::vector<int>{2});
+  EXPECT_EQ(y.asset.up_axis, "Y_UP");
+  EXPECT_EQ(y.nodes[2].children.size(), 1u);
+  EXPECT_EQ(y.nodes[2].children[0].node, 0);
+  const std::vector<Mat4> w = RestWorldMatrices(y);
+  EXPECT_NEAR(w[1][12], 0, 1e-12);
+  EXPECT_NEAR(w[1][13], 2, 1e-12);  // up is +Y now
+  EXPECT_NEAR(w[1][14], 0, 1e-12);
+  s.asset.up_axis = "X_UP";
+  const std::vector<Mat4> wx = RestWorldMatrices(AsYUp(s, &storage));
+  EXPECT_NEAR(wx[1][12], 0, 1e-12);  // (0, 0, 2) stays: only x and y swap (x -> y)
+  EXPECT_NEAR(wx[1][14], 2, 1e-12);
+  s.asset.up_axis = "Y_UP";
+  EXPECT_EQ(&AsYUp(s, &storage), &s);
+  s.asset.up_axis = "";
+  EXPECT_EQ(&AsYUp(s, &storage), &s);
+}
+
 TEST(Mesh, CountsTrianglesOfPolygons) {
   Scene s = TwoQuadScene();
   const Mesh& m = s.geometries[0].primitives[0];
