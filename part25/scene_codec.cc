@@ -403,11 +403,32 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
 
   std::set<int> skinned_geometries;
   for (const scene::Skin& k : s.skins) skinned_geometries.insert(k.geometry);
+  // X3D H-Anim skins name their mesh's positions through the humanoid's skinCoord (the joints'
+  // skinCoordIndex), which the X3D binding has no stream reference for: their meshes stay in an
+  // X3D description.
+  std::set<int> humanoid_skin_geometries;
+  if (df == scene::SourceFormat::kX3d) {
+    for (const scene::Node& n : s.nodes) {
+      for (const scene::GeometryInstance& gi : n.geometries) {
+        if (n.kind == scene::NodeKind::kHumanoid && gi.skin >= 0 &&
+            static_cast<size_t>(gi.skin) < s.skins.size()) {
+          humanoid_skin_geometries.insert(s.skins[static_cast<size_t>(gi.skin)].geometry);
+        }
+      }
+    }
+  }
   std::map<int, PositionRenumbering> position_renumbering;  // geometry -> its mesh's
   std::map<int, size_t> coded_positions;  // geometry -> its (last) mesh's positions
   for (scene::MeshPayload& mp : payloads.meshes) {
     scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)]
                          .primitives[static_cast<size_t>(mp.primitive)];
+    if (humanoid_skin_geometries.count(mp.geometry)) {
+      rep.warnings.push_back(MeshOwner(s, mp.geometry, mp.primitive) +
+                             " stays in the scene description: an H-Anim skin's mesh (the "
+                             "humanoid's skinCoord lists its positions)");
+      PutBack(&m, std::move(mp.mesh));
+      continue;
+    }
     std::string owner = MeshOwner(s, mp.geometry, mp.primitive);
     // The payload mesh carries the arrays; give it the descriptors' names for the side info.
     for (size_t a = 0; a < mp.mesh.attributes.size() && a < m.attributes.size(); ++a) {

@@ -1211,7 +1211,9 @@ Status Reader::FinishSkins() {
       int g = scene_.nodes[node].geometries[inst].geometry;
       if (g < 0 || scene_.geometries[g].primitives.empty()) continue;
       const Mesh& m = scene_.geometries[g].primitives[0];
-      if (!coord_def.empty() && m.attributes[m.position_attribute()].name != coord_def) continue;
+      const int pa = m.position_attribute();
+      if (pa < 0) continue;  // no coordinates (a geometry of another kind, or damaged): not it
+      if (!coord_def.empty() && m.attributes[static_cast<size_t>(pa)].name != coord_def) continue;
       if (skin.geometry < 0) skin.geometry = g;
       scene_.nodes[node].geometries[inst].skin = static_cast<int>(scene_.skins.size());
     }

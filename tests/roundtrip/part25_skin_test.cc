@@ -339,5 +339,51 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
   }
 }
 
+// An X3D H-Anim skin through an MP4 with an X3D description: the humanoid's skinCoord names its
+// mesh's positions, so that mesh stays in the description (reported) and the skin comes back
+// whole. (Until session 10 the mesh was streamed, the skinCoord written empty, and the decoder
+// crashed on the description.)
+TEST(Part25Skin, X3dHAnimSkinComesBackThroughAnX3dDescription) {
+  const std::string x3d =
+      "<?xml version='1.0'?><X3D profile='Full' version='4.0'><Scene>"
+      "<HAnimHumanoid DEF='hum' name='hum' version='2.0'>"
+      "<Coordinate DEF='pts' containerField='skinCoord' point='0 0 0 0 1 0 0 2 0 1 2 0 1 0 0 1 1 "
+      "0'/>"
+      "<Shape containerField='skin'><IndexedFaceSet coordIndex='0 1 5 4 -1 1 2 3 5 -1'>"
+      "<Coordinate USE='pts'/></IndexedFaceSet></Shape>"
+      "<HAnimJoint DEF='hip' name='hip' containerField='skeleton' skinCoordIndex='0 1 2 4 5' "
+      "skinCoordWeight='1 0.5 0.25 1 0.5'>"
+      "<HAnimJoint DEF='knee' name='knee' center='0 1 0' skinCoordIndex='1 2 3 5' "
+      "skinCoordWeight='0.5 0.75 1 0.5'/></HAnimJoint>"
+      "<HAnimJoint USE='hip' containerField='joints'/><HAnimJoint USE='knee' "
+      "containerField='joints'/>"
+      "</HAnimHumanoid></Scene></X3D>";
+  auto in = parsers::ReadSceneFromMemory(reinterpret_cast<const uint8_t*>(x3d.data()), x3d.size(),
+                                         "skin.x3d", scene::SourceFormat::kX3d, {}, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  ASSERT_EQ(in->skins.size(), 1u);
+  part25::SceneEncodeReport rep;
+  auto file = part25::EncodeScene(*in, {}, &rep);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  bool said = false;
+  for (const std::string& w : rep.warnings) said |= w.find("H-Anim skin") != std::string::npos;
+  EXPECT_TRUE(said);
+  auto bytes = mp4::WritePart25File(*file);
+  ASSERT_TRUE(bytes.ok());
+  auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
+  ASSERT_TRUE(back.ok());
+  auto out = part25::DecodeScene(*back, {});
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_EQ(out->skins.size(), 1u);
+  EXPECT_EQ(out->skins[0].joint_names, in->skins[0].joint_names);
+  EXPECT_EQ(out->skins[0].influence_counts, in->skins[0].influence_counts);
+  EXPECT_EQ(out->skins[0].influence_joints, in->skins[0].influence_joints);
+  EXPECT_EQ(out->skins[0].influence_weights, in->skins[0].influence_weights);  // in the XML
+  const std::vector<double> pa = testing::SkinnedPositions(*in, 0);
+  const std::vector<double> pb = testing::SkinnedPositions(*out, 0);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i], pb[i], 1e-6) << i;
+}
+
 }  // namespace
 }  // namespace p25

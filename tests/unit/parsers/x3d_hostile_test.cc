@@ -42,6 +42,37 @@ TEST(X3dHostile, ValidTriangleReads) {
   EXPECT_EQ(s->geometries[0].primitives[0].TriangleCount(), 1u);
 }
 
+// A humanoid whose skin Shape has no coordinates of its own (a p25 stream reference, or none):
+// the reader used to index the missing position attribute (a crash on p25's own H-Anim MP4s,
+// session 10). Now the skin has no geometry, with a warning, and nothing is read out of bounds.
+TEST(X3dHostile, HumanoidSkinShapeWithoutCoordinates) {
+  for (const char* geometry :
+       {"<IndexedFaceSet DEF='g'><MetadataString name='p25:stream' value='\"od:3\"'/>"
+        "</IndexedFaceSet>",
+        "<IndexedFaceSet DEF='g'/>"}) {
+    SCOPED_TRACE(geometry);
+    const std::string doc =
+        Doc("<HAnimHumanoid DEF='h' name='h' version='2.0'>"
+            "<Coordinate DEF='pts' containerField='skinCoord' point='0 0 0 0 1 0 1 1 0'/>"
+            "<Shape containerField='skin'>" +
+            std::string(geometry) +
+            "</Shape>"
+            "<HAnimJoint DEF='j' name='j' containerField='skeleton' skinCoordIndex='0 1 2' "
+            "skinCoordWeight='1 1 1'/><HAnimJoint USE='j' containerField='joints'/>"
+            "</HAnimHumanoid>");
+    scene::ReadReport report;
+    auto s = ReadText(doc, &report);
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    ASSERT_EQ(s->skins.size(), 1u);
+    EXPECT_EQ(s->skins[0].geometry, -1);
+    EXPECT_EQ(s->skins[0].influence_counts.size(), 3u);  // from the skinCoord points
+    bool warned = false;
+    for (const std::string& w : report.warnings)
+      warned |= w.find("no skin Shape") != std::string::npos;
+    EXPECT_TRUE(warned);
+  }
+}
+
 TEST(X3dHostile, MalformedXml) {
   ExpectError(ReadText("<X3D><Scene><Transform></Scene></X3D>"), "hostile.x3d:1");
 }
