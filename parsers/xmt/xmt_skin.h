@@ -1,20 +1,12 @@
 // XMT-A skins: the scene model's skins as ISO/IEC 14496-16 SBSkinnedModel nodes, both ways.
 //
-// BBA skinning (ISO/IEC 14496-16 bone-based animation) has no inverse bind matrices: the skin
-// is bound in the bones' rest pose, a vertex v of an SBSkinnedModel moving with bone j by
-// B_j(t) * B_j(rest)^-1 in the model's frame. The scene model (COLLADA, glTF) moves it by
-// W_j(t) * IBM_j * BSM in world space (player/pose.h). Both agree for every pose exactly when
-// one matrix T makes
-//     W_j(rest) * IBM_j * BSM = T   for every joint j              (W_j: the joint's world matrix)
-// and T is then the SBSkinnedModel's own transform (its skin's vertices are written unchanged).
-// A skin is carried when that holds and the rest below does (PlanXmtSkins says why not):
-//  * one instance of it in the node tree (the node of an instance_controller / skinned glTF
-//    node), on a geometry of one polygon primitive;
-//  * every joint a distinct joint node (NodeKind::kJoint, an SBBone) reached from the roots;
-//  * its influences either travel in its mesh's stream (Skin::stream_url, docs/binding.md) or
-//    are written on the SBBones as ISO skinCoordIndex/skinCoordWeight (then the mesh is not a
-//    streamed one, each of its joints belongs to no other such skin, and every influence names
-//    a position of the mesh and a joint of the skin).
+// A skin is carried when it is bound in its skeleton's rest pose (parsers/common/
+// rest_pose_skins.h: one T with W_j(rest) * IBM_j * BSM = T for every joint; T becomes the
+// SBSkinnedModel's transform, the skin's vertices are written unchanged) and its influences
+// either travel in its mesh's stream (Skin::stream_url, docs/binding.md) or are written on the
+// SBBones as ISO skinCoordIndex/skinCoordWeight (then the mesh is not a streamed one, each of
+// its joints belongs to no other such skin, and every influence names a position of the mesh
+// and a joint of the skin). PlanXmtSkins says why not.
 // The reader turns an SBSkinnedModel back into a skin with IBM_j = W_j(rest)^-1 * T_world and an
 // identity bind shape matrix (xmt_reader.h), so a write-read round trip deforms the same.
 #pragma once
@@ -25,17 +17,14 @@
 #include <vector>
 
 #include "base/status.h"
+#include "parsers/common/rest_pose_skins.h"
 #include "scene/scene.h"
 
 namespace p25::parsers {
 
-struct XmtSkinPlan {
+struct XmtSkinPlan : RestPoseSkin {  // model: the SBSkinnedModel's transform
   bool carried = false;
-  std::string why_not;  // a clause, when not carried ("its bind pose is not its rest pose")
-  int node = -1;        // the node holding the skinned geometry instance
-  size_t instance = 0;  // index into that node's geometries
-  scene::Mat4 model = scene::IdentityMat4();  // T: the SBSkinnedModel's transform
-  bool inline_influences = false;             // on the SBBones (no stream carries them)
+  bool inline_influences = false;  // on the SBBones (no stream carries them)
 };
 
 // One plan per scene.skins entry, in order. `influences_in_mesh_streams`: plan a skin whose mesh
