@@ -11,6 +11,7 @@
 #include "bba/bba_decoder.h"
 #include "bba/scene_motion.h"
 #include "parsers/scene_io.h"
+#include "parsers/x3d/x3d_skin.h"
 #include "parsers/xmt/xmt_skin.h"
 #include "part25/gzip.h"
 #include "part25/mesh_sample.h"
@@ -118,23 +119,14 @@ void ReportSchemaLimits(const scene::Scene& s, scene::SourceFormat df,
     return;
   }
   if (df != scene::SourceFormat::kX3d) return;
-  // X3D skins are H-Anim: a skin instanced on a humanoid node. Any other is written unskinned in
-  // the bind pose and its joints become Transforms.
-  size_t plain_skins = 0;
-  for (size_t k = 0; k < s.skins.size(); ++k) {
-    bool humanoid = false;
-    for (const scene::Node& n : s.nodes) {
-      for (const scene::GeometryInstance& gi : n.geometries) {
-        humanoid |= gi.skin == static_cast<int>(k) && n.kind == scene::NodeKind::kHumanoid;
-      }
-    }
-    plain_skins += !humanoid;
-  }
-  if (plain_skins) {
-    out->push_back(std::to_string(plain_skins) +
-                   " skins not on an H-Anim humanoid are not carried by the X3D scene "
-                   "description: their meshes are written unskinned in the bind pose and their "
-                   "joints as Transforms");
+  // X3D skins are H-Anim: a skin on a humanoid node, or one bound in its rest pose that the
+  // writer turns into a humanoid (parsers/x3d/x3d_skin.h). Any other is written unskinned.
+  const std::vector<parsers::X3dHumanoidPlan> plans = parsers::PlanX3dHumanoids(s);
+  for (size_t k = 0; k < plans.size(); ++k) {
+    if (plans[k].on_humanoid || plans[k].convert) continue;
+    out->push_back("skin '" + s.skins[k].id +
+                   "' is not carried by the X3D scene description (no H-Anim humanoid: " +
+                   plans[k].why_not + "); its mesh is written unskinned");
   }
   size_t dropped = 0, converted = 0;
   for (const scene::Animation& a : s.animations) {
@@ -393,6 +385,17 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
                               " of its source, which this file cannot carry");
     }
   }
+  // X3D H-Anim skins (on humanoids, or plain skins the X3D writer turns into humanoids,
+  // parsers/x3d/x3d_skin.h) name their mesh's positions through the humanoid's skinCoord, which
+  // the X3D binding has no stream reference for: their meshes stay in an X3D description.
+  std::set<int> humanoid_skin_geometries;
+  if (df == scene::SourceFormat::kX3d) {
+    const std::vector<parsers::X3dHumanoidPlan> plans = parsers::PlanX3dHumanoids(s);
+    for (size_t k = 0; k < plans.size(); ++k) {
+      if (plans[k].on_humanoid || plans[k].convert)
+        humanoid_skin_geometries.insert(s.skins[k].geometry);
+    }
+  }
   scene::StreamPayloads payloads = scene::SplitStreams(&s);
 
   mp4::Part25File file;
@@ -403,20 +406,6 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
 
   std::set<int> skinned_geometries;
   for (const scene::Skin& k : s.skins) skinned_geometries.insert(k.geometry);
-  // X3D H-Anim skins name their mesh's positions through the humanoid's skinCoord (the joints'
-  // skinCoordIndex), which the X3D binding has no stream reference for: their meshes stay in an
-  // X3D description.
-  std::set<int> humanoid_skin_geometries;
-  if (df == scene::SourceFormat::kX3d) {
-    for (const scene::Node& n : s.nodes) {
-      for (const scene::GeometryInstance& gi : n.geometries) {
-        if (n.kind == scene::NodeKind::kHumanoid && gi.skin >= 0 &&
-            static_cast<size_t>(gi.skin) < s.skins.size()) {
-          humanoid_skin_geometries.insert(s.skins[static_cast<size_t>(gi.skin)].geometry);
-        }
-      }
-    }
-  }
   std::map<int, PositionRenumbering> position_renumbering;  // geometry -> its mesh's
   std::map<int, size_t> coded_positions;  // geometry -> its (last) mesh's positions
   for (scene::MeshPayload& mp : payloads.meshes) {

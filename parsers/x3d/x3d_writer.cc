@@ -15,6 +15,7 @@
 #include "parsers/common/resolver.h"
 #include "parsers/common/xml_util.h"
 #include "parsers/x3d/x3d_shared.h"
+#include "parsers/x3d/x3d_skin.h"
 
 namespace p25::parsers {
 namespace {
@@ -1202,7 +1203,8 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
 StatusOr<std::string> WriteX3dString(const scene::Scene& scene, const std::string& out_path,
                                      const WriteOptions& options) {
   scene::Scene y_up;  // X3D is Y up: a Z_UP or X_UP scene is turned under one more root
-  Writer w(scene::AsYUp(scene, &y_up), options);
+  scene::Scene humanoids;  // skins bound in the rest pose as H-Anim humanoids (x3d_skin.h)
+  Writer w(AsHumanoids(scene::AsYUp(scene, &y_up), &humanoids), options);
   return w.Run(out_path);
 }
 

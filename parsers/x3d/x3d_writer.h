@@ -30,8 +30,9 @@
 //    WriteTextureFiles) or embedded as data: URLs with options.embed_textures.
 //  * Skins: a skin instanced on a kHumanoid node is written as H-Anim (skinCoord, skin Shapes
 //    using it, joints' skinCoordIndex/skinCoordWeight, the joints USE list). Other skins (e.g.
-//    COLLADA controllers on ordinary nodes) are written as plain, unskinned shapes in the bind
-//    pose: the weights are lost.
+//    COLLADA controllers on ordinary nodes) bound in their skeleton's rest pose are first turned
+//    into humanoids (x3d_skin.h); the rest are written as plain, unskinned shapes: the weights
+//    are lost.
 //  * Animations: samplers with 3 (translation/scale/center) or 4 (rotation quaternion x,y,z,w)
 //    components become PositionInterpolator/OrientationInterpolator driven by one TimeSensor per
 //    animation (cycleInterval = the recorded one, else the last key time) with ROUTEs to the target

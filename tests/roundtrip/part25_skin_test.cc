@@ -385,5 +385,41 @@ TEST(Part25Skin, X3dHAnimSkinComesBackThroughAnX3dDescription) {
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i], pb[i], 1e-6) << i;
 }
 
+// The stormtrooper with an X3D description: its skin becomes an H-Anim humanoid (parsers/x3d/
+// x3d_skin.h), whose mesh stays in the description (the humanoid's skinCoord lists it), and the
+// decoded scene deforms like the input turned Y up, within float text rounding.
+TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
+  P25_REQUIRE_SHARED();
+  auto in = parsers::ReadScene(
+      testing::SharedPath("corpus/collada/threejs/stormtrooper/stormtrooper.dae"), {}, nullptr);
+  ASSERT_TRUE(in.ok()) << in.status().ToString();
+  part25::SceneEncodeSettings ss;
+  ss.description = scene::SourceFormat::kX3d;
+  part25::SceneEncodeReport rep;
+  auto file = part25::EncodeScene(*in, ss, &rep);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("unskinned"), std::string::npos) << w;
+  auto out = part25::DecodeScene(*file, {});
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_EQ(out->skins.size(), 1u);
+  bool humanoid = false;
+  for (const scene::Node& n : out->nodes) {
+    for (const scene::GeometryInstance& gi : n.geometries) {
+      humanoid |= gi.skin == 0 && n.kind == scene::NodeKind::kHumanoid;
+    }
+  }
+  EXPECT_TRUE(humanoid);
+  scene::Scene turned;
+  scene::Scene ref = scene::AsYUp(*in, &turned);
+  scene::Scene got = *out;
+  testing::PoseSkinJoints(&ref, 0);
+  testing::PoseSkinJoints(&got, 0);
+  const std::vector<double> pa = testing::SkinnedPositions(ref, 0);
+  const std::vector<double> pb = testing::SkinnedPositions(got, 0);
+  ASSERT_EQ(pa.size(), pb.size());
+  const double tol = 1e-5 * testing::Extent3(pa);
+  for (size_t i = 0; i < pa.size(); ++i) ASSERT_NEAR(pa[i], pb[i], tol) << i;
+}
+
 }  // namespace
 }  // namespace p25

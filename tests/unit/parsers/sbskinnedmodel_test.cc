@@ -1,5 +1,7 @@
-// Skins in XMT-A as ISO/IEC 14496-16 SBSkinnedModel nodes (parsers/xmt/xmt_skin.h): a skin
-// written and read back must deform its mesh the same way in every pose, not only at rest.
+// Skins bound in their rest pose, in the formats that know no inverse bind matrices: XMT-A as
+// ISO/IEC 14496-16 SBSkinnedModel nodes (parsers/xmt/xmt_skin.h) and X3D as H-Anim humanoids
+// (parsers/x3d/x3d_skin.h). A skin written and read back must deform its mesh the same way in
+// every pose, not only at rest.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +10,9 @@
 #include <vector>
 
 #include "parsers/scene_io.h"
+#include "parsers/x3d/x3d_reader.h"
+#include "parsers/x3d/x3d_skin.h"
+#include "parsers/x3d/x3d_writer.h"
 #include "parsers/xmt/xmt_reader.h"
 #include "parsers/xmt/xmt_skin.h"
 #include "parsers/xmt/xmt_writer.h"
@@ -76,6 +81,51 @@ TEST(XmtSkin, SkinnedModelDeformsLikeTheSourceInAnotherPose) {
   EXPECT_EQ(checked, 4u);
 }
 
+// The same skins as X3D: each becomes an HAnimHumanoid holding its skeleton and skin, the mesh
+// moved into the humanoid's frame; read back (the X3D reader rebuilds the binding from the
+// joints) it deforms like the source, turned Y up.
+TEST(X3dHumanoid, PlainSkinBecomesAHumanoidThatDeformsLikeTheSource) {
+  P25_REQUIRE_SHARED();
+  size_t checked = 0;
+  for (const char* rel : {"corpus/collada/threejs/stormtrooper/stormtrooper.dae",
+                          "corpus/gltf/assimp/simple_skin/simple_skin.gltf",
+                          "corpus/gltf/assimp/simple_skin/quad_skin.glb",
+                          "corpus/collada/assimp/library_animation_clips.dae"}) {
+    SCOPED_TRACE(rel);
+    auto in = ReadScene(testing::SharedPath(rel), {}, nullptr);
+    ASSERT_TRUE(in.ok()) << in.status().ToString();
+    const std::vector<X3dHumanoidPlan> plans = PlanX3dHumanoids(*in);
+    ASSERT_EQ(plans.size(), 1u);
+    ASSERT_TRUE(plans[0].convert) << plans[0].why_not;
+    auto xml = WriteX3dString(*in, "out.x3d", {});
+    ASSERT_TRUE(xml.ok()) << xml.status().ToString();
+    EXPECT_NE(xml->find("<HAnimHumanoid"), std::string::npos);
+    EXPECT_NE(xml->find("skinCoordIndex=\""), std::string::npos);
+    auto out =
+        ReadX3d(reinterpret_cast<const uint8_t*>(xml->data()), xml->size(), "out.x3d", {}, nullptr);
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    ASSERT_EQ(out->skins.size(), 1u);
+    ASSERT_EQ(out->skins[0].joints.size(), in->skins[0].joints.size());
+    scene::Scene turned;
+    scene::Scene ref = scene::AsYUp(*in, &turned);
+    for (int posed = 0; posed < 2; ++posed) {
+      SCOPED_TRACE(posed ? "posed" : "rest");
+      scene::Scene a = ref, b = *out;
+      if (posed) {
+        testing::PoseSkinJoints(&a, 0);
+        testing::PoseSkinJoints(&b, 0);
+      }
+      const std::vector<double> pa = testing::SkinnedPositions(a, 0);
+      const std::vector<double> pb = testing::SkinnedPositions(b, 0);
+      ASSERT_EQ(pa.size(), pb.size());
+      const double tol = 1e-5 * testing::Extent3(pa);
+      for (size_t i = 0; i < pa.size(); ++i) ASSERT_NEAR(pa[i], pb[i], tol) << i;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4u);
+}
+
 // Khronos' skin_4_influence binds its skin in a pose its skeleton is not in: ISO BBA cannot
 // say that, so the mesh is written unskinned and the plan says why.
 TEST(XmtSkin, BindPoseOtherThanTheRestPoseIsNotCarried) {
@@ -92,6 +142,12 @@ TEST(XmtSkin, BindPoseOtherThanTheRestPoseIsNotCarried) {
   auto xml = WriteXmtString(*in, "out.xmt", {});
   ASSERT_TRUE(xml.ok());
   EXPECT_EQ(xml->find("SBSkinnedModel"), std::string::npos);
+  const std::vector<X3dHumanoidPlan> x3d = PlanX3dHumanoids(*in);
+  EXPECT_FALSE(x3d[0].convert);
+  EXPECT_NE(x3d[0].why_not.find("rest pose"), std::string::npos) << x3d[0].why_not;
+  auto x3d_text = WriteX3dString(*in, "out.x3d", {});
+  ASSERT_TRUE(x3d_text.ok());
+  EXPECT_EQ(x3d_text->find("HAnimHumanoid"), std::string::npos);
   auto out = ReadString(*xml);
   ASSERT_TRUE(out.ok());
   EXPECT_TRUE(out->skins.empty());

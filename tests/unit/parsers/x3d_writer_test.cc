@@ -213,7 +213,7 @@ TEST(X3dWriter, HAnimSkinAndAnimationRoundTrip) {
   EXPECT_EQ(SchemaErrors(*text, "hanim", &skipped), "");
 }
 
-TEST(X3dWriter, SkinsOffHumanoidsAreWrittenAsPlainShapes) {
+TEST(X3dWriter, SkinsOffHumanoidsNotBoundInTheRestPoseAreWrittenAsPlainShapes) {
   auto a = ReadString(kHumanoid);
   ASSERT_TRUE(a.ok());
   scene::Scene s = *a;
@@ -223,12 +223,22 @@ TEST(X3dWriter, SkinsOffHumanoidsAreWrittenAsPlainShapes) {
   s.roots.push_back(static_cast<int>(s.nodes.size()));
   s.nodes.push_back(holder);
   s.nodes[s.skins[0].skeleton_root].geometries.clear();
+  // Bound in a pose the skeleton is not in (an inverse bind matrix moved): H-Anim cannot say it.
+  ASSERT_FALSE(s.skins[0].inverse_bind_matrices.empty());
+  s.skins[0].inverse_bind_matrices[0][12] += 0.5;
   auto text = WriteX3dString(s, "", WriteOptions());
   ASSERT_TRUE(text.ok());
   auto b = ReadString(*text);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
   EXPECT_TRUE(b->skins.empty());  // documented loss: weights are dropped
   EXPECT_EQ(b->MeshCount(), 1u);
+  // Bound in its rest pose, the same skin becomes a humanoid again (x3d_skin.h).
+  s.skins[0].inverse_bind_matrices[0][12] -= 0.5;
+  auto again = WriteX3dString(s, "", WriteOptions());
+  ASSERT_TRUE(again.ok());
+  auto c = ReadString(*again);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->skins.size(), 1u);
 }
 
 TEST(X3dWriter, GltfLikeAnimationBecomesInterpolators) {

@@ -1,0 +1,221 @@
+#include "parsers/x3d/x3d_skin.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace p25::parsers {
+namespace {
+
+// Each node's parent on its first path from the roots (depth first, as RestWorldMatrices walks),
+// -1 for roots and unreached nodes; and how many links (child links and root entries) name it.
+void Parents(const scene::Scene& s, std::vector<int>* parent, std::vector<int>* links) {
+  const size_t n = s.nodes.size();
+  parent->assign(n, -1);
+  links->assign(n, 0);
+  std::vector<bool> seen(n, false);
+  std::vector<std::pair<int, int>> stack;  // (node, parent)
+  for (auto r = s.roots.rbegin(); r != s.roots.rend(); ++r) {
+    if (*r >= 0 && static_cast<size_t>(*r) < n) {
+      ++(*links)[static_cast<size_t>(*r)];
+      stack.push_back({*r, -1});
+    }
+  }
+  for (const scene::Node& node : s.nodes) {
+    for (const scene::ChildRef& c : node.children) {
+      if (c.node >= 0 && static_cast<size_t>(c.node) < n) ++(*links)[static_cast<size_t>(c.node)];
+    }
+  }
+  while (!stack.empty()) {
+    const auto [i, p] = stack.back();
+    stack.pop_back();
+    if (seen[static_cast<size_t>(i)]) continue;
+    seen[static_cast<size_t>(i)] = true;
+    (*parent)[static_cast<size_t>(i)] = p;
+    const auto& kids = s.nodes[static_cast<size_t>(i)].children;
+    for (auto c = kids.rbegin(); c != kids.rend(); ++c) {
+      if (c->node >= 0 && static_cast<size_t>(c->node) < n && !seen[static_cast<size_t>(c->node)]) {
+        stack.push_back({c->node, i});
+      }
+    }
+  }
+}
+
+void TransformPoints(const scene::Mat4& m, std::vector<float>* v, int components, bool direction,
+                     bool normalize) {
+  if (components < 3) return;
+  const size_t k = static_cast<size_t>(components);
+  for (size_t i = 0; i + 2 < v->size(); i += k) {
+    const double x = (*v)[i], y = (*v)[i + 1], z = (*v)[i + 2];
+    double o[3];
+    for (int r = 0; r < 3; ++r) {
+      o[r] = m[r] * x + m[4 + r] * y + m[8 + r] * z + (direction ? 0.0 : m[12 + r]);
+    }
+    if (normalize) {
+      const double len = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+      if (len > 0) o[0] /= len, o[1] /= len, o[2] /= len;
+    }
+    for (int r = 0; r < 3; ++r) (*v)[i + static_cast<size_t>(r)] = static_cast<float>(o[r]);
+  }
+}
+
+}  // namespace
+
+std::vector<X3dHumanoidPlan> PlanX3dHumanoids(const scene::Scene& s) {
+  std::vector<X3dHumanoidPlan> plans(s.skins.size());
+  if (s.skins.empty()) return plans;
+  const std::vector<RestPoseSkin> rest = FindRestPoseSkins(s);
+  std::vector<int> parent, links;
+  Parents(s, &parent, &links);
+  std::vector<int> geometry_instances(s.geometries.size(), 0);
+  for (const scene::Node& n : s.nodes) {
+    for (const scene::GeometryInstance& gi : n.geometries) {
+      if (gi.geometry >= 0 && static_cast<size_t>(gi.geometry) < s.geometries.size()) {
+        ++geometry_instances[static_cast<size_t>(gi.geometry)];
+      }
+    }
+  }
+  std::set<int> claimed;  // skeleton roots of converted skins
+  for (size_t k = 0; k < s.skins.size(); ++k) {
+    X3dHumanoidPlan& p = plans[k];
+    static_cast<RestPoseSkin&>(p) = rest[k];
+    for (const scene::Node& n : s.nodes) {
+      for (const scene::GeometryInstance& gi : n.geometries) {
+        p.on_humanoid |= gi.skin == static_cast<int>(k) && n.kind == scene::NodeKind::kHumanoid;
+      }
+    }
+    if (p.on_humanoid) {
+      p.why_not.clear();
+      continue;
+    }
+    if (!p.ok) continue;
+    const scene::Skin& skin = s.skins[k];
+    if (geometry_instances[static_cast<size_t>(skin.geometry)] != 1) {
+      p.why_not = "its geometry is instanced more than once (its positions move into the humanoid)";
+      continue;
+    }
+    if (!s.geometries[static_cast<size_t>(skin.geometry)].primitives[0].stream_url.empty()) {
+      p.why_not = "its mesh is streamed";
+      continue;
+    }
+    // The skeleton roots: each joint's topmost joint ancestor.
+    std::vector<int> roots;
+    for (int j : skin.joints) {
+      int r = j;
+      for (size_t guard = 0; guard <= s.nodes.size(); ++guard) {
+        const int up = parent[static_cast<size_t>(r)];
+        if (up < 0 || s.nodes[static_cast<size_t>(up)].kind != scene::NodeKind::kJoint) break;
+        r = up;
+      }
+      if (std::find(roots.begin(), roots.end(), r) == roots.end()) roots.push_back(r);
+    }
+    std::string problem;
+    for (int r : roots) {
+      if (parent[static_cast<size_t>(r)] != parent[static_cast<size_t>(roots[0])]) {
+        problem = "its skeleton roots have different parents";
+      } else if (links[static_cast<size_t>(r)] != 1) {
+        problem = "its skeleton root '" + s.nodes[static_cast<size_t>(r)].id + "' is linked twice";
+      } else if (claimed.count(r)) {
+        problem = "its skeleton is another skin's humanoid's";
+      }
+    }
+    if (!problem.empty()) {
+      p.why_not = problem;
+      continue;
+    }
+    claimed.insert(roots.begin(), roots.end());
+    p.convert = true;
+    p.parent = parent[static_cast<size_t>(roots[0])];
+    p.roots = std::move(roots);
+  }
+  return plans;
+}
+
+const scene::Scene& AsHumanoids(const scene::Scene& in, scene::Scene* storage) {
+  const std::vector<X3dHumanoidPlan> plans = PlanX3dHumanoids(in);
+  if (std::none_of(plans.begin(), plans.end(),
+                   [](const X3dHumanoidPlan& p) { return p.convert; })) {
+    return in;
+  }
+  *storage = in;
+  scene::Scene& s = *storage;
+  const std::vector<scene::Mat4> world = scene::RestWorldMatrices(in);
+  std::set<std::pair<int, size_t>> moved;  // (node, instance) now on a humanoid
+  for (size_t k = 0; k < plans.size(); ++k) {
+    const X3dHumanoidPlan& p = plans[k];
+    if (!p.convert) continue;
+    scene::Skin& skin = s.skins[k];
+    const scene::Mat4 parent_world =
+        p.parent < 0 ? scene::IdentityMat4() : world[static_cast<size_t>(p.parent)];
+    scene::Mat4 parent_inverse;
+    if (!scene::InvertAffine(parent_world, &parent_inverse)) continue;  // singular: leave it
+    // The humanoid, where the first root was.
+    scene::Node h;
+    h.kind = scene::NodeKind::kHumanoid;
+    h.id = skin.id.empty() ? skin.name : skin.id;
+    h.name = skin.name.empty() ? h.id : skin.name;
+    for (int r : p.roots) h.children.push_back(scene::ChildRef{r, false});
+    h.geometries.push_back(s.nodes[static_cast<size_t>(p.node)].geometries[p.instance]);
+    moved.insert({p.node, p.instance});  // left its node below (indices stay valid until then)
+    const int hi = static_cast<int>(s.nodes.size());
+    s.nodes.push_back(std::move(h));
+    std::vector<int>* list_roots = p.parent < 0 ? &s.roots : nullptr;
+    if (list_roots) {
+      auto first = std::find(list_roots->begin(), list_roots->end(), p.roots[0]);
+      if (first != list_roots->end()) *first = hi;
+      for (size_t r = 1; r < p.roots.size(); ++r) {
+        list_roots->erase(std::remove(list_roots->begin(), list_roots->end(), p.roots[r]),
+                          list_roots->end());
+      }
+    } else {
+      auto& kids = s.nodes[static_cast<size_t>(p.parent)].children;
+      for (scene::ChildRef& c : kids) {
+        if (c.node == p.roots[0]) c = scene::ChildRef{hi, false};
+      }
+      for (size_t r = 1; r < p.roots.size(); ++r) {
+        kids.erase(std::remove_if(kids.begin(), kids.end(),
+                                  [&](const scene::ChildRef& c) { return c.node == p.roots[r]; }),
+                   kids.end());
+      }
+    }
+    // The mesh into the humanoid's frame (P's): v' = W_P^-1 T v; directions by the inverse
+    // transpose of that linear part.
+    const scene::Mat4 m = scene::MulMat4(parent_inverse, p.model);
+    scene::Mat4 m_inverse, normal_matrix = scene::IdentityMat4();
+    if (scene::InvertAffine(m, &m_inverse)) {
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) normal_matrix[c * 4 + r] = m_inverse[r * 4 + c];
+      }
+    }
+    for (scene::Attribute& a :
+         s.geometries[static_cast<size_t>(skin.geometry)].primitives[0].attributes) {
+      if (a.is_int) continue;
+      if (a.semantic == scene::AttributeSemantic::kPosition) {
+        TransformPoints(m, &a.floats, a.components, false, false);
+      } else if (a.semantic == scene::AttributeSemantic::kNormal) {
+        TransformPoints(normal_matrix, &a.floats, a.components, true, true);
+      } else if (a.semantic == scene::AttributeSemantic::kTangent) {
+        TransformPoints(m, &a.floats, a.components, true, true);
+      }
+    }
+    skin.inverse_bind_matrices.clear();
+    for (int j : skin.joints) {
+      scene::Mat4 inverse;
+      scene::InvertAffine(world[static_cast<size_t>(j)], &inverse);
+      skin.inverse_bind_matrices.push_back(scene::MulMat4(inverse, parent_world));
+    }
+    skin.bind_shape_matrix = scene::IdentityMat4();
+    skin.skeleton_root = hi;
+  }
+  for (size_t ni = 0; ni < in.nodes.size(); ++ni) {
+    std::vector<scene::GeometryInstance> kept;
+    auto& geoms = s.nodes[ni].geometries;
+    for (size_t g = 0; g < geoms.size(); ++g) {
+      if (!moved.count({static_cast<int>(ni), g})) kept.push_back(std::move(geoms[g]));
+    }
+    geoms = std::move(kept);
+  }
+  return s;
+}
+
+}  // namespace p25::parsers
