@@ -75,15 +75,20 @@ std::vector<X3dHumanoidPlan> PlanX3dHumanoids(const scene::Scene& s) {
       }
     }
   }
+  for (const scene::Node& n : s.nodes) {
+    if (n.kind != scene::NodeKind::kHumanoid) continue;
+    for (const scene::GeometryInstance& gi : n.geometries) {
+      if (gi.skin >= 0 && static_cast<size_t>(gi.skin) < plans.size()) {
+        plans[static_cast<size_t>(gi.skin)].on_humanoid = true;
+      }
+    }
+  }
   std::set<int> claimed;  // skeleton roots of converted skins
   for (size_t k = 0; k < s.skins.size(); ++k) {
     X3dHumanoidPlan& p = plans[k];
+    const bool on_humanoid = p.on_humanoid;
     static_cast<RestPoseSkin&>(p) = rest[k];
-    for (const scene::Node& n : s.nodes) {
-      for (const scene::GeometryInstance& gi : n.geometries) {
-        p.on_humanoid |= gi.skin == static_cast<int>(k) && n.kind == scene::NodeKind::kHumanoid;
-      }
-    }
+    p.on_humanoid = on_humanoid;
     if (p.on_humanoid) {
       p.why_not.clear();
       continue;
