@@ -1134,6 +1134,7 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
         if (j < 0 || j >= static_cast<int32_t>(skin.joints.size())) continue;
         int node = skin.joints[j];
         if (node < 0 || node >= static_cast<int>(nn)) continue;
+        if (skin.influence_weights[base] == 0.0f) continue;  // moves nothing (glTF's padding)
         joint_skin_[node].first.push_back(static_cast<int32_t>(v));
         joint_skin_[node].second.push_back(skin.influence_weights[base]);
       }

@@ -29,7 +29,8 @@
 //    emissive colour). Textures are written beside `out_path` (parsers/common/resolver.h
 //    WriteTextureFiles) or embedded as data: URLs with options.embed_textures.
 //  * Skins: a skin instanced on a kHumanoid node is written as H-Anim (skinCoord, skin Shapes
-//    using it, joints' skinCoordIndex/skinCoordWeight, the joints USE list). Other skins (e.g.
+//    using it, joints' skinCoordIndex/skinCoordWeight without weights of 0, which move nothing;
+//    the joints USE list). Other skins (e.g.
 //    COLLADA controllers on ordinary nodes) bound in their skeleton's rest pose are first turned
 //    into humanoids (x3d_skin.h); the rest are written as plain, unskinned shapes: the weights
 //    are lost.

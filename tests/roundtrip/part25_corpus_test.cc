@@ -208,17 +208,14 @@ const std::map<std::string, Limitation>& Limitations() {
   // glTF input is stored as X3D (docs/binding.md). X3D says skins only as H-Anim humanoids, so a
   // glTF skin comes back as one (parsers/x3d/x3d_skin.h): a humanoid node takes its skeleton,
   // the mesh moves into the humanoid's frame and stays in the description, the weights are
-  // H-Anim's per-joint lists; the structure differs, the deformation does not (compared by
-  // sbskinnedmodel_test and part25_skin_test). Its rotation keys travel as axis-angle
-  // OrientationInterpolators, which renormalises the file's not-quite-unit quaternions (0.383,
-  // 0.924 -> 0.38291, 0.92379); morph weights have no X3D interpolator.
-  static const std::vector<const char*> kHumanoid = {"number of children",
-                                                     "number of geometry instances",
-                                                     "kind:",
-                                                     "matrix[",
-                                                     "skin[0] weight",
-                                                     "skin[0] influence joints",
-                                                     "animation[0] sampler[0] value"};
+  // H-Anim's per-joint lists without glTF's zero-weight padding; the structure differs, the
+  // deformation does not (compared by sbskinnedmodel_test and part25_skin_test). Its rotation
+  // keys travel as axis-angle OrientationInterpolators, which renormalises the file's
+  // not-quite-unit quaternions (0.383, 0.924 -> 0.38291, 0.92379); morph weights have no X3D
+  // interpolator.
+  static const std::vector<const char*> kHumanoid = {
+      "number of children", "number of geometry instances", "kind:", "matrix[", "skin[0] weight",
+      "skin[0] influence",  "animation[0] sampler[0] value"};
   static const std::map<std::string, Limitation> m = {
       {"gltf/assimp/simple_skin/simple_skin.gltf", {"an H-Anim skin's mesh", kHumanoid}},
       {"gltf/assimp/simple_skin/quad_skin.glb", {"an H-Anim skin's mesh", kHumanoid}},
