@@ -7,6 +7,7 @@
 #include "codec/attributes/attribute_shared.h"
 #include "codec/binarization/binarization_decoder.h"
 #include "codec/binarization/binarization_shared.h"
+#include "codec/common/big_buffer.h"
 #include "codec/entropy/arithmetic_decoder.h"
 #include "codec/entropy/entropy_models.h"
 
@@ -185,7 +186,7 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       result.ints.resize(total);
       for (uint64_t i = 0; i < total; ++i) result.ints[i] = static_cast<int32_t>(q[i]);
     } else {
-      result.floats.resize(total);
+      ResizeHuge(result.floats, total);
       if (in.quant_bits == 0) {
         for (uint64_t i = 0; i < total; ++i) OrderedIntToFloat(q[i], &result.floats[i]);
       } else {
@@ -330,7 +331,7 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
     // Residuals are quantized with Q+1 bits over [-2, 2] (digest §3.6.3).
     if (in.quant_bits + 1 > kMaxQuantBits) return fail("normal quant bits too large");
     const float step = DequantStep(-2.0f, 2.0f, in.quant_bits + 1);
-    result.floats.resize(size_t{n} * 3);
+    ResizeHuge(result.floats, size_t{n} * 3);
     for (uint32_t v = 0; v < n; ++v) {
       const float a = static_cast<float>(q[2 * v]) * step + -2.0f + predicted_ab[2 * v];
       const float b = static_cast<float>(q[2 * v + 1]) * step + -2.0f + predicted_ab[2 * v + 1];
@@ -338,7 +339,7 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       CubeToSphere(a, b, face[v], &o[0], &o[1], &o[2]);
     }
   } else {
-    result.floats.resize(q.size());
+    ResizeHuge(result.floats, q.size());
     if (in.quant_bits == 0 || n == 0) {
       for (size_t i = 0; i < q.size(); ++i) {
         if (!OrderedIntToFloat(q[i], &result.floats[i])) {

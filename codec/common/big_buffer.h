@@ -8,15 +8,43 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <new>
 #include <type_traits>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
 
 namespace p25::codec {
+
+// Advises the 2 MiB-aligned interior of [p, p + bytes) as transparent huge pages (Linux; a no-op
+// elsewhere and below 4 MiB). For storage that is allocated but not yet written, such as a large
+// std::vector just reserved: its first touch then faults in 2 MiB pages, not 4 KiB ones.
+inline void AdviseHugePages(void* p, size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  if (p == nullptr || bytes < 2 * kHuge) return;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+// `v` resized to `n` default values, its storage advised as huge pages before it is written.
+template <typename T>
+void ResizeHuge(std::vector<T>& v, size_t n) {
+  if (v.empty() && v.capacity() < n) {
+    v.reserve(n);
+    AdviseHugePages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
 
 template <typename T>
 class BigBuffer {

@@ -53,7 +53,7 @@ class ArithmeticDecoder {
     return bit;
   }
 
-  uint32_t DecodeSymbol(AdaptiveDataModel& m) {
+  __attribute__((always_inline)) uint32_t DecodeSymbol(AdaptiveDataModel& m) {
     uint32_t s, x, y = length_;
     const uint32_t* dist = m.distribution();
     if (m.has_table()) {
@@ -76,20 +76,16 @@ class ArithmeticDecoder {
       x = dist[s] * length_;
       if (s != m.last_symbol()) y = dist[s + 1] * length_;
     } else {
-      x = s = 0;
+      // Small alphabet (at most 16 symbols): the symbol is the number of cumulative bounds
+      // dist[k] * length (k >= 1) at or below the value, counted without branches. The same
+      // symbol as FastAC's bisection (the bounds increase with k), found without its
+      // data-dependent branches.
       length_ >>= kDataModelShift;
-      uint32_t n = m.num_symbols();
-      uint32_t mid = n >> 1;
-      do {
-        const uint32_t z = length_ * dist[mid];
-        if (z > value_) {
-          n = mid;
-          y = z;
-        } else {
-          s = mid;
-          x = z;
-        }
-      } while ((mid = (s + n) >> 1) != s);
+      const uint32_t n = m.num_symbols();
+      s = 0;
+      for (uint32_t k = 1; k < n; ++k) s += (dist[k] * length_ <= value_) ? 1u : 0u;
+      x = dist[s] * length_;
+      if (s != n - 1) y = dist[s + 1] * length_;
     }
     value_ -= x;
     length_ = y - x;

@@ -187,7 +187,8 @@ Status DecodeTfan(ByteReader& r, StreamFlavour flavour, uint32_t num_vertices,
 }
 
 void InitVertexTriangles(uint32_t num_vertices, uint32_t num_triangles, VertexTriangles* out) {
-  out->offsets.assign(size_t{num_vertices} + 1, 0);
+  out->offsets.clear();
+  ResizeHuge(out->offsets, size_t{num_vertices} + 1);
   out->others.Reset(size_t{num_triangles} * 6 + 1);
 }
 

@@ -3,8 +3,9 @@
 // Memory: flat arrays only, sized from the header counts after they were checked against
 // DecodeLimits and the bytes available: triangles (3T int32), a per-corner linked list of the
 // vertex->triangle incidences (3T + V int32, any valence is fine, unlike o3dgc's V x maxV2T
-// table), a per-vertex incidence count (checked against the transmitted maxV2T), and one visited
-// list buffer. No per-vertex heap allocation.
+// table; a vertex's incidence count is checked against the transmitted maxV2T when it has been the
+// focus, since no later focus adds to it), and one visited list buffer. No per-vertex heap
+// allocation.
 #pragma once
 
 #include <atomic>

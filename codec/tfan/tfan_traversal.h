@@ -91,10 +91,10 @@ Status Traverse(const TfanCoded& coded, Source& src, VertexTriangles* v2t, TfanP
     row_others = v2t->others.data();
     row_offsets[0] = 0;
   }
-  std::vector<int32_t> tris(size_t{num_triangles} * 3);
+  std::vector<int32_t> tris;
+  ResizeHuge(tris, size_t{num_triangles} * 3);
   // head[v] is the first corner of v plus one (0 = none), so zeroed memory means "empty".
   BigBuffer<int32_t> head(num_vertices, /*zeroed=*/true);
-  std::vector<uint32_t> valence(num_vertices, 0);
   // Written before being read: left uninitialised so untouched pages are never faulted in.
   BigBuffer<int32_t> next(size_t{num_triangles} * 3 + 1);
   BigBuffer<int32_t> visited(size_t{num_vertices} + 1);
@@ -113,6 +113,9 @@ Status Traverse(const TfanCoded& coded, Source& src, VertexTriangles* v2t, TfanP
     // The focus's v2t row is written as we go: first these corners, then those of the triangles
     // its fans create (its corners are not linked: no one walks the focus's list again).
     int32_t conquered = 0;
+    // Corners of the focus in its own fans: with its conquered corners, its valence (final once
+    // its fans are done: no later focus makes a triangle with it), checked against maxV2T then.
+    uint64_t own_corners = 0;
     candidates.clear();
     uint32_t row = row_offsets != nullptr ? row_offsets[focus] : 0;
     for (int32_t c = head[focus] - 1; c >= 0; c = next[c]) {
@@ -227,11 +230,8 @@ Status Traverse(const TfanCoded& coded, Source& src, VertexTriangles* v2t, TfanP
         for (int j = 0; j < 3; ++j) {
           const int32_t v = verts[j];
           tris[corner + j] = v;
-          if (++valence[v] > max_v2t) {
-            return FanError(focus, "vertex " + std::to_string(v) + " exceeds maxV2T " +
-                                       std::to_string(max_v2t));
-          }
           if (v == static_cast<int32_t>(focus)) {
+            ++own_corners;
             if (row_others != nullptr) RotatedOthers(verts, j, &row_others[2 * row++]);
           } else {
             next[corner + j] = head[v] - 1;
@@ -241,6 +241,11 @@ Status Traverse(const TfanCoded& coded, Source& src, VertexTriangles* v2t, TfanP
         ++tri_count;
         b = c;
       }
+    }
+    if (static_cast<uint64_t>(conquered) + own_corners > max_v2t) {
+      return FanError(focus, "vertex " + std::to_string(focus) + " has " +
+                                 std::to_string(conquered + own_corners) +
+                                 " incident corners, more than maxV2T " + std::to_string(max_v2t));
     }
     if (row_offsets != nullptr) {
       // Focus done: its row is final (every later triangle has vertices > focus).

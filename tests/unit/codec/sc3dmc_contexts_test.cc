@@ -4,6 +4,7 @@
 // flips, lying counts) refused cleanly.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -165,6 +166,43 @@ TEST(TfanContexts, CountsTheBlockCannotCarryAreRefusedBeforeAllocating) {
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("cannot be coded in"), std::string::npos)
       << d.status().ToString();
+}
+
+TEST(TfanContexts, ValenceAboveMaxV2TIsRefused) {
+  // A closed fan of 8 triangles around vertex 0 (valence 8) plus one more triangle on its rim:
+  // the header's maxV2T says 8. The decoder checks each vertex's valence when it has been the
+  // focus (no later focus adds to it), in both connectivity layouts.
+  MeshArrays fan;
+  fan.positions = {0, 0, 0};
+  for (int k = 0; k < 8; ++k) {
+    const float a = static_cast<float>(k) * 0.785398f;
+    fan.positions.insert(fan.positions.end(), {std::cos(a), std::sin(a), 0.0f});
+  }
+  fan.positions.insert(fan.positions.end(), {2.0f, 0.5f, 0.0f});
+  for (int k = 0; k < 8; ++k)
+    fan.triangles.insert(fan.triangles.end(), {0, 1 + k, 1 + (k + 1) % 8});
+  fan.triangles.insert(fan.triangles.end(), {1, 9, 2});
+  EncodeSettings s;
+  for (bool contexts : {false, true}) {
+    SCOPED_TRACE(contexts ? "context-coded" : "o3dgc sub-streams");
+    Coded c = Code(fan, s, contexts);
+    ASSERT_FALSE(c.bytes.empty());
+    // maxV2T is the UInt32 after the connectivity flags byte.
+    const size_t at = FlagsOffset(c.bytes) + 1;
+    uint32_t declared = 0;
+    for (int k = 0; k < 4; ++k) declared |= uint32_t{c.bytes[at + k]} << (8 * k);
+    ASSERT_EQ(declared, 8u);
+    for (uint32_t lie : {7u, 3u, 1u}) {
+      std::vector<uint8_t> m = c.bytes;
+      for (int k = 0; k < 4; ++k) m[at + k] = static_cast<uint8_t>(lie >> (8 * k));
+      auto d = DecodeSc3dmc(m.data(), m.size(), DecodeLimits());
+      ASSERT_FALSE(d.ok()) << "maxV2T " << lie;
+      EXPECT_EQ(d.status().code(), StatusCode::kCorruptData) << d.status().ToString();
+      EXPECT_NE(d.status().message().find("more than maxV2T " + std::to_string(lie)),
+                std::string::npos)
+          << d.status().ToString();
+    }
+  }
 }
 
 }  // namespace
