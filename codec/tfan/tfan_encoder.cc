@@ -407,21 +407,28 @@ std::vector<int32_t> OrderStream(const std::vector<int32_t>& slot_of) {
 void EncodeTfan(const int32_t* tris, uint32_t num_triangles, uint32_t num_vertices,
                 StreamFlavour flavour, const TfanEncodeOptions& options, ByteWriter* w,
                 TfanEncoded* out) {
-  TfanEncoder enc(tris, num_triangles, num_vertices);
-  enc.Run(out);
+  TfanStreams s;
+  uint32_t max_v2t = 0;
+  {
+    // The encoder's tables (a corner list and per-triangle maps) go before the context replay
+    // below allocates its own: peak memory (igea_loop2: 288 -> 215 MiB above the input).
+    TfanEncoder enc(tris, num_triangles, num_vertices);
+    enc.Run(out);
+    s = std::move(enc.streams);
+    max_v2t = enc.max_v2t;
+  }
   uint8_t mask = 0;
   if (options.write_vertex_order) mask |= kTfanVertexOrder;
   if (options.write_triangle_order) mask |= kTfanTriangleOrder;
-  TfanStreams& s = enc.streams;
   std::vector<uint8_t> context_bytes;
   // The replay cannot fail on the encoder's own sub-streams; if it ever did, the o3dgc blocks
   // (always valid) are written instead.
   if (options.contexts && flavour == StreamFlavour::kBinary &&
-      CodeTfanWithContexts(s, num_vertices, num_triangles, enc.max_v2t, &context_bytes).ok()) {
+      CodeTfanWithContexts(s, num_vertices, num_triangles, max_v2t, &context_bytes).ok()) {
     mask |= kTfanContexts;
   }
   w->WriteUChar(flavour, mask);
-  w->WriteUInt32(flavour, enc.max_v2t);
+  w->WriteUInt32(flavour, max_v2t);
   if (mask & kTfanContexts) {
     w->WriteUInt32(static_cast<uint32_t>(context_bytes.size() + 4));
     w->WriteBytes(context_bytes.data(), context_bytes.size());
