@@ -385,15 +385,34 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
                               " of its source, which this file cannot carry");
     }
   }
-  // X3D H-Anim skins (on humanoids, or plain skins the X3D writer turns into humanoids,
-  // parsers/x3d/x3d_skin.h) name their mesh's positions through the humanoid's skinCoord, which
-  // the X3D binding has no stream reference for: their meshes stay in an X3D description.
-  std::set<int> humanoid_skin_geometries;
+  // X3D skins are H-Anim (parsers/x3d/x3d_skin.h): plain skins bound in their rest pose become
+  // humanoids here, before their meshes are coded (the positions move into the humanoid's
+  // frame). A humanoid's skinCoord names its mesh's stream (docs/binding.md) when the joints
+  // field can list the skin's joints in order; any other H-Anim skin's mesh stays in the XML.
+  std::set<int> humanoid_skin_geometries;  // kept in the description
+  std::set<int> streamed_humanoid_skins;   // skins whose influences may join their mesh's sample
   if (df == scene::SourceFormat::kX3d) {
+    const std::vector<parsers::X3dHumanoidPlan> before = parsers::PlanX3dHumanoids(s);
+    for (size_t k = 0; k < before.size(); ++k) {
+      if (!before[k].convert) continue;
+      rep.warnings.push_back("skin '" + s.skins[k].id +
+                             "' becomes an H-Anim humanoid (X3D carries skins as H-Anim): its mesh "
+                             "moves into the humanoid's frame and its inverse bind matrices become "
+                             "its joints' rest pose");
+    }
+    scene::Scene humanoids;
+    if (&parsers::AsHumanoids(s, &humanoids) == &humanoids) s = std::move(humanoids);
     const std::vector<parsers::X3dHumanoidPlan> plans = parsers::PlanX3dHumanoids(s);
     for (size_t k = 0; k < plans.size(); ++k) {
-      if (plans[k].on_humanoid || plans[k].convert)
+      if (!plans[k].on_humanoid) continue;
+      const std::string problem = parsers::X3dStreamedSkinProblem(s, static_cast<int>(k));
+      if (problem.empty()) {
+        streamed_humanoid_skins.insert(static_cast<int>(k));
+      } else {
         humanoid_skin_geometries.insert(s.skins[k].geometry);
+        rep.warnings.push_back("skin '" + s.skins[k].id + "': its mesh stays in the X3D scene " +
+                               "description (" + problem + ")");
+      }
     }
   }
   scene::StreamPayloads payloads = scene::SplitStreams(&s);
@@ -412,9 +431,6 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     scene::Mesh& m = s.geometries[static_cast<size_t>(mp.geometry)]
                          .primitives[static_cast<size_t>(mp.primitive)];
     if (humanoid_skin_geometries.count(mp.geometry)) {
-      rep.warnings.push_back(MeshOwner(s, mp.geometry, mp.primitive) +
-                             " stays in the scene description: an H-Anim skin's mesh (the "
-                             "humanoid's skinCoord lists its positions)");
       PutBack(&m, std::move(mp.mesh));
       continue;
     }
@@ -527,7 +543,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     if (it != position_renumbering.end()) RenumberInfluences(it->second, &k);
   }
   // Into the mesh's sample: the influences then list the sample's decoded positions. COLLADA
-  // says so in the skin's vertex_weights, XMT-A by an SBSkinnedModel whose bones list none.
+  // says so in the skin's vertex_weights, XMT-A by an SBSkinnedModel whose bones list none, X3D
+  // by a humanoid whose streamed skinCoord has no joint weights.
   const std::vector<parsers::XmtSkinPlan> xmt_plans = df == scene::SourceFormat::kXmt
                                                           ? parsers::PlanXmtSkins(s, true)
                                                           : std::vector<parsers::XmtSkinPlan>();
@@ -536,7 +553,8 @@ StatusOr<mp4::Part25File> EncodeScene(const scene::Scene& input,
     auto it = position_renumbering.find(k.geometry);
     const bool schema_carries =
         df == scene::SourceFormat::kCollada ||
-        (df == scene::SourceFormat::kXmt && xmt_plans[static_cast<size_t>(sp.skin)].carried);
+        (df == scene::SourceFormat::kXmt && xmt_plans[static_cast<size_t>(sp.skin)].carried) ||
+        (df == scene::SourceFormat::kX3d && streamed_humanoid_skins.count(sp.skin));
     if (!settings.skin_streams || !schema_carries || k.geometry < 0 ||
         skins_per_geometry[k.geometry] != 1) {
       continue;
@@ -682,6 +700,7 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   };
   // Skin influences found in mesh samples, by stream: the geometry decoded from it, and them.
   std::map<uint16_t, std::pair<int, SkinInfluences>> skin_influences;
+  std::map<int, size_t> decoded_positions;  // one-mesh geometries decoded from a stream
   for (scene::Geometry& g : s.geometries) {
     for (size_t p = 0; p < g.primitives.size(); ++p) {
       scene::Mesh& m = g.primitives[p];
@@ -702,6 +721,11 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
         skin_influences[ParseOdUrl(m.stream_url)] = {geometry, std::move(influences)};
       }
       scene::Mesh d = std::move(decoded).value();
+      if (g.primitives.size() == 1) {
+        const int pa = d.position_attribute();
+        decoded_positions[static_cast<int>(&g - s.geometries.data())] =
+            pa < 0 ? 0 : d.attributes[static_cast<size_t>(pa)].count();
+      }
       m.face_sizes = std::move(d.face_sizes);
       m.corner_indices = std::move(d.corner_indices);
       m.attributes = std::move(d.attributes);
@@ -734,6 +758,19 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     k.influence_weights = std::move(si.weights);
     k.stream_url.clear();
     skin_influences.erase(it);  // one skin per stream
+  }
+  // Influences in the XML of a streamed mesh list its decoded positions; an X3D skinCoord that
+  // names the stream lists them only up to the largest weighted one (the points are counted
+  // now): the rest have no influence.
+  for (scene::Skin& k : s.skins) {
+    auto it = decoded_positions.find(k.geometry);
+    if (it == decoded_positions.end() || k.influence_counts.empty()) continue;
+    if (k.influence_counts.size() > it->second) {
+      return CorruptDataError(
+          "skin '" + k.id + "' has influences for " + std::to_string(k.influence_counts.size()) +
+          " positions, its mesh's stream decodes " + std::to_string(it->second));
+    }
+    k.influence_counts.resize(it->second, 0);
   }
   for (scene::Texture& t : s.textures) {
     if (t.stream_url.empty()) continue;

@@ -205,6 +205,7 @@ class Reader {
   }
   Status FinishAnimations();
   Status FinishSkins();
+  Status SkinCoordStream(xmlNode* coord, std::string* url);
   void FixPositions();
 
   const std::string& path_;
@@ -1182,6 +1183,24 @@ Status Reader::FinishAnimations() {
   return Status::Ok();
 }
 
+Status Reader::SkinCoordStream(xmlNode* coord, std::string* url) {
+  url->clear();
+  for (xmlNode* c = coord->children; c; c = c->next) {
+    if (!IsElement(c, "MetadataString") || Attr(c, "name") != kP25StreamMetadata) continue;
+    std::vector<std::string> v = ParseMfString(Attr(c, "value"));
+    if (v.size() != 1 || v[0].rfind("od:", 0) != 0 || !url->empty()) {
+      return CorruptDataError(W(c) +
+                              ": a skinCoord names one \"od:N\" stream in one "
+                              "<MetadataString name='p25:stream'>");
+    }
+    *url = v[0];
+  }
+  if (!url->empty() && HasAttr(coord, "point")) {
+    return CorruptDataError(W(coord) + ": a skinCoord naming a stream has no point field");
+  }
+  return Status::Ok();
+}
+
 Status Reader::FinishSkins() {
   for (const Humanoid& h : humanoids_) {
     if (!h.skin_coord) continue;
@@ -1204,23 +1223,56 @@ Status Reader::FinishSkins() {
     }
     std::sort(skin.joints.begin() + static_cast<long>(h.joints.size()), skin.joints.end());
     P25_RETURN_IF_ERROR(CheckLimit(skin.joints.size(), lim_.max_joints, path_ + ": joint count"));
-    // The skinned geometry: the first skin Shape whose coordinates are the skinCoord.
+    // p25 binding (docs/binding.md): a skinCoord holding <MetadataString name="p25:stream"> has
+    // the positions of that mesh stream, in its decoded order, as its points.
+    std::string stream;
+    P25_RETURN_IF_ERROR(SkinCoordStream(h.skin_coord, &stream));
+    // The skinned geometry: the first skin Shape whose coordinates are the skinCoord (or whose
+    // IndexedFaceSet names the same stream).
     std::string coord_def = Attr(h.skin_coord, "DEF");
     for (auto [node, inst] : skinned_instances_) {
       if (node != h.node) continue;
       int g = scene_.nodes[node].geometries[inst].geometry;
       if (g < 0 || scene_.geometries[g].primitives.empty()) continue;
       const Mesh& m = scene_.geometries[g].primitives[0];
-      const int pa = m.position_attribute();
-      if (pa < 0) continue;  // no coordinates (a geometry of another kind, or damaged): not it
-      if (!coord_def.empty() && m.attributes[static_cast<size_t>(pa)].name != coord_def) continue;
+      if (!stream.empty()) {
+        if (m.stream_url != stream) continue;
+      } else {
+        const int pa = m.position_attribute();
+        if (pa < 0) continue;  // no coordinates (a geometry of another kind, or damaged): not it
+        if (!coord_def.empty() && m.attributes[static_cast<size_t>(pa)].name != coord_def) continue;
+      }
       if (skin.geometry < 0) skin.geometry = g;
       scene_.nodes[node].geometries[inst].skin = static_cast<int>(scene_.skins.size());
     }
     std::vector<float> pts;
     bool present = false;
     P25_RETURN_IF_ERROR(Floats(h.skin_coord, "point", &pts, &present));
+    // Streamed points are counted only when the stream is decoded: inline weights then list
+    // points up to the largest index (the scene decoder checks them against the stream's).
     uint64_t nverts = pts.size() / 3;
+    bool inline_weights = false;
+    if (!stream.empty()) {
+      nverts = 0;
+      uint64_t weights = 0;
+      for (int j : skin.joints) {
+        auto it = joint_skin_.find(j);
+        if (it == joint_skin_.end()) continue;
+        inline_weights = true;
+        weights += it->second.first.size();
+        for (int32_t i : it->second.first) {
+          if (i >= 0) nverts = std::max<uint64_t>(nverts, uint64_t{static_cast<uint32_t>(i)} + 1);
+        }
+      }
+      // Memory follows the file: a few weights cannot claim millions of points (a skin's points
+      // are nearly all weighted; p25 leaves out only weights of 0).
+      if (nverts > 4 * weights + 4096) {
+        return CorruptDataError(
+            path_ + ": humanoid '" + skin.name + "' skinCoordIndex " + std::to_string(nverts - 1) +
+            " with only " + std::to_string(weights) +
+            " weights: a streamed skinCoord's weights list nearly all its points");
+      }
+    }
     std::vector<std::vector<std::pair<int32_t, float>>> per_vertex(nverts);
     for (size_t j = 0; j < skin.joints.size(); ++j) {
       auto it = joint_skin_.find(skin.joints[j]);
@@ -1235,6 +1287,9 @@ Status Reader::FinishSkins() {
         per_vertex[idx[k]].push_back({static_cast<int32_t>(j), w[k]});
       }
     }
+    // No weight in the file: the skin's influences are in the mesh's stream (its sample's
+    // skin block, indexing the skin's joints in the joints field's order).
+    if (!stream.empty() && !inline_weights) skin.stream_url = stream;
     skin.influence_counts.resize(nverts);
     for (uint64_t v = 0; v < nverts; ++v) {
       skin.influence_counts[v] = static_cast<uint32_t>(per_vertex[v].size());

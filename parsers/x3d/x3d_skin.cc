@@ -211,6 +211,7 @@ const scene::Scene& AsHumanoids(const scene::Scene& in, scene::Scene* storage) {
     }
     skin.bind_shape_matrix = scene::IdentityMat4();
     skin.skeleton_root = hi;
+    for (int j : skin.joints) s.nodes[static_cast<size_t>(j)].kind = scene::NodeKind::kJoint;
   }
   for (size_t ni = 0; ni < in.nodes.size(); ++ni) {
     std::vector<scene::GeometryInstance> kept;
@@ -221,6 +222,45 @@ const scene::Scene& AsHumanoids(const scene::Scene& in, scene::Scene* storage) {
     geoms = std::move(kept);
   }
   return s;
+}
+
+std::string X3dStreamedSkinProblem(const scene::Scene& s, int k) {
+  if (k < 0 || static_cast<size_t>(k) >= s.skins.size()) return "no such skin";
+  const scene::Skin& skin = s.skins[static_cast<size_t>(k)];
+  if (skin.geometry < 0 || static_cast<size_t>(skin.geometry) >= s.geometries.size() ||
+      s.geometries[static_cast<size_t>(skin.geometry)].primitives.size() != 1) {
+    return "its geometry is not one mesh";
+  }
+  int humanoid = -1, instances = 0, skins = 0;
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    for (const scene::GeometryInstance& gi : s.nodes[i].geometries) {
+      if (gi.geometry != skin.geometry) continue;
+      ++instances;
+      if (gi.skin == k && s.nodes[i].kind == scene::NodeKind::kHumanoid) {
+        humanoid = static_cast<int>(i);
+      }
+    }
+  }
+  for (const scene::Skin& other : s.skins) skins += other.geometry == skin.geometry;
+  if (humanoid < 0) return "it is not on a humanoid";
+  if (instances != 1 || skins != 1) return "its geometry is instanced or skinned more than once";
+  std::vector<int> parent, links;
+  Parents(s, &parent, &links);
+  std::set<int> seen;
+  for (int j : skin.joints) {
+    if (j < 0 || static_cast<size_t>(j) >= s.nodes.size() ||
+        s.nodes[static_cast<size_t>(j)].kind != scene::NodeKind::kJoint || !seen.insert(j).second) {
+      return "its joints are not distinct joint nodes";
+    }
+    int p = j;
+    for (size_t guard = 0; p >= 0 && p != humanoid && guard <= s.nodes.size(); ++guard) {
+      p = parent[static_cast<size_t>(p)];
+    }
+    if (p != humanoid) {
+      return "its joint '" + s.nodes[static_cast<size_t>(j)].id + "' is not under its humanoid";
+    }
+  }
+  return "";
 }
 
 }  // namespace p25::parsers

@@ -33,7 +33,14 @@ struct X3dHumanoidPlan : RestPoseSkin {
 std::vector<X3dHumanoidPlan> PlanX3dHumanoids(const scene::Scene& scene);
 
 // `scene` itself when no skin converts, else a copy in *storage with every convertible skin
-// turned into a humanoid (above).
+// turned into a humanoid (above). The converted skins' joints become kJoint nodes (HAnimJoints).
 const scene::Scene& AsHumanoids(const scene::Scene& scene, scene::Scene* storage);
+
+// Why the mesh of skin `skin`, on a humanoid, cannot travel in a stream with an X3D description
+// (the p25 binding of a skinCoord, docs/binding.md), or "" when it can: the skin is instanced
+// on a kHumanoid node, its geometry is one mesh instanced once and skinned once, and its joints
+// are distinct kJoint nodes under that humanoid, so that the writer's joints field lists them in
+// the skin's order (the order the stream's influences index).
+std::string X3dStreamedSkinProblem(const scene::Scene& scene, int skin);
 
 }  // namespace p25::parsers

@@ -41,6 +41,11 @@ xmlNode* AddChild(xmlNode* parent, const char* tag) {
 
 bool IsMarker(const Extra& e) { return e.tag.rfind("x3d:", 0) == 0; }
 
+// An <HAnimJoint USE=.. containerField="joints"/> of a humanoid's joints field, kept by the reader.
+bool IsJointsListEntry(const Extra& e) {
+  return e.tag == "HAnimJoint" && e.text.find("joints") != std::string::npos;
+}
+
 const Extra* FindMarker(const std::vector<Extra>& v, const char* tag) {
   for (const Extra& e : v) {
     if (e.format == scene::SourceFormat::kX3d && e.tag == tag) return &e;
@@ -439,9 +444,15 @@ Status Writer::EmitNode(xmlNode* parent, int node, bool is_instance, int depth, 
 Status Writer::EmitNodeContent(xmlNode* el, int node, int depth, bool in_humanoid) {
   const scene::Node& n = s_.nodes[node];
   bool humanoid = n.kind == NodeKind::kHumanoid && NodeTag(node, in_humanoid) == "HAnimHumanoid";
+  int skin = humanoid ? humanoid_skin_[node] : -1;
+  // A skin whose influences travel in its mesh's stream indexes the skin's joints: the joints
+  // field must list them in that order, so the file's own list (kept by the reader) gives way.
+  const bool streamed_influences = skin >= 0 && !s_.skins[skin].stream_url.empty();
   std::vector<const Extra*> extras;
   for (const Extra& e : n.extras) {
-    if (e.format == scene::SourceFormat::kX3d && !IsMarker(e)) extras.push_back(&e);
+    if (e.format != scene::SourceFormat::kX3d || IsMarker(e)) continue;
+    if (streamed_influences && IsJointsListEntry(e)) continue;
+    extras.push_back(&e);
   }
   std::stable_sort(extras.begin(), extras.end(), [](const Extra* a, const Extra* b) {
     int pa = a->position < 0 ? INT32_MAX : a->position;
@@ -458,18 +469,26 @@ Status Writer::EmitNodeContent(xmlNode* el, int node, int depth, bool in_humanoi
   };
   // H-Anim skin coordinates come before the skin Shapes that USE them.
   std::string skin_coord;
-  int skin = humanoid ? humanoid_skin_[node] : -1;
   if (skin >= 0) {
     const scene::Skin& sk = s_.skins[skin];
     const Mesh& m = s_.geometries[sk.geometry].primitives[0];
-    const Attribute& pos = m.attributes[m.position_attribute()];
-    skin_coord = MakeDef(pos.name.empty() ? node_def_[node] + "_skinCoord" : pos.name,
-                         "skinCoord");
+    const int pa = m.position_attribute();
+    const std::string name = pa >= 0 ? m.attributes[static_cast<size_t>(pa)].name : "";
+    skin_coord = MakeDef(name.empty() ? node_def_[node] + "_skinCoord" : name, "skinCoord");
     xmlNode* c = AddChild(el, "Coordinate");
     SetAttr(c, "DEF", skin_coord);
     SetAttr(c, "containerField", "skinCoord");
-    SetAttr(c, "point", JoinNumbers(pos.floats.data(), pos.floats.size()));
-    data_[skin_coord] = &pos.floats;
+    if (!m.stream_url.empty()) {
+      // p25 binding (docs/binding.md): the skin points are the positions of the mesh's stream,
+      // in its decoded order, which the skin Shape's IndexedFaceSet names too.
+      xmlNode* md = AddChild(c, "MetadataString");
+      SetAttr(md, "name", kP25StreamMetadata);
+      SetAttr(md, "value", FormatMfString({m.stream_url}));
+    } else {
+      const Attribute& pos = m.attributes[static_cast<size_t>(pa)];
+      SetAttr(c, "point", JoinNumbers(pos.floats.data(), pos.floats.size()));
+      data_[skin_coord] = &pos.floats;
+    }
   }
   for (const scene::GeometryInstance& gi : n.geometries) {
     size_t prims = 1;
@@ -500,9 +519,7 @@ Status Writer::EmitNodeContent(xmlNode* el, int node, int depth, bool in_humanoi
   if (skin >= 0) {
     // The joints field, unless the reader kept the file's own USE list.
     bool has_list = false;
-    for (const Extra* e : extras) {
-      has_list |= e->tag == "HAnimJoint" && e->text.find("joints") != std::string::npos;
-    }
+    for (const Extra* e : extras) has_list |= IsJointsListEntry(*e);
     if (!has_list) {
       for (int j : s_.skins[skin].joints) {
         if (j < 0 || j >= static_cast<int>(s_.nodes.size()) || !node_done_[j] ||
@@ -1099,7 +1116,8 @@ StatusOr<std::string> Writer::Run(const std::string& out_path) {
         const scene::Skin& sk = s_.skins[gi.skin];
         if (sk.geometry >= 0 && sk.geometry < static_cast<int>(s_.geometries.size()) &&
             !s_.geometries[sk.geometry].primitives.empty() &&
-            s_.geometries[sk.geometry].primitives[0].position_attribute() >= 0) {
+            (s_.geometries[sk.geometry].primitives[0].position_attribute() >= 0 ||
+             !s_.geometries[sk.geometry].primitives[0].stream_url.empty())) {
           humanoid_skin_[i] = gi.skin;
         }
       }

@@ -213,12 +213,17 @@ const std::map<std::string, Limitation>& Limitations() {
   // keys travel as axis-angle OrientationInterpolators, which renormalises the file's
   // not-quite-unit quaternions (0.383, 0.924 -> 0.38291, 0.92379); morph weights have no X3D
   // interpolator.
-  static const std::vector<const char*> kHumanoid = {
-      "number of children", "number of geometry instances", "kind:", "matrix[", "skin[0] weight",
-      "skin[0] influence",  "animation[0] sampler[0] value"};
+  static const std::vector<const char*> kHumanoid = {"number of children",
+                                                     "number of geometry instances",
+                                                     "kind:",
+                                                     "matrix[",
+                                                     "skin[0] weight",
+                                                     "skin[0] influence",
+                                                     "skin[0] inverse bind",
+                                                     "animation[0] sampler[0] value"};
   static const std::map<std::string, Limitation> m = {
-      {"gltf/assimp/simple_skin/simple_skin.gltf", {"an H-Anim skin's mesh", kHumanoid}},
-      {"gltf/assimp/simple_skin/quad_skin.glb", {"an H-Anim skin's mesh", kHumanoid}},
+      {"gltf/assimp/simple_skin/simple_skin.gltf", {"becomes an H-Anim humanoid", kHumanoid}},
+      {"gltf/assimp/simple_skin/quad_skin.glb", {"becomes an H-Anim humanoid", kHumanoid}},
       {"gltf/assimp/SimpleMorph/glTF/SimpleMorph.gltf",
        {"have no X3D interpolator", {"number of animations: 1 vs 0"}}},
   };
@@ -263,6 +268,10 @@ void RunCorpus(bool renumbered) {
       for (const std::string& w : r.warnings)
         warned |= w.find(lim->second.warning) != std::string::npos;
       EXPECT_TRUE(warned) << rel << ": EncodeScene did not warn '" << lim->second.warning << "'";
+      if (filter && *filter) {
+        for (const std::string& d : r.differences)
+          std::printf("  %s: %s\n", rel.c_str(), d.c_str());
+      }
       for (const std::string& d : r.differences) {
         bool known = false;
         for (const char* k : lim->second.differences) known |= d.find(k) != std::string::npos;

@@ -340,16 +340,17 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
 }
 
 // An X3D H-Anim skin through an MP4 with an X3D description: the humanoid's skinCoord names its
-// mesh's positions, so that mesh stays in the description (reported) and the skin comes back
-// whole. (Until session 10 the mesh was streamed, the skinCoord written empty, and the decoder
-// crashed on the description.)
+// mesh's stream (docs/binding.md), the influences travel in the mesh's sample, and the skin comes
+// back whole. With skin_streams off, the weights stay on the joints while the points stream.
+// (Until session 10 the mesh was streamed, the skinCoord written empty, and the decoder crashed
+// on the description; in session 10 such meshes stayed in the description.)
 TEST(Part25Skin, X3dHAnimSkinComesBackThroughAnX3dDescription) {
   const std::string x3d =
       "<?xml version='1.0'?><X3D profile='Full' version='4.0'><Scene>"
       "<HAnimHumanoid DEF='hum' name='hum' version='2.0'>"
       "<Coordinate DEF='pts' containerField='skinCoord' point='0 0 0 0 1 0 0 2 0 1 2 0 1 0 0 1 1 "
-      "0'/>"
-      "<Shape containerField='skin'><IndexedFaceSet coordIndex='0 1 5 4 -1 1 2 3 5 -1'>"
+      "0 2 0 0'/>"
+      "<Shape containerField='skin'><IndexedFaceSet coordIndex='0 1 5 4 -1 1 2 3 5 -1 4 5 6 -1'>"
       "<Coordinate USE='pts'/></IndexedFaceSet></Shape>"
       "<HAnimJoint DEF='hip' name='hip' containerField='skeleton' skinCoordIndex='0 1 2 4 5' "
       "skinCoordWeight='1 0.5 0.25 1 0.5'>"
@@ -362,32 +363,108 @@ TEST(Part25Skin, X3dHAnimSkinComesBackThroughAnX3dDescription) {
                                          "skin.x3d", scene::SourceFormat::kX3d, {}, nullptr);
   ASSERT_TRUE(in.ok()) << in.status().ToString();
   ASSERT_EQ(in->skins.size(), 1u);
-  part25::SceneEncodeReport rep;
-  auto file = part25::EncodeScene(*in, {}, &rep);
-  ASSERT_TRUE(file.ok()) << file.status().ToString();
-  bool said = false;
-  for (const std::string& w : rep.warnings) said |= w.find("H-Anim skin") != std::string::npos;
-  EXPECT_TRUE(said);
-  auto bytes = mp4::WritePart25File(*file);
-  ASSERT_TRUE(bytes.ok());
-  auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
-  ASSERT_TRUE(back.ok());
-  auto out = part25::DecodeScene(*back, {});
-  ASSERT_TRUE(out.ok()) << out.status().ToString();
-  ASSERT_EQ(out->skins.size(), 1u);
-  EXPECT_EQ(out->skins[0].joint_names, in->skins[0].joint_names);
-  EXPECT_EQ(out->skins[0].influence_counts, in->skins[0].influence_counts);
-  EXPECT_EQ(out->skins[0].influence_joints, in->skins[0].influence_joints);
-  EXPECT_EQ(out->skins[0].influence_weights, in->skins[0].influence_weights);  // in the XML
-  const std::vector<double> pa = testing::SkinnedPositions(*in, 0);
-  const std::vector<double> pb = testing::SkinnedPositions(*out, 0);
-  ASSERT_EQ(pa.size(), pb.size());
-  for (size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i], pb[i], 1e-6) << i;
+  for (bool skin_streams : {true, false}) {
+    SCOPED_TRACE(skin_streams ? "influences in the stream" : "influences in the XML");
+    part25::SceneEncodeSettings ss;
+    ss.skin_streams = skin_streams;
+    ss.mesh.keep_vertex_order = ss.mesh.keep_triangle_order = true;  // compare vertex by vertex
+    part25::SceneEncodeReport rep;
+    auto file = part25::EncodeScene(*in, ss, &rep);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("skin"), std::string::npos) << w;
+    auto bytes = mp4::WritePart25File(*file);
+    ASSERT_TRUE(bytes.ok());
+    auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
+    ASSERT_TRUE(back.ok());
+    const std::vector<uint8_t>& stored = back->scene.samples[0].data;
+    auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
+    ASSERT_TRUE(xml.ok());
+    const std::string description(xml->begin(), xml->end());
+    const size_t coord = description.find("containerField=\"skinCoord\"");
+    ASSERT_NE(coord, std::string::npos) << description;
+    EXPECT_EQ(description.find("<MetadataString name=\"p25:stream\"", coord),
+              description.find('<', coord))  // the skinCoord's first child
+        << description;
+    EXPECT_EQ(description.find("point="), std::string::npos);
+    EXPECT_EQ(description.find("skinCoordIndex") == std::string::npos, skin_streams);
+    auto out = part25::DecodeScene(*back, {});
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    ASSERT_EQ(out->skins.size(), 1u);
+    const scene::Skin& a = in->skins[0];
+    const scene::Skin& b = out->skins[0];
+    EXPECT_EQ(b.joint_names, a.joint_names);
+    EXPECT_EQ(b.influence_counts, a.influence_counts);
+    EXPECT_EQ(b.influence_joints, a.influence_joints);
+    if (skin_streams) {
+      ExpectWeightsWithinQuantization(a, b, 0.5 / 255 + 1e-6);
+    } else {
+      EXPECT_EQ(b.influence_weights, a.influence_weights);
+    }
+    const std::vector<double> pa = testing::SkinnedPositions(*in, 0);
+    const std::vector<double> pb = testing::SkinnedPositions(*out, 0);
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t i = 0; i < pa.size(); ++i) EXPECT_NEAR(pa[i], pb[i], 2e-3) << i;
+  }
+}
+
+// A skinCoord that names a stream: its points and, without joint weights, its influences are the
+// stream's; inline weights list points up to the largest index, the rest padded when decoded.
+// Hostile forms are refused naming the element.
+TEST(Part25Skin, X3dStreamedSkinCoordIsReadAndCheckedAgainstItsStream) {
+  auto read = [](const std::string& coord, const std::string& weights) {
+    const std::string x3d =
+        "<?xml version='1.0'?><X3D profile='Full' version='4.0'><Scene>"
+        "<HAnimHumanoid DEF='hum' name='hum'>" +
+        coord +
+        "<Shape containerField='skin'><IndexedFaceSet><MetadataString name='p25:stream' "
+        "value='\"od:10\"'/></IndexedFaceSet></Shape>"
+        "<HAnimJoint DEF='hip' name='hip' containerField='skeleton' " +
+        weights +
+        "/>"
+        "<HAnimJoint USE='hip' containerField='joints'/></HAnimHumanoid></Scene></X3D>";
+    return parsers::ReadSceneFromMemory(reinterpret_cast<const uint8_t*>(x3d.data()), x3d.size(),
+                                        "skin.x3d", scene::SourceFormat::kX3d, {}, nullptr);
+  };
+  const std::string streamed =
+      "<Coordinate DEF='pts' containerField='skinCoord'><MetadataString name='p25:stream' "
+      "value='\"od:10\"'/></Coordinate>";
+  auto a = read(streamed, "");
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ASSERT_EQ(a->skins.size(), 1u);
+  EXPECT_EQ(a->skins[0].stream_url, "od:10");
+  EXPECT_TRUE(a->skins[0].influence_counts.empty());
+  EXPECT_GE(a->skins[0].geometry, 0);
+  auto b = read(streamed, "skinCoordIndex='0 2' skinCoordWeight='1 0.5'");
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  ASSERT_EQ(b->skins.size(), 1u);
+  EXPECT_TRUE(b->skins[0].stream_url.empty());
+  EXPECT_EQ(b->skins[0].influence_counts, (std::vector<uint32_t>{1, 0, 1}));
+  for (const std::string& bad :
+       {std::string("<Coordinate containerField='skinCoord' point='0 0 0'><MetadataString "
+                    "name='p25:stream' value='\"od:10\"'/></Coordinate>"),
+        std::string("<Coordinate containerField='skinCoord'><MetadataString name='p25:stream' "
+                    "value='\"http://x\"'/></Coordinate>"),
+        std::string("<Coordinate containerField='skinCoord'><MetadataString name='p25:stream' "
+                    "value='\"od:10\" \"od:11\"'/></Coordinate>")}) {
+    auto c = read(bad, "");
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_EQ(c.status().code(), StatusCode::kCorruptData) << c.status().ToString();
+    EXPECT_NE(c.status().message().find("skin.x3d"), std::string::npos) << c.status().ToString();
+  }
+  // A weight claiming point 50,000,000 of a stream: refused before allocating for it.
+  {
+    auto c = read(streamed, "skinCoordIndex='50000000' skinCoordWeight='1'");
+    ASSERT_FALSE(c.ok());
+    EXPECT_EQ(c.status().code(), StatusCode::kCorruptData) << c.status().ToString();
+    EXPECT_NE(c.status().message().find("skin.x3d"), std::string::npos) << c.status().ToString();
+  }
 }
 
 // The stormtrooper with an X3D description: its skin becomes an H-Anim humanoid (parsers/x3d/
-// x3d_skin.h), whose mesh stays in the description (the humanoid's skinCoord lists it), and the
-// decoded scene deforms like the input turned Y up, within float text rounding.
+// x3d_skin.h) whose mesh and influences travel in the mesh's stream, and the decoded scene deforms
+// like the input turned Y up, at rest and in a pose of every joint, within the streams' 12-bit
+// positions and 8-bit weights (0.1 % of the mesh's size; the COLLADA and XMT-A descriptions of the
+// same streams measure the same).
 TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
   P25_REQUIRE_SHARED();
   auto in = parsers::ReadScene(
@@ -395,10 +472,23 @@ TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
   ASSERT_TRUE(in.ok()) << in.status().ToString();
   part25::SceneEncodeSettings ss;
   ss.description = scene::SourceFormat::kX3d;
+  ss.mesh.keep_vertex_order = ss.mesh.keep_triangle_order = true;  // compare vertex by vertex
   part25::SceneEncodeReport rep;
   auto file = part25::EncodeScene(*in, ss, &rep);
   ASSERT_TRUE(file.ok()) << file.status().ToString();
-  for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("unskinned"), std::string::npos) << w;
+  size_t converted = 0;
+  for (const std::string& w : rep.warnings) {
+    if (w.find("becomes an H-Anim humanoid") != std::string::npos) {
+      ++converted;
+    } else {
+      EXPECT_EQ(w.find("skin"), std::string::npos) << w;
+    }
+  }
+  EXPECT_EQ(converted, 1u);
+  size_t mesh_streams = 0;
+  for (const part25::StreamReport& sr : rep.streams) mesh_streams += sr.kind == "sc3dmc";
+  EXPECT_EQ(mesh_streams, 1u);
+  EXPECT_LT(rep.description_xml_bytes, 100000u);  // 1,003,126 with the mesh inline (session 10)
   auto out = part25::DecodeScene(*file, {});
   ASSERT_TRUE(out.ok()) << out.status().ToString();
   ASSERT_EQ(out->skins.size(), 1u);
@@ -409,16 +499,25 @@ TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
     }
   }
   EXPECT_TRUE(humanoid);
+  EXPECT_EQ(out->skins[0].influence_counts, in->skins[0].influence_counts);
+  EXPECT_EQ(out->skins[0].influence_joints, in->skins[0].influence_joints);
   scene::Scene turned;
-  scene::Scene ref = scene::AsYUp(*in, &turned);
-  scene::Scene got = *out;
-  testing::PoseSkinJoints(&ref, 0);
-  testing::PoseSkinJoints(&got, 0);
-  const std::vector<double> pa = testing::SkinnedPositions(ref, 0);
-  const std::vector<double> pb = testing::SkinnedPositions(got, 0);
-  ASSERT_EQ(pa.size(), pb.size());
-  const double tol = 1e-5 * testing::Extent3(pa);
-  for (size_t i = 0; i < pa.size(); ++i) ASSERT_NEAR(pa[i], pb[i], tol) << i;
+  const scene::Scene& in_y_up = scene::AsYUp(*in, &turned);
+  for (int posed = 0; posed < 2; ++posed) {
+    SCOPED_TRACE(posed ? "posed" : "rest");
+    scene::Scene ref = in_y_up, got = *out;
+    if (posed) {
+      testing::PoseSkinJoints(&ref, 0);
+      testing::PoseSkinJoints(&got, 0);
+    }
+    const std::vector<double> pa = testing::SkinnedPositions(ref, 0);
+    const std::vector<double> pb = testing::SkinnedPositions(got, 0);
+    ASSERT_EQ(pa.size(), pb.size());
+    const double tol = 1e-3 * testing::Extent3(pa);  // measured: 0.012 % at rest, 0.04 % posed
+    double worst = 0;
+    for (size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, std::abs(pa[i] - pb[i]));
+    EXPECT_LT(worst, tol);
+  }
 }
 
 }  // namespace
