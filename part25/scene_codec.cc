@@ -203,15 +203,9 @@ Status CodeJointAnimations(const SceneEncodeSettings& settings, scene::SourceFor
   if (joint_anims.empty()) return Status::Ok();
   const std::string what = std::to_string(joint_anims.size()) + " joint animation" +
                            (joint_anims.size() == 1 ? "" : "s");
-  if (df != scene::SourceFormat::kCollada && df != scene::SourceFormat::kXmt) {
-    rep->warnings.push_back(what + " stay in the " + scene::SourceFormatName(df) +
-                            " scene description: BBA streams are bound to COLLADA and XMT-A "
-                            "descriptions only in this version");
-    return Status::Ok();
-  }
   SceneClip clip;
   if (settings.clip) {
-    P25_RETURN_IF_ERROR(bba::FindJointNodes(*s, settings.clip->skeleton).status());
+    P25_ASSIGN_OR_RETURN(clip.joint_nodes, bba::FindJointNodes(*s, settings.clip->skeleton));
     clip.motion = *settings.clip;
   } else {
     auto sampled = ClipFromAnimations(*s, joint_anims, DecodeLimits{});
@@ -221,6 +215,22 @@ Status CodeJointAnimations(const SceneEncodeSettings& settings, scene::SourceFor
       return Status::Ok();
     }
     clip = std::move(sampled).value();
+  }
+  // X3D: the stream drives HAnimJoints, found again by name (docs/binding.md).
+  if (df == scene::SourceFormat::kX3d) {
+    const std::string problem = parsers::X3dStreamedClipProblem(*s, clip.joint_nodes);
+    if (!problem.empty()) {
+      if (settings.clip) {
+        return InvalidArgumentError("the motion cannot drive an X3D description: " + problem);
+      }
+      rep->warnings.push_back(
+          what + " stay in the X3D scene description (no BBA stream: " + problem + ")");
+      return Status::Ok();
+    }
+    for (int j : clip.joint_nodes) {
+      scene::Node& n = s->nodes[static_cast<size_t>(j)];
+      if (n.name.empty()) n.name = n.id;  // HAnimJoint's name field, which the decoder looks up
+    }
   }
   auto coded = bba::EncodeBba(clip.motion, settings.bba);
   if (!coded.ok()) {

@@ -117,16 +117,19 @@ bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* 
 }
 
 // A BVH clip as a scene: its joints as kJoint nodes and its motion as one animation
-// (bba::AddMotionToScene), named after the file.
+// (bba::AddMotionToScene), named after the file; with `humanoid` (X3D descriptions, whose BBA
+// binding drives HAnimJoints) under an H-Anim humanoid of that name, as p25dec writes X3D.
 StatusOr<scene::Scene> SceneFromMotion(const std::string& path, const DecodeLimits& limits,
-                                       std::shared_ptr<const bba::Motion>* clip) {
+                                       bool humanoid, std::shared_ptr<const bba::Motion>* clip) {
   P25_ASSIGN_OR_RETURN(bba::Motion m, bba::ReadBvhFile(path, limits));
   scene::Scene s;
   s.source_format = scene::SourceFormat::kCollada;
   s.source_path = path;
   std::string name = path.substr(path.find_last_of('/') + 1);
   name = name.substr(0, name.find_last_of('.'));
-  P25_RETURN_IF_ERROR(bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s).status());
+  P25_ASSIGN_OR_RETURN(bba::MotionInScene placed,
+                       bba::AddMotionToScene(m, name.empty() ? "motion" : name, &s));
+  if (humanoid) bba::PlaceInHumanoid(placed, name.empty() ? "humanoid" : name, &s);
   *clip = std::make_shared<const bba::Motion>(std::move(m));
   return s;
 }
@@ -364,8 +367,9 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   scene::ReadReport rr;
   std::vector<std::string> motion_notes;
   std::shared_ptr<const bba::Motion> clip;
-  auto loaded = FileExtension(f.input) == "bvh" ? SceneFromMotion(f.input, ro.limits, &clip)
-                                                : parsers::ReadScene(f.input, ro, &rr);
+  auto loaded = FileExtension(f.input) == "bvh"
+                    ? SceneFromMotion(f.input, ro.limits, desc == scene::SourceFormat::kX3d, &clip)
+                    : parsers::ReadScene(f.input, ro, &rr);
   if (loaded.ok() && !f.avatar.empty()) {
     Status st = ApplyMotion(f.motion, f.bone_map, ro.limits, &*loaded, &motion_notes, &clip);
     if (!st.ok()) loaded = st;

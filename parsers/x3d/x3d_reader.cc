@@ -205,7 +205,7 @@ class Reader {
   }
   Status FinishAnimations();
   Status FinishSkins();
-  Status SkinCoordStream(xmlNode* coord, std::string* url);
+  Status NamedStream(xmlNode* el, std::string* url);
   void FixPositions();
 
   const std::string& path_;
@@ -1056,6 +1056,31 @@ Status Reader::FinishAnimations() {
     std::vector<std::pair<int, std::string>> targets;  // (node, path)
     bool ok = true;
   };
+  // p25 binding (docs/binding.md): a TimeSensor naming a BBA stream is an animation of its own,
+  // rebuilt from the stream by the scene decoder; nothing may route from it.
+  std::set<size_t> streamed;
+  std::set<size_t> consumed;
+  for (size_t i = 0; i < deferred_.size(); ++i) {
+    const Deferred& d = deferred_[i];
+    if (d.role != AnimRole::kTimeSensor || HasAttr(d.el, "USE")) continue;
+    std::string url;
+    P25_RETURN_IF_ERROR(NamedStream(d.el, &url));
+    if (url.empty()) continue;
+    scene::Animation a;
+    a.id = Attr(d.el, "DEF");
+    a.stream_url = url;
+    scene_.animations.push_back(std::move(a));
+    streamed.insert(i);
+    consumed.insert(i);
+  }
+  for (const Deferred& d : deferred_) {
+    if (d.role != AnimRole::kRoute) continue;
+    auto fi = by_def.find(Attr(d.el, "fromNode"));
+    if (fi != by_def.end() && streamed.count(fi->second)) {
+      return CorruptDataError(W(d.el) + ": a ROUTE from TimeSensor '" + Attr(d.el, "fromNode") +
+                              "', which names a stream (its keys are in the stream)");
+    }
+  }
   std::unordered_map<size_t, Interp> interps;
   for (size_t i = 0; i < deferred_.size(); ++i) {
     AnimRole r = deferred_[i].role;
@@ -1098,7 +1123,6 @@ Status Reader::FinishAnimations() {
       }
     }
   }
-  std::set<size_t> consumed;
   std::map<int, scene::Animation> by_sensor;
   std::vector<int> sensor_order;
   for (auto& [di, in] : interps) {
@@ -1183,20 +1207,17 @@ Status Reader::FinishAnimations() {
   return Status::Ok();
 }
 
-Status Reader::SkinCoordStream(xmlNode* coord, std::string* url) {
+Status Reader::NamedStream(xmlNode* el, std::string* url) {
   url->clear();
-  for (xmlNode* c = coord->children; c; c = c->next) {
+  for (xmlNode* c = el->children; c; c = c->next) {
     if (!IsElement(c, "MetadataString") || Attr(c, "name") != kP25StreamMetadata) continue;
     std::vector<std::string> v = ParseMfString(Attr(c, "value"));
     if (v.size() != 1 || v[0].rfind("od:", 0) != 0 || !url->empty()) {
-      return CorruptDataError(W(c) +
-                              ": a skinCoord names one \"od:N\" stream in one "
+      return CorruptDataError(W(c) + ": a <" + Name(el) +
+                              "> names one \"od:N\" stream in one "
                               "<MetadataString name='p25:stream'>");
     }
     *url = v[0];
-  }
-  if (!url->empty() && HasAttr(coord, "point")) {
-    return CorruptDataError(W(coord) + ": a skinCoord naming a stream has no point field");
   }
   return Status::Ok();
 }
@@ -1226,7 +1247,10 @@ Status Reader::FinishSkins() {
     // p25 binding (docs/binding.md): a skinCoord holding <MetadataString name="p25:stream"> has
     // the positions of that mesh stream, in its decoded order, as its points.
     std::string stream;
-    P25_RETURN_IF_ERROR(SkinCoordStream(h.skin_coord, &stream));
+    P25_RETURN_IF_ERROR(NamedStream(h.skin_coord, &stream));
+    if (!stream.empty() && HasAttr(h.skin_coord, "point")) {
+      return CorruptDataError(W(h.skin_coord) + ": a skinCoord naming a stream has no point field");
+    }
     // The skinned geometry: the first skin Shape whose coordinates are the skinCoord (or whose
     // IndexedFaceSet names the same stream).
     std::string coord_def = Attr(h.skin_coord, "DEF");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 namespace p25::parsers {
@@ -258,6 +259,34 @@ std::string X3dStreamedSkinProblem(const scene::Scene& s, int k) {
     }
     if (p != humanoid) {
       return "its joint '" + s.nodes[static_cast<size_t>(j)].id + "' is not under its humanoid";
+    }
+  }
+  return "";
+}
+
+std::string X3dStreamedClipProblem(const scene::Scene& s, const std::vector<int>& joint_nodes) {
+  std::vector<int> parent, links;
+  Parents(s, &parent, &links);
+  std::map<std::string, int> names;  // of every kJoint node: how many carry it
+  for (const scene::Node& n : s.nodes) {
+    if (n.kind == scene::NodeKind::kJoint) ++names[!n.name.empty() ? n.name : n.id];
+  }
+  for (int j : joint_nodes) {
+    if (j < 0 || static_cast<size_t>(j) >= s.nodes.size()) return "a joint is not a node";
+    const scene::Node& n = s.nodes[static_cast<size_t>(j)];
+    const std::string name = !n.name.empty() ? n.name : n.id;
+    if (n.kind != scene::NodeKind::kJoint) return "'" + name + "' is not a joint node";
+    if (links[static_cast<size_t>(j)] != 1) return "joint '" + name + "' is instanced";
+    if (name.empty() || names[name] != 1) return "joint name '" + name + "' is not unique";
+    int p = parent[static_cast<size_t>(j)];
+    for (size_t guard = 0;
+         p >= 0 && s.nodes[static_cast<size_t>(p)].kind != scene::NodeKind::kHumanoid &&
+         guard <= s.nodes.size();
+         ++guard) {
+      p = parent[static_cast<size_t>(p)];
+    }
+    if (p < 0 || s.nodes[static_cast<size_t>(p)].kind != scene::NodeKind::kHumanoid) {
+      return "joint '" + name + "' is not under an H-Anim humanoid";
     }
   }
   return "";

@@ -43,4 +43,11 @@ const scene::Scene& AsHumanoids(const scene::Scene& scene, scene::Scene* storage
 // the skin's order (the order the stream's influences index).
 std::string X3dStreamedSkinProblem(const scene::Scene& scene, int skin);
 
+// Why a BBA stream driving `joint_nodes` cannot be bound to an X3D description (a TimeSensor
+// naming the stream, docs/binding.md), or "" when it can: every joint is a kJoint node,
+// instanced once, under a kHumanoid node (so the writer makes it an HAnimJoint, which the
+// reader gives back as a kJoint), and joint names (scene::Node::name, else the id) are unique
+// among the scene's kJoint nodes (the decoder finds the stream's joints by name).
+std::string X3dStreamedClipProblem(const scene::Scene& scene, const std::vector<int>& joint_nodes);
+
 }  // namespace p25::parsers

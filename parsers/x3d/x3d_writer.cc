@@ -951,6 +951,17 @@ void Writer::EmitMesh(xmlNode* shape, const scene::Geometry& g, const Mesh& m,
 void Writer::EmitAnimations(xmlNode* scene_el) {
   for (size_t ai = 0; ai < s_.animations.size(); ++ai) {
     const scene::Animation& a = s_.animations[ai];
+    if (!a.stream_url.empty()) {
+      // p25 binding (docs/binding.md): a TimeSensor naming the BBA stream that drives the
+      // humanoids' joints (found by name); its keys are in the stream, not here.
+      xmlNode* ts = AddChild(scene_el, "TimeSensor");
+      SetAttr(ts, "DEF", MakeDef(a.id, "Timer" + std::to_string(ai)));
+      SetAttr(ts, "loop", "true");
+      xmlNode* md = AddChild(ts, "MetadataString");
+      SetAttr(md, "name", kP25StreamMetadata);
+      SetAttr(md, "value", FormatMfString({a.stream_url}));
+      continue;
+    }
     std::vector<std::vector<const scene::AnimationChannel*>> by_sampler(a.samplers.size());
     for (const scene::AnimationChannel& ch : a.channels) {
       if (ch.sampler < 0 || ch.sampler >= static_cast<int>(a.samplers.size())) continue;

@@ -567,6 +567,119 @@ TEST(Part25Motion, XmtDescriptionCarriesSbBonesAndSbvcAnimation) {
   }
 }
 
+// X3D descriptions: the clip drives a humanoid's HAnimJoints from a BBA stream named by a
+// TimeSensor's p25:stream metadata (docs/binding.md); the decoder finds the joints by name.
+TEST(Part25Motion, X3dDescriptionBindsTheClipToHAnimJoints) {
+  auto src = bba::ReadBvhFile(testing::RepoPath("tests/data/bba/tiny.bvh"), {});
+  ASSERT_TRUE(src.ok());
+  scene::Scene s;
+  s.source_format = scene::SourceFormat::kX3d;
+  auto placed = bba::AddMotionToScene(*src, "tiny", &s);
+  ASSERT_TRUE(placed.ok());
+  scene::Scene loose = s;  // the joints outside any humanoid: no X3D binding for them
+  bba::PlaceInHumanoid(*placed, "tiny", &s);
+  part25::SceneEncodeSettings ss;
+  ss.animations = part25::SceneEncodeSettings::Animations::kBba;
+  ss.description = scene::SourceFormat::kX3d;
+  part25::SceneEncodeReport er;
+  auto file = part25::EncodeScene(s, ss, &er);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  const mp4::ElementaryStream* bba_track = BbaTrack(*file);
+  ASSERT_NE(bba_track, nullptr);
+  for (const std::string& w : er.warnings) EXPECT_EQ(w.find("animation"), std::string::npos) << w;
+  part25::SceneDecodeReport rep;
+  auto back = part25::DecodeScene(*file, {}, &rep);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(rep.motions.size(), 1u);
+  const Motion& m = rep.motions[0].motion;
+  ASSERT_EQ(m.frame_count, src->frame_count);
+  for (size_t j = 0; j < 2; ++j) {
+    const scene::Node& n = back->nodes[static_cast<size_t>(rep.motions[0].joint_nodes[j])];
+    EXPECT_EQ(n.kind, scene::NodeKind::kJoint);
+    EXPECT_EQ(n.name, src->skeleton.joints[j].name);
+  }
+  const double tol = bba::DefaultTolerance(*src) * 1.02;
+  bba::SceneMotionOptions o;
+  o.frame_time = m.frame_time;
+  auto sampled = bba::MotionFromScene(*back, o);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  ASSERT_EQ(sampled->skeleton.size(), 2u);
+  for (size_t f = 0; f < m.frame_count; ++f) {
+    const auto a = bba::WorldPositions(*src, f), b = bba::WorldPositions(*sampled, f);
+    for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(a[j], b[j]), tol) << f << " " << j;
+  }
+  // The description: a TimeSensor naming the stream, no interpolator.
+  ASSERT_EQ(file->scene.samples.size(), 1u);
+  const std::string od = "od:" + std::to_string(bba_track->od_id);
+  scene::Scene described = s;
+  described.animations[0].samplers.clear();
+  described.animations[0].channels.clear();
+  described.animations[0].stream_url = od;
+  auto xml = parsers::WriteSceneToString(described, scene::SourceFormat::kX3d, "", {});
+  ASSERT_TRUE(xml.ok());
+  EXPECT_EQ(xml->find("Interpolator"), std::string::npos) << *xml;
+  const std::string value = "value=\"&quot;" + od + "&quot;\"";
+  const size_t sensor =
+      xml->find("<TimeSensor DEF=\"tiny_2\" loop=\"true\">");  // tiny: the humanoid
+  ASSERT_NE(sensor, std::string::npos) << *xml;
+  EXPECT_EQ(xml->find("<MetadataString name=\"p25:stream\" " + value + "/>"),
+            xml->find("<MetadataString", sensor))
+      << *xml;
+  if (!testing::SharedDir().empty() && std::system("xmllint --version > /dev/null 2>&1") == 0) {
+    const std::string dir = testing::TempDir("part25_motion_x3d_stream");
+    ASSERT_TRUE(WriteFileAtomic(dir + "/d.x3d", *xml).ok());
+    const std::string cmd = "xmllint --noout --nonet --schema '" +
+                            testing::SharedPath("corpus/schemas/x3d-4.0.xsd") + "' '" + dir +
+                            "/d.x3d' > '" + dir + "/xmllint.log' 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/xmllint.log";
+  }
+  auto with = [&](const std::string& text) {
+    mp4::Part25File f2 = *file;
+    mp4::SceneConfig sc;
+    sc.schema = mp4::SceneSchema::kX3d;
+    sc.binarization = mp4::Binarization::kNone;
+    f2.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
+    f2.scene.samples[0].data.assign(text.begin(), text.end());
+    return part25::DecodeScene(f2, {});
+  };
+  auto edit = [&](const std::string& from, const std::string& to) {
+    std::string t = *xml;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  ASSERT_TRUE(with(*xml).ok()) << with(*xml).status().ToString();
+  // Hostile descriptions: a second or a foreign URL, a ROUTE from the sensor, a joint renamed.
+  for (const std::string& bad :
+       {edit(value, "value='\"" + od + "\" \"od:99\"'"), edit(value, "value='\"http://x\"'"),
+        edit("</TimeSensor>",
+             "</TimeSensor><PositionInterpolator DEF='P' key='0 1' "
+             "keyValue='0 0 0 1 1 1'/><ROUTE fromNode='tiny_2' "
+             "fromField='fraction_changed' toNode='P' toField='set_fraction'/>"),
+        edit("name=\"" + src->skeleton.joints[1].name + "\"", "name=\"elsewhere\"")}) {
+    auto r = with(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_TRUE(r.status().code() == StatusCode::kCorruptData ||
+                r.status().code() == StatusCode::kInvalidArgument)
+        << r.status().ToString();
+  }
+  EXPECT_NE(with(edit("name=\"" + src->skeleton.joints[1].name + "\"", "name=\"elsewhere\""))
+                .status()
+                .message()
+                .find(src->skeleton.joints[1].name),
+            std::string::npos);
+  // Joints outside a humanoid stay X3D interpolators, reported.
+  part25::SceneEncodeReport lr;
+  auto lf = part25::EncodeScene(loose, ss, &lr);
+  ASSERT_TRUE(lf.ok()) << lf.status().ToString();
+  EXPECT_EQ(BbaTrack(*lf), nullptr);
+  bool said = false;
+  for (const std::string& w : lr.warnings)
+    said |= w.find("not under an H-Anim humanoid") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 TEST(Part25Motion, DamagedBbaTracksAreErrorsNotCrashes) {
   // A small synthetic clip (no corpus needed): 3 joints, 40 frames, 2 segments.
   Motion m;

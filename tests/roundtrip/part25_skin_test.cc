@@ -12,9 +12,11 @@
 #include <utility>
 #include <vector>
 
+#include "bba/motion.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
 #include "part25/gzip.h"
+#include "part25/motion_streams.h"
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
 #include "tests/testing/shared_data.h"
@@ -472,6 +474,7 @@ TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
   ASSERT_TRUE(in.ok()) << in.status().ToString();
   part25::SceneEncodeSettings ss;
   ss.description = scene::SourceFormat::kX3d;
+  ss.animations = part25::SceneEncodeSettings::Animations::kBba;
   ss.mesh.keep_vertex_order = ss.mesh.keep_triangle_order = true;  // compare vertex by vertex
   part25::SceneEncodeReport rep;
   auto file = part25::EncodeScene(*in, ss, &rep);
@@ -489,8 +492,30 @@ TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
   for (const part25::StreamReport& sr : rep.streams) mesh_streams += sr.kind == "sc3dmc";
   EXPECT_EQ(mesh_streams, 1u);
   EXPECT_LT(rep.description_xml_bytes, 100000u);  // 1,003,126 with the mesh inline (session 10)
-  auto out = part25::DecodeScene(*file, {});
+  part25::SceneDecodeReport drep;
+  auto out = part25::DecodeScene(*file, {}, &drep);
   ASSERT_TRUE(out.ok()) << out.status().ToString();
+  // Its 65 joint animations travel as one BBA stream driving the HAnimJoints (session 11; until
+  // then X3D descriptions kept them inline, where their matrices have no interpolator).
+  auto src = part25::ClipFromAnimations(*in, part25::JointAnimations(*in), {});
+  ASSERT_TRUE(src.ok()) << src.status().ToString();
+  ASSERT_EQ(drep.motions.size(), 1u);
+  const bba::Motion& m = drep.motions[0].motion;
+  ASSERT_EQ(m.frame_count, src->motion.frame_count);
+  ASSERT_EQ(m.skeleton.size(), 65u);
+  {
+    const double tol = bba::DefaultTolerance(src->motion) * 1.03;
+    double worst = 0;
+    for (size_t f = 0; f < m.frame_count; ++f) {
+      const auto a = bba::WorldPositions(src->motion, f), b = bba::WorldPositions(m, f);
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t j = 0; j < a.size(); ++j) {
+        worst = std::max(worst, bba::Norm(bba::Sub(a[j], b[j])));
+      }
+    }
+    std::printf("stormtrooper via X3D: motion worst %g (tolerance %g)\n", worst, tol);
+    EXPECT_LE(worst, tol);
+  }
   ASSERT_EQ(out->skins.size(), 1u);
   bool humanoid = false;
   for (const scene::Node& n : out->nodes) {
