@@ -528,20 +528,11 @@ TEST(Part25Skin, X3dDescriptionTurnsAPlainSkinIntoAHumanoid) {
   EXPECT_EQ(out->skins[0].influence_joints, in->skins[0].influence_joints);
   scene::Scene turned;
   const scene::Scene& in_y_up = scene::AsYUp(*in, &turned);
-  for (int posed = 0; posed < 2; ++posed) {
-    SCOPED_TRACE(posed ? "posed" : "rest");
-    scene::Scene ref = in_y_up, got = *out;
-    if (posed) {
-      testing::PoseSkinJoints(&ref, 0);
-      testing::PoseSkinJoints(&got, 0);
-    }
-    const std::vector<double> pa = testing::SkinnedPositions(ref, 0);
-    const std::vector<double> pb = testing::SkinnedPositions(got, 0);
-    ASSERT_EQ(pa.size(), pb.size());
-    const double tol = 1e-3 * testing::Extent3(pa);  // measured: 0.012 % at rest, 0.04 % posed
-    double worst = 0;
-    for (size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, std::abs(pa[i] - pb[i]));
-    EXPECT_LT(worst, tol);
+  for (bool posed : {false, true}) {
+    double extent = 0;
+    const double worst = testing::SkinnedDifference(in_y_up, *out, 0, posed, &extent);
+    // measured: 0.012 % of the mesh's size at rest, 0.04 % posed
+    EXPECT_LT(worst, 1e-3 * extent) << (posed ? "posed" : "rest");
   }
 }
 

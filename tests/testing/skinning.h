@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "scene/scene.h"
@@ -61,6 +63,30 @@ inline double Extent3(const std::vector<double>& v) {
     e = std::max(e, hi - lo);
   }
   return e;
+}
+
+// How far apart skin k of `a` and skin k of `b` deform their meshes: the largest coordinate
+// difference of SkinnedPositions, at rest or with both posed alike by PoseSkinJoints (on copies),
+// and in *extent the Extent3 of a's. Infinity when the vertex counts differ.
+inline double SkinnedDifference(const scene::Scene& a, const scene::Scene& b, size_t k, bool posed,
+                                double* extent = nullptr) {
+  scene::Scene pa_scene, pb_scene;
+  const scene::Scene* sa = &a;
+  const scene::Scene* sb = &b;
+  if (posed) {
+    pa_scene = a;
+    pb_scene = b;
+    PoseSkinJoints(&pa_scene, k);
+    PoseSkinJoints(&pb_scene, k);
+    sa = &pa_scene;
+    sb = &pb_scene;
+  }
+  const std::vector<double> pa = SkinnedPositions(*sa, k), pb = SkinnedPositions(*sb, k);
+  if (extent) *extent = Extent3(pa);
+  if (pa.size() != pb.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, std::abs(pa[i] - pb[i]));
+  return worst;
 }
 
 }  // namespace p25::testing

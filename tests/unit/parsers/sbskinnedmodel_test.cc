@@ -108,18 +108,10 @@ TEST(X3dHumanoid, PlainSkinBecomesAHumanoidThatDeformsLikeTheSource) {
     ASSERT_EQ(out->skins[0].joints.size(), in->skins[0].joints.size());
     scene::Scene turned;
     scene::Scene ref = scene::AsYUp(*in, &turned);
-    for (int posed = 0; posed < 2; ++posed) {
-      SCOPED_TRACE(posed ? "posed" : "rest");
-      scene::Scene a = ref, b = *out;
-      if (posed) {
-        testing::PoseSkinJoints(&a, 0);
-        testing::PoseSkinJoints(&b, 0);
-      }
-      const std::vector<double> pa = testing::SkinnedPositions(a, 0);
-      const std::vector<double> pb = testing::SkinnedPositions(b, 0);
-      ASSERT_EQ(pa.size(), pb.size());
-      const double tol = 1e-5 * testing::Extent3(pa);
-      for (size_t i = 0; i < pa.size(); ++i) ASSERT_NEAR(pa[i], pb[i], tol) << i;
+    for (bool posed : {false, true}) {
+      double extent = 0;
+      const double worst = testing::SkinnedDifference(ref, *out, 0, posed, &extent);
+      EXPECT_LE(worst, 1e-5 * extent) << (posed ? "posed" : "rest");
     }
     ++checked;
   }
