@@ -104,35 +104,52 @@ const Scene& AsYUp(const Scene& scene, Scene* storage) {
   return *storage;
 }
 
-std::vector<Mat4> RestWorldMatrices(const Scene& scene) {
+NodePaths FirstPaths(const Scene& scene) {
   const size_t n = scene.nodes.size();
-  std::vector<Mat4> world(n, IdentityMat4());
+  NodePaths out;
+  out.parent.assign(n, -1);
+  out.reached.assign(n, false);
+  out.world.assign(n, IdentityMat4());
+  out.links.assign(n, 0);
+  for (int r : scene.roots) {
+    if (r >= 0 && static_cast<size_t>(r) < n) ++out.links[static_cast<size_t>(r)];
+  }
+  for (const Node& node : scene.nodes) {
+    for (const ChildRef& c : node.children) {
+      if (c.node >= 0 && static_cast<size_t>(c.node) < n) ++out.links[static_cast<size_t>(c.node)];
+    }
+  }
   std::vector<bool> seen(n, false);
-  std::vector<std::pair<size_t, Mat4>> stack;
-  auto walk = [&](size_t root) {
-    stack.push_back({root, IdentityMat4()});
+  std::vector<std::pair<size_t, int>> stack;  // (node, parent)
+  auto walk = [&](size_t root, bool from_roots) {
+    stack.push_back({root, -1});
     while (!stack.empty()) {
       auto [i, parent] = stack.back();
       stack.pop_back();
       if (seen[i]) continue;
       seen[i] = true;
-      world[i] = MulMat4(parent, ComposeTransform(scene.nodes[i].transforms));
+      out.parent[i] = parent;
+      out.reached[i] = from_roots;
+      const Mat4& pw = parent < 0 ? IdentityMat4() : out.world[static_cast<size_t>(parent)];
+      out.world[i] = MulMat4(pw, ComposeTransform(scene.nodes[i].transforms));
       const auto& kids = scene.nodes[i].children;
       for (auto c = kids.rbegin(); c != kids.rend(); ++c) {
         if (c->node >= 0 && static_cast<size_t>(c->node) < n && !seen[c->node]) {
-          stack.push_back({static_cast<size_t>(c->node), world[i]});
+          stack.push_back({static_cast<size_t>(c->node), static_cast<int>(i)});
         }
       }
     }
   };
   for (int r : scene.roots) {
-    if (r >= 0 && static_cast<size_t>(r) < n) walk(static_cast<size_t>(r));
+    if (r >= 0 && static_cast<size_t>(r) < n) walk(static_cast<size_t>(r), true);
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!seen[i]) walk(i);
+    if (!seen[i]) walk(i, false);
   }
-  return world;
+  return out;
 }
+
+std::vector<Mat4> RestWorldMatrices(const Scene& scene) { return FirstPaths(scene).world; }
 
 namespace {
 

@@ -333,6 +333,18 @@ const Scene& AsYUp(const Scene& scene, Scene* storage);
 // ignored).
 std::vector<Mat4> RestWorldMatrices(const Scene& scene);
 
+// The walk RestWorldMatrices makes, with what it finds on the way: per node its parent on its
+// first path (-1 for a root, and for a node no root reaches that starts a walk of its own),
+// whether a root reaches it, its rest world matrix (RestWorldMatrices), and how many links name
+// it (Scene::roots entries plus child links: more than one means instanced or shared).
+struct NodePaths {
+  std::vector<int> parent;
+  std::vector<bool> reached;
+  std::vector<Mat4> world;
+  std::vector<int> links;
+};
+NodePaths FirstPaths(const Scene& scene);
+
 // What a reader did not take into the model: one line per skipped or kept-opaque element, with
 // the file and line ("duck.dae:120: <light> kept as extra").
 struct ReadReport {

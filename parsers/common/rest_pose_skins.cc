@@ -6,28 +6,6 @@
 #include <set>
 
 namespace p25::parsers {
-namespace {
-
-// Nodes reached from Scene::roots (iteratively; each node once).
-std::vector<bool> ReachedFromRoots(const scene::Scene& s) {
-  std::vector<bool> reached(s.nodes.size(), false);
-  std::vector<int> stack;
-  for (int r : s.roots) {
-    if (r >= 0 && static_cast<size_t>(r) < s.nodes.size()) stack.push_back(r);
-  }
-  while (!stack.empty()) {
-    const int n = stack.back();
-    stack.pop_back();
-    if (reached[static_cast<size_t>(n)]) continue;
-    reached[static_cast<size_t>(n)] = true;
-    for (const scene::ChildRef& c : s.nodes[static_cast<size_t>(n)].children) {
-      if (c.node >= 0 && static_cast<size_t>(c.node) < s.nodes.size()) stack.push_back(c.node);
-    }
-  }
-  return reached;
-}
-
-}  // namespace
 
 std::vector<RestPoseSkin> FindRestPoseSkins(const scene::Scene& s) {
   std::vector<RestPoseSkin> plans(s.skins.size());
@@ -44,8 +22,9 @@ std::vector<RestPoseSkin> FindRestPoseSkins(const scene::Scene& s) {
       }
     }
   }
-  const std::vector<bool> reached = ReachedFromRoots(s);
-  const std::vector<scene::Mat4> world = scene::RestWorldMatrices(s);
+  const scene::NodePaths paths = scene::FirstPaths(s);
+  const std::vector<bool>& reached = paths.reached;
+  const std::vector<scene::Mat4>& world = paths.world;
   for (size_t k = 0; k < s.skins.size(); ++k) {
     const scene::Skin& skin = s.skins[k];
     RestPoseSkin& p = plans[k];

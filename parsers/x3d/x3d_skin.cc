@@ -8,38 +8,15 @@
 namespace p25::parsers {
 namespace {
 
-// Each node's parent on its first path from the roots (depth first, as RestWorldMatrices walks),
-// -1 for roots and unreached nodes; and how many links (child links and root entries) name it.
+// Each node's parent on its first path from the roots (scene::FirstPaths), -1 for roots and
+// unreached nodes; and how many links (child links and root entries) name it.
 void Parents(const scene::Scene& s, std::vector<int>* parent, std::vector<int>* links) {
-  const size_t n = s.nodes.size();
-  parent->assign(n, -1);
-  links->assign(n, 0);
-  std::vector<bool> seen(n, false);
-  std::vector<std::pair<int, int>> stack;  // (node, parent)
-  for (auto r = s.roots.rbegin(); r != s.roots.rend(); ++r) {
-    if (*r >= 0 && static_cast<size_t>(*r) < n) {
-      ++(*links)[static_cast<size_t>(*r)];
-      stack.push_back({*r, -1});
-    }
+  scene::NodePaths paths = scene::FirstPaths(s);
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    if (!paths.reached[i]) paths.parent[i] = -1;
   }
-  for (const scene::Node& node : s.nodes) {
-    for (const scene::ChildRef& c : node.children) {
-      if (c.node >= 0 && static_cast<size_t>(c.node) < n) ++(*links)[static_cast<size_t>(c.node)];
-    }
-  }
-  while (!stack.empty()) {
-    const auto [i, p] = stack.back();
-    stack.pop_back();
-    if (seen[static_cast<size_t>(i)]) continue;
-    seen[static_cast<size_t>(i)] = true;
-    (*parent)[static_cast<size_t>(i)] = p;
-    const auto& kids = s.nodes[static_cast<size_t>(i)].children;
-    for (auto c = kids.rbegin(); c != kids.rend(); ++c) {
-      if (c->node >= 0 && static_cast<size_t>(c->node) < n && !seen[static_cast<size_t>(c->node)]) {
-        stack.push_back({c->node, i});
-      }
-    }
-  }
+  *parent = std::move(paths.parent);
+  *links = std::move(paths.links);
 }
 
 void TransformPoints(const scene::Mat4& m, std::vector<float>* v, int components, bool direction,

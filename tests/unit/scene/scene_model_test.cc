@@ -125,6 +125,33 @@ TEST(AsYUp, TurnsZUpAndXUpScenesUnderOneNewRoot) {
   EXPECT_EQ(&AsYUp(s, &storage), &s);
 }
 
+// FirstPaths: the first path depth first in child order, shared nodes counted by their links,
+// nodes no root reaches walked after (unreached), cycles and bad links harmless.
+TEST(FirstPaths, ParentsReachAndLinksOfTheRestWalk) {
+  Scene s;
+  s.nodes.resize(6);
+  auto translate = [](double x) {
+    TransformOp t;
+    t.kind = TransformKind::kTranslate;
+    t.values = {x, 0, 0};
+    return t;
+  };
+  for (size_t i = 0; i < 6; ++i) s.nodes[i].transforms.push_back(translate(double(i + 1)));
+  s.nodes[0].children = {ChildRef{1, false}, ChildRef{2, false}, ChildRef{99, false}};
+  s.nodes[2].children = {ChildRef{1, true}, ChildRef{0, false}};  // a USE and a cycle
+  s.nodes[3].children = {ChildRef{4, false}};                     // a library subtree
+  s.nodes[4].children = {ChildRef{3, false}};
+  s.roots = {0, 5, -3};
+  const NodePaths p = FirstPaths(s);
+  EXPECT_EQ(p.parent, (std::vector<int>{-1, 0, 0, -1, 3, -1}));
+  EXPECT_EQ(p.reached, (std::vector<bool>{true, true, true, false, false, true}));
+  EXPECT_EQ(p.links, (std::vector<int>{2, 2, 1, 1, 1, 1}));
+  EXPECT_NEAR(p.world[1][12], 3, 1e-12);  // 1 + 2 along 0 -> 1
+  EXPECT_NEAR(p.world[4][12], 9, 1e-12);  // 4 + 5 along 3 -> 4
+  const std::vector<Mat4> w = RestWorldMatrices(s);
+  for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(w[i] == p.world[i]) << i;
+}
+
 TEST(Mesh, CountsTrianglesOfPolygons) {
   Scene s = TwoQuadScene();
   const Mesh& m = s.geometries[0].primitives[0];
