@@ -711,11 +711,19 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
   // Skin influences found in mesh samples, by stream: the geometry decoded from it, and them.
   std::map<uint16_t, std::pair<int, SkinInfluences>> skin_influences;
   std::map<int, size_t> decoded_positions;  // one-mesh geometries decoded from a stream
+  // Each mesh stream is decoded for one primitive (instancing shares the geometry): a stream
+  // named again would decode again, a small description multiplying a stream's memory.
+  std::set<std::string> mesh_streams;
   for (scene::Geometry& g : s.geometries) {
     for (size_t p = 0; p < g.primitives.size(); ++p) {
       scene::Mesh& m = g.primitives[p];
       if (m.stream_url.empty()) continue;
       std::string who = "geometry '" + g.id + "' primitive " + std::to_string(p);
+      if (!mesh_streams.insert(m.stream_url).second) {
+        return CorruptDataError(
+            who + " names stream " + m.stream_url +
+            ", which another primitive already names (a mesh stream codes one)");
+      }
       P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(m.stream_url, who));
       if (es->object_type_indication != mp4::kOtiAfx || es->decoder_specific_info.empty() ||
           es->decoder_specific_info[0] != mp4::kAfxSc3dmc) {
@@ -782,6 +790,7 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     }
     k.influence_counts.resize(it->second, 0);
   }
+  uint64_t texture_bytes = 0;  // over every texture: one image stream may be named many times
   for (scene::Texture& t : s.textures) {
     if (t.stream_url.empty()) continue;
     std::string who = "texture '" + t.id + "'";
@@ -799,7 +808,8 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     if (es->stream_type != mp4::kStreamTypeVisual) {
       return CorruptDataError(who + ": stream " + t.stream_url + " is not a texture stream");
     }
-    P25_RETURN_IF_ERROR(CheckLimit(es->samples[0].data.size(), limits.max_bytes, "texture bytes"));
+    texture_bytes += es->samples[0].data.size();
+    P25_RETURN_IF_ERROR(CheckLimit(texture_bytes, limits.max_bytes, "texture bytes"));
     t.bytes = es->samples[0].data;
     if (t.mime_type.empty()) {
       t.mime_type =
@@ -811,10 +821,15 @@ StatusOr<scene::Scene> DecodeScene(const mp4::Part25File& file, const DecodeLimi
     t.embedded = true;
     t.stream_url.clear();
   }
+  std::set<std::string> motion_streams;  // each BBA stream drives one animation
   for (size_t a = 0; a < s.animations.size(); ++a) {
     scene::Animation& an = s.animations[a];
     if (an.stream_url.empty()) continue;
     std::string who = "animation '" + an.id + "'";
+    if (!motion_streams.insert(an.stream_url).second) {
+      return CorruptDataError(who + " names stream " + an.stream_url +
+                              ", which another animation already names (a BBA stream drives one)");
+    }
     P25_ASSIGN_OR_RETURN(const mp4::ElementaryStream* es, find(an.stream_url, who));
     if (es->object_type_indication != mp4::kOtiAfx || es->decoder_specific_info.empty() ||
         es->decoder_specific_info[0] != mp4::kAfxBba) {

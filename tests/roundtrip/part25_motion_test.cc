@@ -650,9 +650,14 @@ TEST(Part25Motion, X3dDescriptionBindsTheClipToHAnimJoints) {
     return t;
   };
   ASSERT_TRUE(with(*xml).ok()) << with(*xml).status().ToString();
-  // Hostile descriptions: a second or a foreign URL, a ROUTE from the sensor, a joint renamed.
+  // Hostile descriptions: a second or a foreign URL, a ROUTE from the sensor, a joint renamed,
+  // a second sensor naming the same stream (one decode per animation: no amplification).
   for (const std::string& bad :
-       {edit(value, "value='\"" + od + "\" \"od:99\"'"), edit(value, "value='\"http://x\"'"),
+       {edit("</TimeSensor>",
+             "</TimeSensor><TimeSensor DEF='again'><MetadataString "
+             "name='p25:stream' " +
+                 value + "/></TimeSensor>"),
+        edit(value, "value='\"" + od + "\" \"od:99\"'"), edit(value, "value='\"http://x\"'"),
         edit("</TimeSensor>",
              "</TimeSensor><PositionInterpolator DEF='P' key='0 1' "
              "keyValue='0 0 0 1 1 1'/><ROUTE fromNode='tiny_2' "

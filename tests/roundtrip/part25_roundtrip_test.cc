@@ -11,6 +11,7 @@
 #include "metrics/mesh_distance.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
+#include "part25/gzip.h"
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
 #include "tests/testing/face_cycles.h"
@@ -264,6 +265,65 @@ TEST(Part25RoundTrip, DecoderRefusesAReferenceToAMissingStream) {
   EXPECT_EQ(out.status().code(), StatusCode::kCorruptData);
   EXPECT_NE(out.status().message().find("which the file does not have"), std::string::npos)
       << out.status().message();
+}
+
+// A description naming one stream many times must not multiply its decode: a mesh stream is
+// decoded for one primitive only (a second one naming it is refused), and texture bytes count
+// against max_bytes over all the textures that name image streams.
+TEST(Part25RoundTrip, DecoderDecodesEachStreamForOneReference) {
+  auto in = parsers::ReadScene(testing::RepoPath("examples/duck/duck.dae"), {}, nullptr);
+  ASSERT_TRUE(in.ok());
+  part25::SceneEncodeSettings ss;
+  ss.description = scene::SourceFormat::kX3d;
+  auto file = part25::EncodeScene(*in, ss);
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_EQ(file->scene.samples.size(), 1u);
+  const std::vector<uint8_t>& gz = file->scene.samples[0].data;
+  auto xml_bytes = part25::GzipDecompress(gz.data(), gz.size(), 1 << 24);
+  ASSERT_TRUE(xml_bytes.ok());
+  const std::string xml(xml_bytes->begin(), xml_bytes->end());
+  auto with = [&](const std::string& text, const DecodeLimits& limits) {
+    mp4::Part25File f = *file;
+    mp4::SceneConfig sc;
+    sc.schema = mp4::SceneSchema::kX3d;
+    sc.binarization = mp4::Binarization::kNone;
+    f.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
+    f.scene.samples[0].data.assign(text.begin(), text.end());
+    return part25::DecodeScene(f, limits);
+  };
+  ASSERT_TRUE(with(xml, {}).ok());
+  const size_t a = xml.find("<Shape"), b = xml.find("</Shape>");
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  std::string shape = xml.substr(a, b + 8 - a);
+  for (size_t d; (d = shape.find(" DEF=\"")) != std::string::npos;) {
+    shape.erase(d, shape.find('"', d + 6) + 1 - d);  // the copy defines nothing again
+  }
+  // The same Shape twice: its mesh stream named by two primitives.
+  std::string twice = xml;
+  twice.insert(b + 8, shape);
+  auto r = with(twice, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCorruptData);
+  EXPECT_NE(r.status().message().find("another primitive already names"), std::string::npos)
+      << r.status().ToString();
+  // The texture named by 40 more Shapes without geometry: 41 copies of its bytes, over a limit
+  // that one copy (and the mesh) is well within.
+  const size_t g = shape.find("<IndexedFaceSet"), ge = shape.find("</IndexedFaceSet>");
+  ASSERT_NE(g, std::string::npos);
+  ASSERT_NE(ge, std::string::npos);
+  std::string bare = shape;
+  bare.erase(g, ge + 17 - g);
+  std::string many = xml;
+  for (int i = 0; i < 40; ++i) many.insert(b + 8, bare);
+  DecodeLimits tight;
+  tight.max_bytes = 1u << 20;  // the duck's PNG is 32,504 bytes
+  ASSERT_TRUE(with(xml, tight).ok()) << with(xml, tight).status().ToString();
+  auto m = with(many, tight);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kResourceLimit) << m.status().ToString();
+  EXPECT_NE(m.status().message().find("texture bytes"), std::string::npos) << m.status().ToString();
+  EXPECT_TRUE(with(many, {}).ok());
 }
 
 TEST(Part25RoundTrip, DefaultOrderRenumbersButKeepsEveryVertexAndTriangle) {
