@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "base/file_io.h"
+#include "parsers/common/decimal_float.h"
 
 namespace p25::parsers {
 namespace {
@@ -60,6 +61,15 @@ Status ParseList(const char* text, uint64_t max_count, const std::string& where,
     const char* q = p;
     if (*q == '+') ++q;  // from_chars rejects a leading '+'
     T v{};
+    if constexpr (std::is_same_v<T, float>) {
+      // The common short decimals, bit for bit what from_chars gives (decimal_float.h).
+      const char* e = ParseDecimalFloat(q, end, &v);
+      if (e && (e == end || IsSep(*e, true))) {
+        out->push_back(v);
+        p = e;
+        continue;
+      }
+    }
     auto r = std::from_chars(q, end, v);
     if (r.ec == std::errc::result_out_of_range) {
       if constexpr (std::is_floating_point_v<T>) {

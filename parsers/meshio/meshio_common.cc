@@ -8,6 +8,8 @@
 #include <set>
 #include <unordered_map>
 
+#include "parsers/common/decimal_float.h"
+
 namespace p25::parsers::meshio {
 
 bool LineReader::Next(const char** begin, const char** end) {
@@ -64,7 +66,15 @@ bool ParseRealToken(const char* b, const char* e, T* out) {
 
 }  // namespace
 
-bool ParseFloatToken(const char* b, const char* e, float* out) { return ParseRealToken(b, e, out); }
+bool ParseFloatToken(const char* b, const char* e, float* out) {
+  const char* q = b < e && *b == '+' ? b + 1 : b;
+  float v;
+  if (ParseDecimalFloat(q, e, &v) == e) {  // the common case, as from_chars (decimal_float.h)
+    *out = v;
+    return true;
+  }
+  return ParseRealToken(b, e, out);
+}
 bool ParseDoubleToken(const char* b, const char* e, double* out) {
   return ParseRealToken(b, e, out);
 }
