@@ -4,7 +4,8 @@ frame, against p25dec's decode of the same file, and headless frames per second 
 
 For each scene: the MP4 is made once with p25enc (default settings) under BUILD/bench-data/.
 "decode" is the median wall time of `p25dec -i X.mp4 --md5 -q` (decode plus the canonical MD5,
-no file written); "first frame" the median wall time of `p25play X.mp4 --output F.png -q`
+no file written), "rebuild" that of `p25info X.mp4` (the rebuild from the streams and a summary,
+no dump); "first frame" the median wall time of `p25play X.mp4 --output F.png -q`
 (process start, decode, flattening, EGL context, upload, one frame, PNG). "fps" comes from the
 render times p25play prints for frames 2..N of `--frames 0:N` (draw + glReadPixels, no PNG
 encode), as 1000 / median ms. Prints a Markdown table; --json writes the raw rows.
@@ -52,7 +53,8 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     tools = os.path.join(args.build, "tools")
-    p25enc, p25dec, p25play = (os.path.join(tools, t) for t in ("p25enc", "p25dec", "p25play"))
+    p25enc, p25dec, p25play, p25info = (os.path.join(tools, t)
+                                        for t in ("p25enc", "p25dec", "p25play", "p25info"))
     if not os.path.exists(p25play):
         sys.exit("p25play not built (player/ needs GL, EGL, GLFW, GLM): " + p25play)
     data = os.path.join(args.build, "bench-data")
@@ -75,6 +77,10 @@ def main():
             subprocess.run([p25enc, "-q", "-i", src, "-o", mp4], check=True)
         png = os.path.join(tmp, stem + ".png")
         dec = [wall([p25dec, "-q", "-i", mp4, "--md5"])[0] for _ in range(args.repeats)]
+        # The rebuild alone: p25info reads the file and rebuilds the scene from its streams (and
+        # prints a summary); p25dec --md5 also makes and hashes the canonical dump, which for
+        # igea_loop2 is most of its time.
+        rebuild = [wall([p25info, mp4])[0] for _ in range(args.repeats)]
         first = [wall([p25play, mp4, "--output", png, "-q"])[0] for _ in range(args.repeats)]
         _, out = wall([p25play, mp4, "--output", png, "--frames", "0:%d" % args.frames])
         render = [float(m) for m in re.findall(r"render ([0-9.]+) ms", out)]
@@ -85,22 +91,25 @@ def main():
             "triangles": int(tris.group(1)) if tris else 0,
             "mp4_bytes": os.path.getsize(mp4),
             "decode_s": statistics.median(dec),
+            "rebuild_s": statistics.median(rebuild),
             "first_frame_s": statistics.median(first),
             "frame_ms": statistics.median(steady),
             "first_render_ms": render[0] if render else 0,
         }
         row["ratio"] = row["first_frame_s"] / row["decode_s"]
+        row["ratio_rebuild"] = row["first_frame_s"] / row["rebuild_s"]
         row["fps"] = 1000.0 / row["frame_ms"] if row["frame_ms"] > 0 else 0
         rows.append(row)
         print("%s: done" % name, file=sys.stderr)
     shutil.rmtree(tmp, ignore_errors=True)
-    print("| scene | triangles | MP4 bytes | p25dec decode s | p25play first frame s | ratio | "
+    print("| scene | triangles | MP4 bytes | p25dec --md5 s | p25info rebuild s | "
+          "p25play first frame s | ratio to p25dec | ratio to rebuild | "
           "headless ms/frame (640x480) | fps |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print("| %s | %d | %d | %.3f | %.3f | %.2f | %.1f | %.1f |" % (
-            r["scene"], r["triangles"], r["mp4_bytes"], r["decode_s"], r["first_frame_s"],
-            r["ratio"], r["frame_ms"], r["fps"]))
+        print("| %s | %d | %d | %.3f | %.3f | %.3f | %.2f | %.2f | %.1f | %.1f |" % (
+            r["scene"], r["triangles"], r["mp4_bytes"], r["decode_s"], r["rebuild_s"],
+            r["first_frame_s"], r["ratio"], r["ratio_rebuild"], r["frame_ms"], r["fps"]))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
