@@ -40,7 +40,6 @@ inline const char* ParseDecimalFloat(const char* p, const char* end, float* out)
     ++s;
   }
   const bool int_part = s != d0;
-  bool frac_part = false;
   if (s < end && *s == '.') {
     ++s;
     const char* f0 = s;
@@ -50,9 +49,8 @@ inline const char* ParseDecimalFloat(const char* p, const char* end, float* out)
       ++s;
     }
     frac = static_cast<int>(s - f0);
-    frac_part = frac > 0;
   }
-  if (!int_part && !frac_part) return nullptr;  // "", "-", ".", "inf", "nan"...
+  if (!int_part && frac == 0) return nullptr;   // "", "-", ".", "inf", "nan"...
   if (digits > 19) return nullptr;              // m may have wrapped
   int e10 = -frac;
   if (s < end && (*s == 'e' || *s == 'E')) {
