@@ -21,6 +21,7 @@
 #include "parsers/scene_io.h"
 #include "part25/motion_streams.h"
 #include "part25/scene_codec.h"
+#include "tests/testing/part25_files.h"
 #include "tests/testing/shared_data.h"
 #include "tools/p25dec_lib.h"
 #include "tools/p25diff_lib.h"
@@ -368,6 +369,32 @@ TEST(Part25Motion, ToolsEncodeAvatarAndMotionAndExportBvh) {
 
 // Every corpus scene with joint animations (COLLADA and glTF, their descriptions COLLADA) goes
 // through a BBA stream, and its clip comes back: joint positions within the BBA tolerance.
+// The joint animation of a decoded scene, sampled at `frame_time`, moves the joints as `src`
+// does at each of the first `frames` frames, within the BBA tolerance (2 % over for sampling).
+void ExpectSceneFollows(const Motion& src, const scene::Scene& back, double frame_time,
+                        size_t frames) {
+  const double tol = bba::DefaultTolerance(src) * 1.02;
+  bba::SceneMotionOptions o;
+  o.frame_time = frame_time;
+  auto sampled = bba::MotionFromScene(back, o);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  ASSERT_EQ(sampled->skeleton.size(), src.skeleton.size());
+  for (size_t f = 0; f < frames; ++f) {
+    const auto a = bba::WorldPositions(src, f), b = bba::WorldPositions(*sampled, f);
+    for (size_t j = 0; j < a.size(); ++j) EXPECT_LE(Distance(a[j], b[j]), tol) << f << " " << j;
+  }
+}
+
+// `path` validates against the X3D 4.0 schema (checked when ../shared and xmllint are here).
+void ExpectValidX3d(const std::string& path) {
+  if (testing::SharedDir().empty() || std::system("xmllint --version > /dev/null 2>&1") != 0)
+    return;
+  const std::string cmd = "xmllint --noout --nonet --schema '" +
+                          testing::SharedPath("corpus/schemas/x3d-4.0.xsd") + "' '" + path +
+                          "' > '" + path + ".xmllint.log' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << "see " << path << ".xmllint.log";
+}
+
 TEST(Part25Motion, EveryCorpusJointAnimationThroughBba) {
   P25_REQUIRE_SHARED();
   namespace fs = std::filesystem;
@@ -466,12 +493,7 @@ TEST(Part25Motion, BvhThroughX3dHAnimComesBack) {
     EXPECT_NE(text.find(tag), std::string::npos) << tag;
   }
   EXPECT_EQ(text.find("<Transform"), std::string::npos);
-  if (!testing::SharedDir().empty() && std::system("xmllint --version > /dev/null 2>&1") == 0) {
-    const std::string cmd = "xmllint --noout --nonet --schema '" +
-                            testing::SharedPath("corpus/schemas/x3d-4.0.xsd") + "' '" + dir +
-                            "/t.x3d' > '" + dir + "/xmllint.log' 2>&1";
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/xmllint.log";
-  }
+  ExpectValidX3d(dir + "/t.x3d");
   ASSERT_EQ(tools::P25DecMain({"-i", dir + "/t.x3d", "-o", dir + "/back.bvh", "-q"}, out, err), 0)
       << err.str();
   auto a = bba::ReadBvhFile(clip, {}), b = bba::ReadBvhFile(dir + "/back.bvh", {});
@@ -513,15 +535,7 @@ TEST(Part25Motion, XmtDescriptionCarriesSbBonesAndSbvcAnimation) {
     EXPECT_EQ(n.kind, scene::NodeKind::kJoint);
     EXPECT_EQ(n.bone_id, static_cast<int>(j));
   }
-  const double tol = bba::DefaultTolerance(*src) * 1.02;
-  bba::SceneMotionOptions o;
-  o.frame_time = m.frame_time;
-  auto sampled = bba::MotionFromScene(*back, o);
-  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
-  for (size_t f = 0; f < m.frame_count; ++f) {
-    const auto a = bba::WorldPositions(*src, f), b = bba::WorldPositions(*sampled, f);
-    for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(a[j], b[j]), tol) << f << " " << j;
-  }
+  ExpectSceneFollows(*src, *back, m.frame_time, m.frame_count);
   // The description as written: SBBone with boneID, SBVCAnimation naming the stream.
   scene::Scene described = s;
   described.animations[0].samplers.clear();
@@ -539,11 +553,7 @@ TEST(Part25Motion, XmtDescriptionCarriesSbBonesAndSbvcAnimation) {
                                         "t.xmt", scene::SourceFormat::kXmt, {}, nullptr);
   };
   auto edit = [&](const std::string& from, const std::string& to) {
-    std::string t = *xml;
-    const size_t at = t.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) t.replace(at, from.size(), to);
-    return t;
+    return testing::ReplacedOnce(*xml, from, to);
   };
   EXPECT_FALSE(read(edit("boneID=\"1\"", "boneID=\"5000\"")).ok());
   EXPECT_FALSE(read(edit("boneID=\"1\"", "boneID=\"x\"")).ok());
@@ -551,17 +561,12 @@ TEST(Part25Motion, XmtDescriptionCarriesSbBonesAndSbvcAnimation) {
   for (const char* to : {"boneID=\"0\"", "boneID=\"7\""}) {
     auto damaged = read(edit("boneID=\"1\"", to));
     ASSERT_TRUE(damaged.ok()) << damaged.status().ToString();
-    mp4::Part25File f2 = *file;
     // Re-encode only the description, keeping the BBA track: the decoder must refuse the map.
     std::string text = edit("boneID=\"1\"", to);
     text.replace(text.find("od:10"), 5, "od:" + std::to_string(BbaTrack(*file)->od_id));
-    ASSERT_EQ(f2.scene.samples.size(), 1u);
-    mp4::SceneConfig sc;
-    sc.schema = mp4::SceneSchema::kXmtA;
-    sc.binarization = mp4::Binarization::kNone;
-    f2.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
-    f2.scene.samples[0].data.assign(text.begin(), text.end());
-    auto r = part25::DecodeScene(f2, {});
+    ASSERT_EQ(file->scene.samples.size(), 1u);
+    auto r =
+        part25::DecodeScene(testing::WithDescription(*file, text, mp4::SceneSchema::kXmtA), {});
     ASSERT_FALSE(r.ok()) << to;
     EXPECT_NE(r.status().message().find("boneID"), std::string::npos) << r.status().ToString();
   }
@@ -598,16 +603,7 @@ TEST(Part25Motion, X3dDescriptionBindsTheClipToHAnimJoints) {
     EXPECT_EQ(n.kind, scene::NodeKind::kJoint);
     EXPECT_EQ(n.name, src->skeleton.joints[j].name);
   }
-  const double tol = bba::DefaultTolerance(*src) * 1.02;
-  bba::SceneMotionOptions o;
-  o.frame_time = m.frame_time;
-  auto sampled = bba::MotionFromScene(*back, o);
-  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
-  ASSERT_EQ(sampled->skeleton.size(), 2u);
-  for (size_t f = 0; f < m.frame_count; ++f) {
-    const auto a = bba::WorldPositions(*src, f), b = bba::WorldPositions(*sampled, f);
-    for (size_t j = 0; j < 2; ++j) EXPECT_LE(Distance(a[j], b[j]), tol) << f << " " << j;
-  }
+  ExpectSceneFollows(*src, *back, m.frame_time, m.frame_count);
   // The description: a TimeSensor naming the stream, no interpolator.
   ASSERT_EQ(file->scene.samples.size(), 1u);
   const std::string od = "od:" + std::to_string(bba_track->od_id);
@@ -625,29 +621,16 @@ TEST(Part25Motion, X3dDescriptionBindsTheClipToHAnimJoints) {
   EXPECT_EQ(xml->find("<MetadataString name=\"p25:stream\" " + value + "/>"),
             xml->find("<MetadataString", sensor))
       << *xml;
-  if (!testing::SharedDir().empty() && std::system("xmllint --version > /dev/null 2>&1") == 0) {
+  {
     const std::string dir = testing::TempDir("part25_motion_x3d_stream");
     ASSERT_TRUE(WriteFileAtomic(dir + "/d.x3d", *xml).ok());
-    const std::string cmd = "xmllint --noout --nonet --schema '" +
-                            testing::SharedPath("corpus/schemas/x3d-4.0.xsd") + "' '" + dir +
-                            "/d.x3d' > '" + dir + "/xmllint.log' 2>&1";
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/xmllint.log";
+    ExpectValidX3d(dir + "/d.x3d");
   }
   auto with = [&](const std::string& text) {
-    mp4::Part25File f2 = *file;
-    mp4::SceneConfig sc;
-    sc.schema = mp4::SceneSchema::kX3d;
-    sc.binarization = mp4::Binarization::kNone;
-    f2.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
-    f2.scene.samples[0].data.assign(text.begin(), text.end());
-    return part25::DecodeScene(f2, {});
+    return part25::DecodeScene(testing::WithDescription(*file, text, mp4::SceneSchema::kX3d), {});
   };
   auto edit = [&](const std::string& from, const std::string& to) {
-    std::string t = *xml;
-    const size_t at = t.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) t.replace(at, from.size(), to);
-    return t;
+    return testing::ReplacedOnce(*xml, from, to);
   };
   ASSERT_TRUE(with(*xml).ok()) << with(*xml).status().ToString();
   // Hostile descriptions: a second or a foreign URL, a ROUTE from the sensor, a joint renamed,

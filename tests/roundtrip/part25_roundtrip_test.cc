@@ -11,10 +11,10 @@
 #include "metrics/mesh_distance.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
-#include "part25/gzip.h"
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
 #include "tests/testing/face_cycles.h"
+#include "tests/testing/part25_files.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25 {
@@ -277,19 +277,12 @@ TEST(Part25RoundTrip, DecoderDecodesEachStreamForOneReference) {
   ss.description = scene::SourceFormat::kX3d;
   auto file = part25::EncodeScene(*in, ss);
   ASSERT_TRUE(file.ok()) << file.status().ToString();
-  ASSERT_EQ(file->scene.samples.size(), 1u);
-  const std::vector<uint8_t>& gz = file->scene.samples[0].data;
-  auto xml_bytes = part25::GzipDecompress(gz.data(), gz.size(), 1 << 24);
-  ASSERT_TRUE(xml_bytes.ok());
-  const std::string xml(xml_bytes->begin(), xml_bytes->end());
+  auto stored = testing::StoredDescription(*file);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  const std::string& xml = *stored;
   auto with = [&](const std::string& text, const DecodeLimits& limits) {
-    mp4::Part25File f = *file;
-    mp4::SceneConfig sc;
-    sc.schema = mp4::SceneSchema::kX3d;
-    sc.binarization = mp4::Binarization::kNone;
-    f.scene.decoder_specific_info = mp4::EncodeSceneConfig(sc);
-    f.scene.samples[0].data.assign(text.begin(), text.end());
-    return part25::DecodeScene(f, limits);
+    return part25::DecodeScene(testing::WithDescription(*file, text, mp4::SceneSchema::kX3d),
+                               limits);
   };
   ASSERT_TRUE(with(xml, {}).ok());
   const size_t a = xml.find("<Shape"), b = xml.find("</Shape>");

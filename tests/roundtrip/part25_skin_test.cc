@@ -15,10 +15,10 @@
 #include "bba/motion.h"
 #include "mp4/part25_file.h"
 #include "parsers/scene_io.h"
-#include "part25/gzip.h"
 #include "part25/motion_streams.h"
 #include "part25/scene_codec.h"
 #include "scene/compare.h"
+#include "tests/testing/part25_files.h"
 #include "tests/testing/shared_data.h"
 #include "tests/testing/skinning.h"
 
@@ -95,10 +95,8 @@ TEST(Part25Skin, EveryCornerKeepsItsInfluences) {
     part25::SceneEncodeSettings ss;
     auto file = part25::EncodeScene(*in, ss);
     ASSERT_TRUE(file.ok()) << file.status().ToString();
-    auto bytes = mp4::WritePart25File(*file);
-    ASSERT_TRUE(bytes.ok());
-    auto back_file = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
-    ASSERT_TRUE(back_file.ok());
+    auto back_file = testing::WrittenAndRead(*file);
+    ASSERT_TRUE(back_file.ok()) << back_file.status().ToString();
     auto out = part25::DecodeScene(*back_file, {});
     ASSERT_TRUE(out.ok()) << out.status().ToString();
     ASSERT_EQ(out->skins.size(), in->skins.size());
@@ -230,10 +228,9 @@ TEST(Part25Skin, InfluencesTravelInTheMeshStream) {
     ASSERT_TRUE(out.ok()) << out.status().ToString();
     ASSERT_EQ(out->skins.size(), 1u);
     skins[streams] = out->skins[0];
-    const std::vector<uint8_t>& stored = back->scene.samples[0].data;
-    auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
-    ASSERT_TRUE(xml.ok());
-    descriptions[streams].assign(xml->begin(), xml->end());
+    auto stored = testing::StoredDescription(*back);
+    ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+    descriptions[streams] = *stored;
   }
   std::printf("stormtrooper: %zu bytes with the influences in the XML, %zu in the stream\n",
               sizes[0], sizes[1]);
@@ -270,14 +267,11 @@ TEST(Part25Skin, XmtDescriptionCarriesAnSbSkinnedModel) {
   auto file = part25::EncodeScene(*in, ss, &rep);
   ASSERT_TRUE(file.ok()) << file.status().ToString();
   for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("skin"), std::string::npos) << w;
-  auto bytes = mp4::WritePart25File(*file);
-  ASSERT_TRUE(bytes.ok());
-  auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
-  ASSERT_TRUE(back.ok());
-  const std::vector<uint8_t>& stored = back->scene.samples[0].data;
-  auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
-  ASSERT_TRUE(xml.ok());
-  const std::string description(xml->begin(), xml->end());
+  auto back = testing::WrittenAndRead(*file);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  auto stored = testing::StoredDescription(*back);
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  const std::string& description = *stored;
   EXPECT_NE(description.find("<SBSkinnedModel DEF=\"Armature_Stormtrooper-skin\""),
             std::string::npos);
   EXPECT_EQ(description.find("skinCoordIndex"), std::string::npos);  // in the stream instead
@@ -374,14 +368,11 @@ TEST(Part25Skin, X3dHAnimSkinComesBackThroughAnX3dDescription) {
     auto file = part25::EncodeScene(*in, ss, &rep);
     ASSERT_TRUE(file.ok()) << file.status().ToString();
     for (const std::string& w : rep.warnings) EXPECT_EQ(w.find("skin"), std::string::npos) << w;
-    auto bytes = mp4::WritePart25File(*file);
-    ASSERT_TRUE(bytes.ok());
-    auto back = mp4::ReadPart25File(bytes->data(), bytes->size(), {});
-    ASSERT_TRUE(back.ok());
-    const std::vector<uint8_t>& stored = back->scene.samples[0].data;
-    auto xml = part25::GzipDecompress(stored.data(), stored.size(), 1 << 26);
-    ASSERT_TRUE(xml.ok());
-    const std::string description(xml->begin(), xml->end());
+    auto back = testing::WrittenAndRead(*file);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    auto stored = testing::StoredDescription(*back);
+    ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+    const std::string& description = *stored;
     const size_t coord = description.find("containerField=\"skinCoord\"");
     ASSERT_NE(coord, std::string::npos) << description;
     EXPECT_EQ(description.find("<MetadataString name=\"p25:stream\"", coord),
