@@ -325,6 +325,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   topt.write_vertex_order = s.keep_vertex_order;
   topt.write_triangle_order = s.keep_triangle_order;
   topt.contexts = s.tfan_contexts && s.flavour == StreamFlavour::kBinary;
+  topt.context_revision = s.tfan_context_revision;
   TfanEncoded conn;
   EncodeTfan(mesh.triangles.data(), nt, nv, s.flavour, topt, &w, &conn);
   VertexTriangles v2t;

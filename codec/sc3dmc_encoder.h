@@ -65,9 +65,13 @@ struct EncodeSettings {
   // input order (each triangle's corners may be rotated; orientation is kept).
   bool keep_triangle_order = false;
   // [p25] TFAN connectivity as one context-coded block (flag bit 2, docs/bitstream.md §1.4.1):
-  // the same symbols with models chosen by the decoder's state, 25-35 % smaller; such streams
+  // the same symbols with models chosen by the decoder's state, 20-30 % smaller; such streams
   // are not decodable by Open3DGC. Binary flavour only (ignored in ASCII streams).
   bool tfan_contexts = false;
+  // Its models: 2 (flag bits 2 and 3, p25's default since session 12: operations and offsets
+  // conditioned on the fan, about 10-15 % smaller on irregular scans) or 1 (bit 2 alone, the
+  // streams p25 wrote before; kept so that tests can make them).
+  int tfan_context_revision = 2;
 };
 
 // Filled on request: how the stream renumbers the input.

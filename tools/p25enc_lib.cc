@@ -64,7 +64,7 @@ const char* kHelp =
     "takes\n"
     "  --keep-order     keep the input vertex and triangle order (costs bits)\n"
     "  --o3dgc          TFAN connectivity as Open3DGC's five sub-streams, which Open3DGC can\n"
-    "                   decode (default: p25's context-coded block, 15-25 % smaller,\n"
+    "                   decode (default: p25's context-coded block, 20-30 % smaller,\n"
     "                   docs/bitstream.md 1.4.1; --keep-order streams are p25-only either way)\n"
     "\n"
     "animation (MPEG-4 Bone-Based Animation, docs/bba.md):\n"

@@ -78,6 +78,8 @@ inline constexpr uint8_t kTfanTriangleOrder = 1 << 1;
 // [p25] Bit 2: the five sub-streams are one context-coded block (docs/bitstream.md §1.4.1,
 // codec/tfan/tfan_contexts.h); binary flavour only. o3dgc has no use for bits 2-7.
 inline constexpr uint8_t kTfanContexts = 1 << 2;
+// [p25] Bit 3, only with bit 2: the block's revision-2 models (docs/bitstream.md §1.4.1).
+inline constexpr uint8_t kTfanContexts2 = 1 << 3;
 
 // digest §3.4.2: alphabet parameters of the TFAN sub-streams (binary flavour).
 inline constexpr uint32_t kTfanNumFansM = 4;

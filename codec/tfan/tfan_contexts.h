@@ -4,6 +4,10 @@
 // (its conquered triangles, its visited list, the fan's index and degree). The symbols, their
 // order and meaning are those of the o3dgc sub-streams; only their models differ.
 //
+// Revision 2 (flag bit 3 with bit 2) also conditions each operation bit on the fan vertex's
+// place (config kind, position in the fan, degree) and codes an offset from whichever end of
+// the numbered-but-unfinished vertices [focus, vertex_count) is nearer.
+//
 // This header is the one definition of the contexts and the symbol binarization, used by the
 // decoder (ContextSymbolReader) and the encoder (ContextSymbolWriter) alike.
 #pragma once
@@ -17,6 +21,7 @@
 #include "codec/entropy/arithmetic_decoder.h"
 #include "codec/entropy/arithmetic_encoder.h"
 #include "codec/entropy/entropy_models.h"
+#include "codec/tfan/tfan_shared.h"
 
 namespace p25::codec {
 
@@ -25,6 +30,20 @@ inline constexpr int32_t kCtxConquered = 8, kCtxVisited = 8;     // numTFANs
 inline constexpr int32_t kCtxDegreeConquered = 12;               // degrees
 inline constexpr int32_t kCtxCfgVisited = 4, kCtxCfgDegree = 6;  // configs
 inline constexpr int32_t kCtxOpVisited = 10;                     // operations, indices
+// Revision 2 operations: config kind (1, 8, 9) x position x degree x visited list.
+inline constexpr int32_t kCtxOp2Position = 4, kCtxOp2Degree = 8, kCtxOp2Visited = 6;
+inline constexpr int32_t kCtxOp2Count =
+    3 * (kCtxOp2Position + 1) * (kCtxOp2Degree - 1) * (kCtxOp2Visited + 1);
+
+// Where the traversal is when it reads an operation bit or an offset.
+struct FanVertexContext {
+  int32_t visited = 0;        // entries in the focus's visited list
+  int32_t config = 0;         // the fan's configuration (1, 8 or 9 when an op is coded)
+  int32_t position = 0;       // index of this vertex in its fan
+  int64_t degree = 0;         // the fan's degree D
+  uint32_t focus = 0;         // the focus vertex
+  uint32_t vertex_count = 0;  // vertices numbered so far: an offset names one in [focus, this)
+};
 
 inline int32_t Cap(int64_t v, int32_t cap) {
   return static_cast<int32_t>(std::min<int64_t>(v, cap));
@@ -32,11 +51,13 @@ inline int32_t Cap(int64_t v, int32_t cap) {
 
 class TfanContextModels {
  public:
-  TfanContextModels()
-      : num_fans_((kCtxConquered + 1) * (kCtxVisited + 1)),
+  // `revision` 1 (flag bit 2 alone) or 2 (bits 2 and 3).
+  explicit TfanContextModels(int revision)
+      : revision_(revision),
+        num_fans_((kCtxConquered + 1) * (kCtxVisited + 1)),
         degrees_(kCtxDegreeConquered + 1),
         configs_((kCtxCfgVisited + 1) * 2 * (kCtxCfgDegree - 1)),
-        ops_(kCtxOpVisited + 1),
+        ops_(revision == 1 ? kCtxOpVisited + 1 : kCtxOp2Count),
         is_visited_(kCtxOpVisited + 1),
         positions_(kCtxOpVisited + 1) {}
 
@@ -57,12 +78,27 @@ class TfanContextModels {
                       Cap(degree, kCtxCfgDegree) - 2;
     return Get(configs_, i, kTfanNumConfigs);
   }
-  AdaptiveBitModel& Op(int32_t visited) { return ops_[Cap(visited, kCtxOpVisited)]; }
+  int revision() const { return revision_; }
+  AdaptiveBitModel& Op(const FanVertexContext& c) {
+    if (revision_ == 1) return ops_[Cap(c.visited, kCtxOpVisited)];
+    const int32_t kind = c.config == kConfigGeneral ? 2 : c.config == kConfigEndsM2M1Any ? 1 : 0;
+    const int32_t i =
+        ((kind * (kCtxOp2Position + 1) + Cap(c.position, kCtxOp2Position)) * (kCtxOp2Degree - 1) +
+         Cap(c.degree, kCtxOp2Degree) - 2) *
+            (kCtxOp2Visited + 1) +
+        Cap(c.visited, kCtxOp2Visited);
+    return ops_[static_cast<size_t>(i)];
+  }
   AdaptiveBitModel& IsVisited(int32_t visited) { return is_visited_[Cap(visited, kCtxOpVisited)]; }
   AdaptiveDataModel& Position(int32_t visited) {
     return Get(positions_, Cap(visited, kCtxOpVisited), kTfanIndicesM + 2);
   }
-  AdaptiveDataModel& Offset() { return Get1(offset_, kTfanOrderM + 2); }
+  // Revision 1: offsets from the focus; revision 2: `from_newest` selects the model of
+  // distances back from the newest vertex.
+  AdaptiveDataModel& Offset(bool from_newest = false) {
+    return Get1(offset_[from_newest ? 1 : 0], kTfanOrderM + 2);
+  }
+  AdaptiveBitModel& FromNewest() { return from_newest_; }
   AdaptiveBitModel& Escape() { return escape_; }
 
  private:
@@ -77,11 +113,12 @@ class TfanContextModels {
     if (!m) m.emplace(n);
     return *m;
   }
+  int revision_;
   std::vector<std::optional<AdaptiveDataModel>> num_fans_, degrees_, configs_;
   std::vector<AdaptiveBitModel> ops_, is_visited_;
   std::vector<std::optional<AdaptiveDataModel>> positions_;
-  std::optional<AdaptiveDataModel> offset_;
-  AdaptiveBitModel escape_;
+  std::optional<AdaptiveDataModel> offset_[2];
+  AdaptiveBitModel from_newest_, escape_;
 };
 
 // Largest value an escape may carry (any valid symbol is far below; corrupt input is refused).
@@ -90,7 +127,8 @@ inline constexpr uint64_t kMaxContextValue = uint64_t{1} << 32;
 // Decoder side: symbols read on demand from the connectivity block.
 class ContextSymbolReader {
  public:
-  ContextSymbolReader(const uint8_t* data, size_t size) : dec_(data, size) {}
+  ContextSymbolReader(const uint8_t* data, size_t size, int revision)
+      : dec_(data, size), m_(revision) {}
 
   bool NumFans(int32_t conquered, int32_t visited, int32_t* out) {
     return Value(m_.NumFans(conquered, visited), kTfanNumFansM, 0, out);
@@ -103,20 +141,28 @@ class ContextSymbolReader {
     *out = static_cast<int32_t>(dec_.DecodeSymbol(m_.Config(visited, fan, degree)));
     return !dec_.overran();
   }
-  bool Op(int32_t visited, int32_t* out) {
-    *out = static_cast<int32_t>(dec_.DecodeBit(m_.Op(visited)));
+  bool Op(const FanVertexContext& c, int32_t* out) {
+    *out = static_cast<int32_t>(dec_.DecodeBit(m_.Op(c)));
     return !dec_.overran();
   }
   // o3dgc index: -(p + 1) for visited-list position p, else the offset from the focus.
-  bool Index(int32_t visited, int32_t* out) {
+  bool Index(const FanVertexContext& c, int32_t* out) {
     int32_t v;
-    if (dec_.DecodeBit(m_.IsVisited(visited))) {
-      if (!Value(m_.Position(visited), kTfanIndicesM, 0, &v)) return false;
+    if (dec_.DecodeBit(m_.IsVisited(c.visited))) {
+      if (!Value(m_.Position(c.visited), kTfanIndicesM, 0, &v)) return false;
       *out = -v - 1;
-    } else {
-      if (!Value(m_.Offset(), kTfanOrderM, 0, &v)) return false;
-      *out = v;
+      return true;
     }
+    const bool from_newest = m_.revision() == 2 && dec_.DecodeBit(m_.FromNewest()) != 0;
+    if (!Value(m_.Offset(from_newest), kTfanOrderM, 0, &v)) return false;
+    if (from_newest) {
+      // v counts back from vertex_count - 1; it must stay at or after the focus.
+      if (c.vertex_count <= c.focus || static_cast<uint32_t>(v) >= c.vertex_count - c.focus) {
+        return false;
+      }
+      v = static_cast<int32_t>(c.vertex_count - 1 - static_cast<uint32_t>(v) - c.focus);
+    }
+    *out = v;
     return true;
   }
   bool overran() const { return dec_.overran(); }
@@ -151,18 +197,28 @@ class ContextSymbolWriter {
   void Config(int32_t visited, int32_t fan, int32_t /*conquered*/, int64_t degree, int32_t config) {
     enc_.EncodeSymbol(static_cast<uint32_t>(config), m_.Config(visited, fan, degree));
   }
-  void Op(int32_t visited, int32_t op) {
-    enc_.EncodeBit(static_cast<uint32_t>(op), m_.Op(visited));
+  explicit ContextSymbolWriter(int revision) : m_(revision) {}
+  void Op(const FanVertexContext& c, int32_t op) {
+    enc_.EncodeBit(static_cast<uint32_t>(op), m_.Op(c));
   }
-  void Index(int32_t visited, int32_t index) {
+  // `index` as the traversal reads it; offsets (>= 0) name a vertex in [focus, vertex_count).
+  void Index(const FanVertexContext& c, int32_t index) {
     if (index < 0) {
-      enc_.EncodeBit(1, m_.IsVisited(visited));
-      EncodeUIntAcEgc(enc_, m_.Position(visited), m_.Escape(), kTfanIndicesM,
+      enc_.EncodeBit(1, m_.IsVisited(c.visited));
+      EncodeUIntAcEgc(enc_, m_.Position(c.visited), m_.Escape(), kTfanIndicesM,
                       static_cast<uint64_t>(-int64_t{index} - 1));
-    } else {
-      enc_.EncodeBit(0, m_.IsVisited(visited));
-      EncodeUIntAcEgc(enc_, m_.Offset(), m_.Escape(), kTfanOrderM, static_cast<uint64_t>(index));
+      return;
     }
+    enc_.EncodeBit(0, m_.IsVisited(c.visited));
+    uint64_t value = static_cast<uint64_t>(index);
+    bool from_newest = false;
+    if (m_.revision() == 2) {
+      const uint64_t back = uint64_t{c.vertex_count} - 1 - (uint64_t{c.focus} + value);
+      from_newest = back < value;
+      enc_.EncodeBit(from_newest ? 1 : 0, m_.FromNewest());
+      if (from_newest) value = back;
+    }
+    EncodeUIntAcEgc(enc_, m_.Offset(from_newest), m_.Escape(), kTfanOrderM, value);
   }
   std::vector<uint8_t> Finish() { return enc_.Finish(); }
 

@@ -106,8 +106,11 @@ Status ReadTfanStreams(ByteReader& r, StreamFlavour flavour, uint32_t num_vertic
   }
   uint8_t mask = 0;
   P25_RETURN_IF_ERROR(r.ReadUChar(flavour, "tfan connectivity flags", &mask));
-  if (mask & ~(kTfanVertexOrder | kTfanTriangleOrder | kTfanContexts)) {
+  if (mask & ~(kTfanVertexOrder | kTfanTriangleOrder | kTfanContexts | kTfanContexts2)) {
     return r.Corrupt("tfan connectivity flags", "reserved bits set");
+  }
+  if ((mask & kTfanContexts2) && !(mask & kTfanContexts)) {
+    return r.Corrupt("tfan connectivity flags", "bit 3 (context revision 2) without bit 2");
   }
   if ((mask & kTfanContexts) && flavour == StreamFlavour::kAscii) {
     return UnsupportedError(
@@ -172,7 +175,8 @@ uint32_t WaitForTfanRows(const TfanProgress& progress, uint32_t need) {
 
 Status BuildTfan(TfanCoded& coded, VertexTriangles* v2t, TfanProgress* progress, TfanDecoded* out) {
   if (coded.mask & kTfanContexts) {
-    ContextSource src(coded.context_bytes, coded.context_size);
+    ContextSource src(coded.context_bytes, coded.context_size,
+                      (coded.mask & kTfanContexts2) ? 2 : 1);
     return Traverse(coded, src, v2t, progress, out);
   }
   ArraySource src(coded.streams);

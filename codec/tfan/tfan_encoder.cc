@@ -340,7 +340,7 @@ void TfanEncoder::CompressFans(int32_t focus) {
 // Encoder replay: reads the arrays and codes each symbol with the context the decoder will see.
 class ContextRecorder {
  public:
-  explicit ContextRecorder(const TfanStreams& s) : in_(s) {}
+  ContextRecorder(const TfanStreams& s, int revision) : in_(s), out_(revision) {}
   bool NumFans(int32_t c, int32_t vis, int32_t* v) {
     if (!in_.NumFans(c, vis, v)) return false;
     out_.NumFans(c, vis, *v);
@@ -358,14 +358,16 @@ class ContextRecorder {
     out_.Config(vis, f, c, d, *v);
     return true;
   }
-  bool Op(int32_t vis, int32_t* v) {
-    if (!in_.Op(vis, v)) return false;
-    out_.Op(vis, *v & 1);
+  bool Op(const FanVertexContext& c, int32_t* v) {
+    if (!in_.Op(c, v)) return false;
+    out_.Op(c, *v & 1);
     return true;
   }
-  bool Index(int32_t vis, int32_t* v) {
-    if (!in_.Index(vis, v)) return false;
-    out_.Index(vis, *v);
+  bool Index(const FanVertexContext& c, int32_t* v) {
+    if (!in_.Index(c, v)) return false;
+    // An offset beyond the numbered vertices is not a stream the encoder makes.
+    if (*v >= 0 && uint64_t{c.focus} + static_cast<uint64_t>(*v) >= c.vertex_count) return false;
+    out_.Index(c, *v);
     return true;
   }
   Status Fail(const char* name, uint32_t focus) const { return in_.Fail(name, focus); }
@@ -379,12 +381,13 @@ class ContextRecorder {
 // Replays the decoder's traversal over the o3dgc sub-streams and codes every symbol with the
 // context the decoder will have: the payload of the context-coded block (flag bit 2).
 Status CodeTfanWithContexts(const TfanStreams& streams, uint32_t num_vertices,
-                            uint32_t num_triangles, uint32_t max_v2t, std::vector<uint8_t>* bytes) {
+                            uint32_t num_triangles, uint32_t max_v2t, int revision,
+                            std::vector<uint8_t>* bytes) {
   TfanCoded coded;
   coded.max_v2t = max_v2t;
   coded.num_vertices = num_vertices;
   coded.num_triangles = num_triangles;
-  ContextRecorder rec(streams);
+  ContextRecorder rec(streams, revision);
   TfanDecoded replay;
   P25_RETURN_IF_ERROR(tfan_detail::Traverse(coded, rec, nullptr, nullptr, &replay));
   *bytes = rec.Finish();
@@ -424,8 +427,11 @@ void EncodeTfan(const int32_t* tris, uint32_t num_triangles, uint32_t num_vertic
   // The replay cannot fail on the encoder's own sub-streams; if it ever did, the o3dgc blocks
   // (always valid) are written instead.
   if (options.contexts && flavour == StreamFlavour::kBinary &&
-      CodeTfanWithContexts(s, num_vertices, num_triangles, max_v2t, &context_bytes).ok()) {
+      CodeTfanWithContexts(s, num_vertices, num_triangles, max_v2t,
+                           options.context_revision == 1 ? 1 : 2, &context_bytes)
+          .ok()) {
     mask |= kTfanContexts;
+    if (options.context_revision != 1) mask |= kTfanContexts2;
   }
   w->WriteUChar(flavour, mask);
   w->WriteUInt32(flavour, max_v2t);

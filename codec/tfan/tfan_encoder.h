@@ -17,6 +17,7 @@ struct TfanEncodeOptions {
   bool write_vertex_order = false;    // p25 vertex-order sub-stream (flag bit 0)
   bool write_triangle_order = false;  // o3dgc triangle-order sub-stream (flag bit 1): input order
   bool contexts = false;  // [p25] one context-coded block for the five sub-streams (bit 2; binary)
+  int context_revision = 2;  // its models: 2 (bits 2 and 3) or 1 (bit 2 alone, before session 12)
 };
 
 struct TfanEncoded {

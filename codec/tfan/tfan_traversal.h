@@ -161,14 +161,21 @@ Status Traverse(const TfanCoded& coded, Source& src, VertexTriangles* v2t, TfanP
       };
       // One vertex whose op is read from the stream (configs 1, 8, 9).
       auto add_coded = [&]() -> Status {
+        FanVertexContext at;
+        at.visited = num_visited;
+        at.config = config;
+        at.position = static_cast<int32_t>(fan.size());
+        at.degree = degree;
+        at.focus = focus;
+        at.vertex_count = vertex_count;
         int32_t op;
-        if (!src.Op(num_visited, &op)) return src.Fail("operations", focus);
+        if (!src.Op(at, &op)) return src.Fail("operations", focus);
         if (op == 0) {
           if (!add_new()) return FanError(focus, "more new vertices than nCoord");
           return Status::Ok();
         }
         int32_t index;
-        if (!src.Index(num_visited, &index)) return src.Fail("indices", focus);
+        if (!src.Index(at, &index)) return src.Fail("indices", focus);
         if (index < 0) {
           if (!add_visited(-static_cast<int64_t>(index) - 1 > INT32_MAX
                                ? -1
@@ -287,8 +294,8 @@ class ArraySource {
   bool NumFans(int32_t, int32_t, int32_t* v) { return num_fans_.Next(v); }
   bool Degree(int32_t, int32_t, int32_t* v) { return degrees_.Next(v); }
   bool Config(int32_t, int32_t, int32_t, int64_t, int32_t* v) { return configs_.Next(v); }
-  bool Op(int32_t, int32_t* v) { return ops_.Next(v); }
-  bool Index(int32_t, int32_t* v) { return indices_.Next(v); }
+  bool Op(const FanVertexContext&, int32_t* v) { return ops_.Next(v); }
+  bool Index(const FanVertexContext&, int32_t* v) { return indices_.Next(v); }
   Status Fail(const char* name, uint32_t focus) const {
     return CorruptDataError(std::string("sc3dmc: tfan ") + name +
                             " sub-stream exhausted at focus vertex " + std::to_string(focus));
@@ -298,7 +305,7 @@ class ArraySource {
   Cursor num_fans_, degrees_, configs_, ops_, indices_;
 };
 
-// [p25] The context-coded block (connectivity flag bit 2).
+// [p25] The context-coded block (connectivity flag bit 2; revision 2 with bit 3).
 class ContextSource : public ContextSymbolReader {
  public:
   using ContextSymbolReader::ContextSymbolReader;

@@ -1,7 +1,7 @@
-// [p25] Context-coded TFAN connectivity (flag bit 2): the same decoded mesh as the o3dgc
-// sub-streams (same triangles in the same order, same vertex renumbering, same attributes), a
-// smaller stream on the corpus scans, and hostile streams (every prefix of the block, byte
-// flips, lying counts) refused cleanly.
+// [p25] Context-coded TFAN connectivity (flag bit 2; revision 2 with bit 3): the same decoded
+// mesh as the o3dgc sub-streams (same triangles in the same order, same vertex renumbering, same
+// attributes) with either revision's models, a smaller stream on the corpus scans, and hostile
+// streams (every prefix of the block, byte flips, lying counts) refused cleanly.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include "codec/sc3dmc_decoder.h"
 #include "codec/sc3dmc_encoder.h"
 #include "codec/sc3dmc_header.h"
+#include "codec/tfan/tfan_contexts.h"
 #include "tests/testing/codec_fixtures.h"
 #include "tests/testing/mesh_fixtures.h"
 #include "tests/testing/shared_data.h"
@@ -26,8 +27,10 @@ struct Coded {
   EncodeInfo info;
 };
 
-Coded Code(const MeshArrays& in, EncodeSettings s, bool contexts) {
-  s.tfan_contexts = contexts;
+// `revision` 0: the o3dgc sub-streams; 1 or 2: the context-coded block with that revision.
+Coded Code(const MeshArrays& in, EncodeSettings s, int revision) {
+  s.tfan_contexts = revision != 0;
+  s.tfan_context_revision = revision;
   Coded c;
   auto bytes = EncodeSc3dmc(in, s, &c.info);
   EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
@@ -62,20 +65,25 @@ TEST(TfanContexts, HardMeshDecodesExactlyAsTheO3dgcSubStreams) {
     EncodeSettings s;
     s.keep_vertex_order = keep_order;
     s.keep_triangle_order = keep_order;
-    Coded plain = Code(in, s, false), ctx = Code(in, s, true);
-    ASSERT_FALSE(ctx.bytes.empty());
-    EXPECT_EQ(plain.bytes[FlagsOffset(plain.bytes)] & kTfanContexts, 0);
-    EXPECT_EQ(ctx.bytes[FlagsOffset(ctx.bytes)] & kTfanContexts, kTfanContexts);
-    ExpectSameDecode(plain, ctx);
-    EXPECT_EQ(ctx.decoded.vertex_order, plain.decoded.vertex_order);
+    Coded plain = Code(in, s, 0);
+    EXPECT_EQ(plain.bytes[FlagsOffset(plain.bytes)] & (kTfanContexts | kTfanContexts2), 0);
+    for (int revision : {1, 2}) {
+      SCOPED_TRACE("revision " + std::to_string(revision));
+      Coded ctx = Code(in, s, revision);
+      ASSERT_FALSE(ctx.bytes.empty());
+      EXPECT_EQ(ctx.bytes[FlagsOffset(ctx.bytes)] & (kTfanContexts | kTfanContexts2),
+                revision == 1 ? kTfanContexts : kTfanContexts | kTfanContexts2);
+      ExpectSameDecode(plain, ctx);
+      EXPECT_EQ(ctx.decoded.vertex_order, plain.decoded.vertex_order);
+    }
   }
 }
 
 TEST(TfanContexts, AsciiStreamsKeepTheO3dgcLayout) {
   EncodeSettings s;
   s.flavour = StreamFlavour::kAscii;
-  Coded plain = Code(p25::testing::HardMesh(), s, false);
-  Coded ctx = Code(p25::testing::HardMesh(), s, true);
+  Coded plain = Code(p25::testing::HardMesh(), s, 0);
+  Coded ctx = Code(p25::testing::HardMesh(), s, 2);
   EXPECT_EQ(plain.bytes, ctx.bytes);
 }
 
@@ -83,11 +91,12 @@ TEST(TfanContexts, EmptyAndTinyMeshes) {
   MeshArrays tri;
   tri.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5};  // and one isolated vertex
   tri.triangles = {0, 1, 2};
-  Coded a = Code(tri, EncodeSettings(), false), b = Code(tri, EncodeSettings(), true);
-  ExpectSameDecode(a, b);
+  Coded a = Code(tri, EncodeSettings(), 0);
+  ExpectSameDecode(a, Code(tri, EncodeSettings(), 1));
+  ExpectSameDecode(a, Code(tri, EncodeSettings(), 2));
   MeshArrays points;
   points.positions = {0, 0, 0, 1, 1, 1};
-  Coded c = Code(points, EncodeSettings(), true);
+  Coded c = Code(points, EncodeSettings(), 2);
   EXPECT_EQ(c.decoded.positions.size(), 6u);
   EXPECT_TRUE(c.decoded.triangles.empty());
 }
@@ -101,19 +110,27 @@ TEST(TfanContexts, CorpusScansAreSmallerAndIdentical) {
                                       &in.positions, &in.triangles));
     EncodeSettings s;
     s.position_bits = 8;
-    Coded plain = Code(in, s, false), ctx = Code(in, s, true);
+    Coded plain = Code(in, s, 0), ctx = Code(in, s, 1), ctx2 = Code(in, s, 2);
     ExpectSameDecode(plain, ctx);
+    ExpectSameDecode(plain, ctx2);
     // Measured: bunny 1.73 -> 1.42 bpv of connectivity, nefertiti 3.85 -> 3.06 (whole stream
     // 28,247 -> 26,873 and 59,066 -> 54,104 bytes at 8 bits); asserted with a margin.
     const double nv = static_cast<double>(in.positions.size() / 3);
     const double saved_bpv = (double(plain.bytes.size()) - double(ctx.bytes.size())) * 8 / nv;
     EXPECT_GT(saved_bpv, 0.3) << plain.bytes.size() << " -> " << ctx.bytes.size();
+    // Revision 2, measured in session 12: bunny 26,834 -> 26,622, nefertiti 54,056 -> 51,616
+    // (its many offsets to the newest vertices: 0.39 bpv).
+    const double saved2_bpv = (double(ctx.bytes.size()) - double(ctx2.bytes.size())) * 8 / nv;
+    EXPECT_GT(saved2_bpv, std::string(name) == "nefertiti.ply" ? 0.3 : 0.02)
+        << ctx.bytes.size() << " -> " << ctx2.bytes.size();
   }
 }
 
-TEST(TfanContexts, HostileBlocksFailCleanly) {
+class TfanContextsHostile : public ::testing::TestWithParam<int> {};
+
+TEST_P(TfanContextsHostile, BlocksFailCleanly) {
   const MeshArrays in = p25::testing::HardMesh();
-  Coded ctx = Code(in, EncodeSettings(), true);
+  Coded ctx = Code(in, EncodeSettings(), GetParam());
   ASSERT_FALSE(ctx.bytes.empty());
   const size_t flags = FlagsOffset(ctx.bytes);
   // Every truncation of the stream (the header's stream size is patched to match, so the
@@ -133,10 +150,26 @@ TEST(TfanContexts, HostileBlocksFailCleanly) {
     decoded += d.ok();
   }
   EXPECT_LT(decoded, static_cast<int>(ctx.bytes.size() - flags));
+}
+
+INSTANTIATE_TEST_SUITE_P(Revisions, TfanContextsHostile, ::testing::Values(1, 2));
+
+TEST(TfanContexts, FlagMisuseIsRefused) {
+  const MeshArrays in = p25::testing::HardMesh();
+  // Bit 3 (revision 2) without bit 2 is corrupt: it has no block to describe.
+  Coded plain = Code(in, EncodeSettings(), 0);
+  const size_t pf = FlagsOffset(plain.bytes);
+  std::vector<uint8_t> p = plain.bytes;
+  p[pf] = static_cast<uint8_t>(p[pf] | kTfanContexts2);
+  auto dp = DecodeSc3dmc(p.data(), p.size(), DecodeLimits());
+  ASSERT_FALSE(dp.ok());
+  EXPECT_EQ(dp.status().code(), StatusCode::kCorruptData) << dp.status().ToString();
+  EXPECT_NE(dp.status().message().find("without bit 2"), std::string::npos)
+      << dp.status().ToString();
   // The context bit in an ASCII stream is refused as unsupported.
   EncodeSettings ascii;
   ascii.flavour = StreamFlavour::kAscii;
-  Coded a = Code(in, ascii, false);
+  Coded a = Code(in, ascii, 0);
   const size_t af = FlagsOffset(a.bytes);
   std::vector<uint8_t> m = a.bytes;
   m[af] = static_cast<uint8_t>(m[af] | kTfanContexts);
@@ -153,7 +186,7 @@ TEST(TfanContexts, CountsTheBlockCannotCarryAreRefusedBeforeAllocating) {
   tri.triangles = {0, 1, 2};
   EncodeSettings s;
   s.position_prediction = PredictionMode::kNone;
-  Coded c = Code(tri, s, true);
+  Coded c = Code(tri, s, 2);
   ASSERT_FALSE(c.bytes.empty());
   std::vector<uint8_t> m = c.bytes;
   // nCoord is header field 6, at byte 14 (start code, size, mode, crease angle, flags).
@@ -183,9 +216,9 @@ TEST(TfanContexts, ValenceAboveMaxV2TIsRefused) {
     fan.triangles.insert(fan.triangles.end(), {0, 1 + k, 1 + (k + 1) % 8});
   fan.triangles.insert(fan.triangles.end(), {1, 9, 2});
   EncodeSettings s;
-  for (bool contexts : {false, true}) {
-    SCOPED_TRACE(contexts ? "context-coded" : "o3dgc sub-streams");
-    Coded c = Code(fan, s, contexts);
+  for (int revision : {0, 1, 2}) {
+    SCOPED_TRACE(revision != 0 ? "context-coded" : "o3dgc sub-streams");
+    Coded c = Code(fan, s, revision);
     ASSERT_FALSE(c.bytes.empty());
     // maxV2T is the UInt32 after the connectivity flags byte.
     const size_t at = FlagsOffset(c.bytes) + 1;
@@ -203,6 +236,34 @@ TEST(TfanContexts, ValenceAboveMaxV2TIsRefused) {
           << d.status().ToString();
     }
   }
+}
+
+TEST(TfanContexts, OffsetsFromTheNewestVertexStayInRange) {
+  // Revision 2 codes an offset as a distance back from the newest numbered vertex when that is
+  // nearer. The decoder maps it back only inside [focus, vertex_count): a distance written for
+  // 100 numbered vertices is refused where only 5 are, and read back where 100 are.
+  FanVertexContext wide;
+  wide.focus = 0;
+  wide.vertex_count = 100;
+  ContextSymbolWriter w(2);
+  w.Index(wide, 90);  // 9 back from vertex 99
+  const std::vector<uint8_t> bytes = w.Finish();
+  int32_t index = -1;
+  ContextSymbolReader ok(bytes.data(), bytes.size(), 2);
+  ASSERT_TRUE(ok.Index(wide, &index));
+  EXPECT_EQ(index, 90);
+  FanVertexContext narrow = wide;
+  narrow.vertex_count = 5;
+  ContextSymbolReader bad(bytes.data(), bytes.size(), 2);
+  EXPECT_FALSE(bad.Index(narrow, &index));
+  // Revision 1 reads the same bytes as a plain offset from the focus: no mapping, no check
+  // beyond the traversal's own.
+  ContextSymbolWriter w1(1);
+  w1.Index(wide, 90);
+  const std::vector<uint8_t> b1 = w1.Finish();
+  ContextSymbolReader r1(b1.data(), b1.size(), 1);
+  ASSERT_TRUE(r1.Index(narrow, &index));
+  EXPECT_EQ(index, 90);
 }
 
 }  // namespace
