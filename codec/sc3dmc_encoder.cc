@@ -154,20 +154,21 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
   if (s.position_bits > kMaxQuantBits || s.normal_bits > kMaxQuantBits) {
     return Invalid("quantization bits above 31");
   }
-  P25_RETURN_IF_ERROR(check_prediction(
-      s.position_prediction, false,
-      {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
-      "position"));
+  P25_RETURN_IF_ERROR(
+      check_prediction(s.position_prediction, false,
+                       {PredictionMode::kNone, PredictionMode::kDifferential,
+                        PredictionMode::kParallelogram, PredictionMode::kParallelogramMean},
+                       "position"));
   P25_RETURN_IF_ERROR(CheckFloats(mesh.positions, s.position_bits, "positions"));
   const bool has_normals = !mesh.normals.empty();
   if (has_normals) {
     if (mesh.normals.size() != mesh.positions.size()) return Invalid("normals are not per vertex");
     P25_RETURN_IF_ERROR(check_binarization(nor_bin, s.normal_prediction, "normal"));
-    P25_RETURN_IF_ERROR(
-        check_prediction(s.normal_prediction, false,
-                         {PredictionMode::kNone, PredictionMode::kDifferential,
-                          PredictionMode::kParallelogram, PredictionMode::kSurfaceNormal},
-                         "normal"));
+    P25_RETURN_IF_ERROR(check_prediction(
+        s.normal_prediction, false,
+        {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram,
+         PredictionMode::kSurfaceNormal, PredictionMode::kParallelogramMean},
+        "normal"));
     const bool surface = s.normal_prediction == PredictionMode::kSurfaceNormal;
     if (surface && s.normal_bits + 1 > kMaxQuantBits) {
       return Invalid("surface-normal prediction needs normal bits <= 30");
@@ -184,10 +185,11 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     const AttributeSettings as =
         a < s.float_attributes.size() ? s.float_attributes[a] : DefaultFor(fa.type, s.mode);
     if (as.quant_bits > kMaxQuantBits) return Invalid(name + " quantization bits above 31");
-    P25_RETURN_IF_ERROR(check_prediction(
-        as.prediction, false,
-        {PredictionMode::kNone, PredictionMode::kDifferential, PredictionMode::kParallelogram},
-        name));
+    P25_RETURN_IF_ERROR(
+        check_prediction(as.prediction, false,
+                         {PredictionMode::kNone, PredictionMode::kDifferential,
+                          PredictionMode::kParallelogram, PredictionMode::kParallelogramMean},
+                         name));
     const Binarization b =
         a < s.float_binarizations.size() ? s.float_binarizations[a] : s.binarization;
     P25_RETURN_IF_ERROR(check_binarization(b, as.prediction, name));
@@ -357,6 +359,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.coord_max;
     in.quant_bits = s.position_bits;
     in.mode = s.position_prediction;
+    in.allow_mean = s.parallelogram_mean;
     in.binarization = pos_bin;
     EncodeAttributeArray(s.flavour, in, v2t, &w, &qpos);
   }
@@ -371,6 +374,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.normal_max;
     in.quant_bits = s.normal_bits;
     in.mode = s.normal_prediction;
+    in.allow_mean = s.parallelogram_mean;
     in.binarization = nor_bin;
     in.quantized_positions = &qpos;
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
@@ -387,6 +391,7 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.max = h.float_attributes[a].max.data();
     in.quant_bits = fset[a].quant_bits;
     in.mode = fset[a].prediction;
+    in.allow_mean = s.parallelogram_mean;
     in.binarization = fbin[a];
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }

@@ -72,6 +72,11 @@ struct EncodeSettings {
   // conditioned on the fan, about 10-15 % smaller on irregular scans) or 1 (bit 2 alone, the
   // streams p25 wrote before; kept so that tests can make them).
   int tfan_context_revision = 2;
+  // [p25] TFAN float arrays with parallelogram prediction (binary streams): the encoder codes
+  // an array with prediction mode 7 (the mean of each vertex's parallelograms, no predictor
+  // index; docs/bitstream.md §1.5) when it estimates that smaller. Such streams are not
+  // decodable by Open3DGC.
+  bool parallelogram_mean = false;
 };
 
 // Filled on request: how the stream renumbers the input.

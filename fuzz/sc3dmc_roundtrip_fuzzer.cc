@@ -45,11 +45,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   s.keep_triangle_order = (cfg & 4) != 0;
   s.range_mode = static_cast<RangeMode>((cfg >> 3) % 3);
   const PredictionMode modes[] = {PredictionMode::kNone, PredictionMode::kDifferential,
-                                  PredictionMode::kParallelogram};
-  s.position_prediction = modes[(cfg >> 5) % 3];
+                                  PredictionMode::kParallelogram,
+                                  PredictionMode::kParallelogramMean};
+  s.position_prediction = modes[(cfg >> 5) % 4];
   const uint8_t bits = in.Byte();
   s.position_bits = bits % 32;
-  s.tfan_contexts = (bits & 32) != 0;  // context-coded connectivity (binary streams)
+  s.tfan_contexts = (bits & 32) != 0;       // context-coded connectivity (binary streams)
+  s.parallelogram_mean = (bits & 64) != 0;  // mode 7 where the encoder estimates it smaller
   const uint32_t nv = 1 + in.Byte() % 64;
   MeshArrays mesh;
   for (uint32_t v = 0; v < nv * 3; ++v) mesh.positions.push_back(static_cast<float>(in.U16()) / 64.0f);

@@ -52,7 +52,9 @@ const char* kHelp =
     "coding:\n"
     "  -m MODE          encoding mode: tfan (default, smallest), sva (input order, fast), qbcr\n"
     "                   (input order, no prediction, fastest)\n"
-    "  -pp MODE         position prediction: parallelogram (default), diff, none; SVA also xor,\n"
+    "  -pp MODE         position prediction: parallelogram (default; in TFAN p25 codes the mean\n"
+    "                   of each vertex's parallelograms instead where that is smaller, unless\n"
+    "                   --o3dgc), mean (TFAN: always that mean), diff, none; SVA also xor,\n"
     "                   adaptive, circular (QBCR: none only)\n"
     "  -pn MODE         normal prediction: normal (surface normal, TFAN default), diff, none,\n"
     "                   xor, adaptive, circular (SVA)\n"
@@ -108,6 +110,7 @@ bool Prediction(const std::string& s, bool allow_normal, codec::PredictionMode* 
       {"adaptive", codec::PredictionMode::kAdaptiveDifferential},
       {"circular", codec::PredictionMode::kCircularDifferential},
       {"parallelogram", codec::PredictionMode::kParallelogram},
+      {"mean", codec::PredictionMode::kParallelogramMean},
       {"normal", codec::PredictionMode::kSurfaceNormal}};
   auto it = kModes.find(s);
   if (it == kModes.end()) return false;
@@ -284,6 +287,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   cs.normal_bits = static_cast<uint32_t>(f.qn);
   cs.keep_vertex_order = cs.keep_triangle_order = f.keep_order;
   cs.tfan_contexts = !f.o3dgc;  // binary TFAN streams only
+  cs.parallelogram_mean = !f.o3dgc;  // [p25] prediction mode 7 where it is smaller
   if (f.range == "extent") {
     cs.range_mode = codec::RangeMode::kLargestExtent;
   } else if (f.range == "diagonal") {
@@ -298,7 +302,8 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   codec::PredictionMode tex_pred =
       qbcr ? codec::PredictionMode::kNone : codec::PredictionMode::kParallelogram;
   if (!f.pp.empty() && !Prediction(f.pp, false, &cs.position_prediction)) {
-    err << "p25enc: -pp " << f.pp << ": use parallelogram, diff, xor, adaptive, circular or none\n";
+    err << "p25enc: -pp " << f.pp
+        << ": use parallelogram, mean, diff, xor, adaptive, circular or none\n";
     return kExitUsage;
   }
   if (!f.pn.empty() && (!Prediction(f.pn, true, &cs.normal_prediction) ||

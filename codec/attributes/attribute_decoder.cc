@@ -137,9 +137,11 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
                             " with a prediction (only unpredicted arrays leave AC/EGC)");
   }
   const bool surface = mode == PredictionMode::kSurfaceNormal;
+  const bool mean = mode == PredictionMode::kParallelogramMean;
   const bool valid_mode = mode == PredictionMode::kNone || mode == PredictionMode::kDifferential ||
                           mode == PredictionMode::kParallelogram ||
-                          (surface && in.kind == ArrayKind::kNormal);
+                          (surface && in.kind == ArrayKind::kNormal) ||
+                          (mean && in.kind != ArrayKind::kInt);
   if (!valid_mode) {
     return UnsupportedError("sc3dmc: prediction mode " + std::to_string(mask & 7) + " at offset " +
                             HexOffset(block_offset) + " for this array");
@@ -278,6 +280,17 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       }
       int64_t* qv = q.data() + size_t{v} * dim;
       int num = 0;
+      int64_t mean_pred[kMaxAttributeDim];
+      // Mode 7: the mean when the vertex has a parallelogram, else mode 5's neighbours.
+      if (mean && ParallelogramMean<kDim>(v, v2t, q.data(), dim, mean_pred) > 0) {
+        for (uint32_t i = 0; i < dim; ++i) {
+          int64_t res;
+          if (!source->Signed(&res)) return fail("bad residual");
+          qv[i] = WrapAdd(res, mean_pred[i]);
+        }
+        if (ac && (v & 255) == 0 && ac->overran()) break;
+        continue;
+      }
       if (predict) num = CollectCandidates<kDim>(v, parallelogram, v2t, q.data(), dim, cands);
       if (num > 1) {
         uint32_t best;

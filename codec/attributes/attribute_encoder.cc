@@ -97,7 +97,62 @@ class ValueSink {
   std::vector<uint8_t> pred_symbols_;
 };
 
+// Static cost in bits of values coded as the (M+2)-symbol model + Exp-Golomb escape would be
+// with ideal static probabilities.
+double StaticCost(const std::vector<uint64_t>& hist, uint64_t escape_bits) {
+  double total = 0, bits = static_cast<double>(escape_bits);
+  for (uint64_t c : hist) total += static_cast<double>(c);
+  for (uint64_t c : hist) {
+    if (c != 0) bits -= static_cast<double>(c) * std::log2(static_cast<double>(c) / total);
+  }
+  return bits;
+}
+
 }  // namespace
+
+bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint32_t dim,
+                             const VertexTriangles& v2t) {
+  const uint32_t m = kDefaultAttributeM;
+  std::vector<uint64_t> hist5(m + 1, 0), hist7(m + 1, 0), index(2, 0);
+  uint64_t escape5 = 0, escape7 = 0;
+  auto add = [&](int64_t res, std::vector<uint64_t>& hist, uint64_t* escape) {
+    const uint64_t r = ZigZagEncode(res);
+    ++hist[r < m ? r : m];
+    if (r >= m) {
+      uint64_t u = r - m + 1, len = 0;
+      while (u > 1) {
+        u >>= 1;
+        ++len;
+      }
+      *escape += 2 * len + 1;
+    }
+  };
+  PredictionCandidate cands[kMaxPredictionCandidates];
+  int64_t mean[kMaxAttributeDim];
+  for (uint32_t v = 1; v < count; ++v) {
+    const int64_t* qv = q.data() + size_t{v} * dim;
+    const int averaged = dim == 3 ? ParallelogramMean<3>(v, v2t, q.data(), dim, mean)
+                                  : ParallelogramMean(v, v2t, q.data(), dim, mean);
+    if (averaged == 0) continue;  // mode 7 falls back to mode 5's neighbours: the same bits
+    const int num = dim == 3 ? CollectCandidates<3>(v, true, v2t, q.data(), dim, cands)
+                             : CollectCandidates(v, true, v2t, q.data(), dim, cands);
+    const int64_t* pred5 = qv - dim;  // one candidate: the previous vertex (as the coder)
+    if (num > 1) {
+      uint64_t l1[2] = {0, 0};
+      for (int p = 0; p < 2; ++p) {
+        for (uint32_t i = 0; i < dim; ++i) l1[p] += ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
+      }
+      const int best = l1[1] < l1[0] ? 1 : 0;
+      ++index[best];
+      pred5 = cands[best].pred;
+    }
+    for (uint32_t i = 0; i < dim; ++i) {
+      add(WrapSub(qv[i], pred5[i]), hist5, &escape5);
+      add(WrapSub(qv[i], mean[i]), hist7, &escape7);
+    }
+  }
+  return StaticCost(hist7, escape7) < StaticCost(hist5, escape5) + StaticCost(index, 0);
+}
 
 // `order` (optional): values row of output row v.
 void QuantizeFloats(const float* values, const int32_t* order, uint32_t count, uint32_t dim,
@@ -192,9 +247,17 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
     QuantizeFloats(in.floats, in.order, n, dim, in.min, in.max, in.quant_bits, &q);
   }
 
-  const bool predict = in.mode != PredictionMode::kNone;
-  const bool parallelogram =
-      in.mode == PredictionMode::kParallelogram && in.kind != ArrayKind::kInt;
+  PredictionMode mode = in.mode;
+  if (mode == PredictionMode::kParallelogram && in.allow_mean && !surface &&
+      flavour == StreamFlavour::kBinary && in.kind != ArrayKind::kInt &&
+      MeanPredictionIsSmaller(q, n, dim, v2t)) {
+    mode = PredictionMode::kParallelogramMean;
+    w->PatchUChar(start + 4, static_cast<uint8_t>(static_cast<uint8_t>(mode) |
+                                                  (static_cast<uint8_t>(bin) << 4)));
+  }
+  const bool predict = mode != PredictionMode::kNone;
+  const bool mean = mode == PredictionMode::kParallelogramMean;
+  const bool parallelogram = mode == PredictionMode::kParallelogram && in.kind != ArrayKind::kInt;
   const uint32_t m = kDefaultAttributeM;
   // o3dgc's running estimate of the cost of each candidate (digest §3.5 step 2).
   std::vector<uint64_t> freq_symbols(m + 1, 0);
@@ -202,8 +265,20 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
   uint64_t num_symbols = m + 1, num_predictors = kMaxPredictionCandidates;
   PredictionCandidate cands[kMaxPredictionCandidates];
   static const FastLog2 fast_log2;
+  int64_t mean_pred[kMaxAttributeDim];
   for (uint32_t v = 0; v < n; ++v) {
     const int64_t* qv = q.data() + size_t{v} * dim;
+    if (mean && (dim == 3 ? ParallelogramMean<3>(v, v2t, q.data(), dim, mean_pred)
+                          : ParallelogramMean(v, v2t, q.data(), dim, mean_pred)) > 0) {
+      for (uint32_t i = 0; i < dim; ++i) {
+        const int64_t res = WrapSub(qv[i], mean_pred[i]);
+        const uint64_t r = ZigZagEncode(res);
+        ++freq_symbols[r < m ? r : m];  // the choice statistics of the vertices without one
+        sink.Signed(res);
+      }
+      num_symbols += dim;
+      continue;
+    }
     int num = 0;
     if (predict) {
       num = dim == 3 ? CollectCandidates<3>(v, parallelogram, v2t, q.data(), dim, cands)

@@ -26,7 +26,17 @@ struct ArrayEncodeInput {
   // Binary flavour: kAcEgc, or (mode kNone only) any run binarization (docs/bitstream.md §1.5).
   Binarization binarization = Binarization::kAcEgc;
   const std::vector<int64_t>* quantized_positions = nullptr;  // mode 6
+  // [p25] Mode 5 float arrays of binary streams: write mode 7 (parallelogram mean) instead when
+  // MeanPredictionIsSmaller says so.
+  bool allow_mean = false;
 };
+
+// [p25] Whether mode 7 codes the quantized array `q` (count x dim, traversal order) in fewer
+// bits than mode 5, estimated by the static entropy of both residual sets (mode 5's choice by
+// the smaller absolute residual, plus its predictor indices) over the vertices that have a
+// parallelogram (the others are coded alike).
+bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint32_t dim,
+                             const VertexTriangles& v2t);
 
 // Quantizes a float array as o3dgc does (digest §3.3), or maps it exactly when bits == 0.
 // `order` (optional): output row v is input row order[v].

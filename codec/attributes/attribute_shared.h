@@ -107,6 +107,71 @@ inline int CollectCandidates(uint32_t v, bool parallelogram, const VertexTriangl
   return n;
 }
 
+// floor((2 sum + n) / 2n): sum / n rounded half up, in wrapping arithmetic (n >= 1).
+inline int64_t RoundedMean(int64_t sum, int n) {
+  const int64_t num = WrapAdd(WrapMul(sum, 2), n), den = int64_t{2} * n;
+  const int64_t quo = num / den;
+  return num % den < 0 ? quo - 1 : quo;
+}
+
+// [p25] Prediction mode 7 (docs/bitstream.md §1.5): the rounded mean, per component, of the
+// distinct parallelograms a + b - c of vertex v, (v, a, b) being a triangle with a, b < v and
+// (a, b, c) one with c < v, c != a, b. With more than kMaxMeanParallelograms distinct ones, the
+// smallest keys (a, b, c) in lexicographic order are kept, so the result depends neither on the
+// row order nor on the corner order. Writes `pred` and returns the count averaged (0: none, and
+// `pred` is untouched).
+inline constexpr int kMaxMeanParallelograms = 8;
+template <uint32_t kDim = 0>
+inline int ParallelogramMean(uint32_t v, const VertexTriangles& v2t, const int64_t* q,
+                             uint32_t dim_any, int64_t* pred) {
+  const uint32_t dim = kDim != 0 ? kDim : dim_any;
+  struct Key {
+    int32_t a, b, c;
+    bool operator<(const Key& o) const {
+      return a != o.a ? a < o.a : (b != o.b ? b < o.b : c < o.c);
+    }
+    bool operator==(const Key& o) const { return a == o.a && b == o.b && c == o.c; }
+  };
+  Key keys[kMaxMeanParallelograms];
+  int n = 0;
+  const int32_t vi = static_cast<int32_t>(v);
+  const int32_t* others = v2t.others.data();
+  const uint32_t* offsets = v2t.offsets.data();
+  const uint32_t end = offsets[v + 1];
+  for (uint32_t u = offsets[v]; u < end; ++u) {
+    const int32_t x = others[2 * u], y = others[2 * u + 1];
+    if (x >= vi || y >= vi) continue;
+    const int32_t a = x < y ? x : y, b = x < y ? y : x;
+    const uint32_t wend = offsets[a + 1];
+    for (uint32_t w = offsets[a]; w < wend; ++w) {
+      const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
+      const int32_t c = p0 == b ? p1 : (p1 == b ? p0 : -1);
+      if (c < 0 || c >= vi || c == a || c == b) continue;
+      const Key k{a, b, c};
+      // Sorted insertion without duplicates, keeping the smallest keys.
+      int at = n;
+      while (at > 0 && k < keys[at - 1]) --at;
+      if (at > 0 && keys[at - 1] == k) continue;
+      if (at == kMaxMeanParallelograms) continue;
+      const int last = n < kMaxMeanParallelograms ? n : kMaxMeanParallelograms - 1;
+      for (int j = last; j > at; --j) keys[j] = keys[j - 1];
+      keys[at] = k;
+      if (n < kMaxMeanParallelograms) ++n;
+    }
+  }
+  if (n == 0) return 0;
+  for (uint32_t i = 0; i < dim; ++i) {
+    int64_t sum = 0;
+    for (int j = 0; j < n; ++j) {
+      const int64_t pa = q[int64_t{keys[j].a} * dim + i], pb = q[int64_t{keys[j].b} * dim + i];
+      const int64_t pc = q[int64_t{keys[j].c} * dim + i];
+      sum = WrapAdd(sum, WrapSub(WrapAdd(pa, pb), pc));
+    }
+    pred[i] = RoundedMean(sum, n);
+  }
+  return n;
+}
+
 // Dequantization step of one component (digest §3.3), float arithmetic as o3dgc.
 inline float DequantStep(float min, float max, uint32_t bits) {
   const float r = max - min;

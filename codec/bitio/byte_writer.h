@@ -78,6 +78,10 @@ class ByteWriter {
     assert(pos + 5 <= bytes_.size());
     for (int i = 0; i < 5; ++i) bytes_[pos + i] = static_cast<uint8_t>((v >> (7 * i)) & 127);
   }
+  void PatchUChar(size_t pos, uint8_t v) {
+    assert(pos < bytes_.size());
+    bytes_[pos] = v;
+  }
   void PatchUInt32(StreamFlavour f, size_t pos, uint32_t v) {
     f == StreamFlavour::kAscii ? PatchUInt32Ascii(pos, v) : PatchUInt32(pos, v);
   }

@@ -34,6 +34,9 @@ enum class PredictionMode : uint8_t {
   kCircularDifferential = 4,  // declared, never implemented publicly: rejected
   kParallelogram = 5,
   kSurfaceNormal = 6,  // o3dgc extension, normals only
+  // [p25] TFAN float arrays: the rounded mean of the vertex's parallelograms, no predictor
+  // index (docs/bitstream.md §1.5); p25's encoder picks it over 5 when its estimate is smaller.
+  kParallelogramMean = 7,
 };
 
 // digest §3.5: binarization code points (bits 4-6 of an array's mode byte).
