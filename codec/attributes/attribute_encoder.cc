@@ -129,7 +129,10 @@ bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint
   };
   PredictionCandidate cands[kMaxPredictionCandidates];
   int64_t mean[kMaxAttributeDim];
-  for (uint32_t v = 1; v < count; ++v) {
+  // At most about 32,768 vertices, evenly spread, are looked at: the estimate's cost stays
+  // bounded (igea_loop2: every 65th vertex) and its choice the same on the corpus scans.
+  const uint32_t stride = count > 65536 ? count / 32768 : 1;
+  for (uint32_t v = 1; v < count; v += stride) {
     const int64_t* qv = q.data() + size_t{v} * dim;
     const int averaged = dim == 3 ? ParallelogramMean<3>(v, v2t, q.data(), dim, mean)
                                   : ParallelogramMean(v, v2t, q.data(), dim, mean);

@@ -34,7 +34,8 @@ struct ArrayEncodeInput {
 // [p25] Whether mode 7 codes the quantized array `q` (count x dim, traversal order) in fewer
 // bits than mode 5, estimated by the static entropy of both residual sets (mode 5's choice by
 // the smaller absolute residual, plus its predictor indices) over the vertices that have a
-// parallelogram (the others are coded alike).
+// parallelogram (the others are coded alike); arrays of more than 65,536 vertices are sampled
+// (about 32,768 of them, evenly spread).
 bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint32_t dim,
                              const VertexTriangles& v2t);
 
