@@ -4,6 +4,7 @@
 // corners), attributes within half a quantization step (bit-exact with 0 bits), ints exact,
 // encoding deterministic. Mirrors `p25enc` with an SVA/QBCR mode on the same mesh.
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -35,7 +36,12 @@ void Fail(const char* what) {
   __builtin_trap();
 }
 
-// Within half a step of the largest-extent range (bits > 0) or bit-exact (bits == 0).
+// Within half a step of the largest-extent range (bits > 0) or bit-exact (bits == 0). The
+// decoded value is a float32 (q * step + min): its own rounding at the values' magnitude comes on
+// top of the half step (session 12: values near 795 with a 0.25 extent at 6 bits, one exactly
+// half way, were 3e-5 over a bound that scaled with the extent only;
+// fuzz/sc3dmc_ordered_roundtrip_seeds/half_step_at_795.bin, test
+// OrderedRegress.HalfStepValuesFarFromZeroAreWithinFloatRounding).
 void CheckClose(const std::vector<float>& got, const std::vector<float>& want, uint32_t dim,
                 uint32_t bits, const char* what) {
   if (got.size() != want.size()) Fail(what);
@@ -43,7 +49,8 @@ void CheckClose(const std::vector<float>& got, const std::vector<float>& want, u
     if (!want.empty() && std::memcmp(got.data(), want.data(), 4 * want.size()) != 0) Fail(what);
     return;
   }
-  float ext = 0;
+  float ext = 0, magnitude = 0;
+  for (float x : want) magnitude = std::max(magnitude, std::fabs(x));
   for (uint32_t d = 0; d < dim; ++d) {
     float lo = INFINITY, hi = -INFINITY;
     for (size_t i = d; i < want.size(); i += dim) {
@@ -52,7 +59,8 @@ void CheckClose(const std::vector<float>& got, const std::vector<float>& want, u
     }
     ext = std::max(ext, hi - lo);
   }
-  const double tol = double{ext} / ((uint64_t{1} << bits) - 1) / 2 * 1.001 + 1e-6 * (ext + 1);
+  const double tol = double{ext} / ((uint64_t{1} << bits) - 1) / 2 * 1.001 + 1e-6 * (ext + 1) +
+                     2.0 * FLT_EPSILON * magnitude;
   for (size_t i = 0; i < want.size(); ++i) {
     if (std::fabs(double{got[i]} - want[i]) > tol) Fail(what);
   }

@@ -3,6 +3,7 @@
 // multisets, positions within half a quantization step, exactness with 0 bits, determinism).
 #include <algorithm>
 #include <array>
+#include <cfloat>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -80,7 +81,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::sort(a.begin(), a.end());
   std::sort(b.begin(), b.end());
   if (a != b) __builtin_trap();
-  float ext = 0;
+  float ext = 0, magnitude = 0;  // (magnitude: the decoded float32's own rounding, as in
+                                 // sc3dmc_ordered_roundtrip_fuzzer.cc)
+  for (float x : mesh.positions) magnitude = std::max(magnitude, std::fabs(x));
   for (int d = 0; d < 3; ++d) {
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t v = 0; v < nv; ++v) {
@@ -90,9 +93,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     ext = std::max(ext, hi - lo);
   }
   const double range = s.range_mode == RangeMode::kBoundingBoxDiagonal ? ext * 1.7321 : ext;
-  const double tol = s.position_bits == 0 ? 0.0
-                                          : range / ((uint64_t{1} << s.position_bits) - 1) / 2 * 1.001 +
-                                                1e-6 * (range + 1);
+  const double tol = s.position_bits == 0
+                         ? 0.0
+                         : range / ((uint64_t{1} << s.position_bits) - 1) / 2 * 1.001 +
+                               1e-6 * (range + 1) + 2.0 * FLT_EPSILON * magnitude;
   for (uint32_t i = 0; i < nv; ++i) {
     for (int d = 0; d < 3; ++d) {
       const double e = std::fabs(double{out->positions[3 * i + d]} -

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -440,6 +441,37 @@ TEST(OrderedModesTest, EmptyMeshesAndPointClouds) {
       EXPECT_EQ(d->num_vertices(), 3u);
       EXPECT_TRUE(d->triangles.empty());
     }
+  }
+}
+
+// Fuzz finding, session 12 (sc3dmc_ordered_roundtrip_fuzzer, kept as
+// fuzz/sc3dmc_ordered_roundtrip_seeds/half_step_at_795.bin): values near 795 with a 0.25 extent
+// at 6 bits, one exactly half way between two grid points. Its decoded error is the half step
+// plus float32's own rounding at 795 (the decoded value is a float32, q * step + min), which is
+// above a bound that scales with the extent alone: the codec is right and the fuzzer's check now
+// adds two float32 ulps of the values' magnitude. This pins both halves: the half-way value is
+// rounded to a grid point half a step away, and no more than float rounding beyond it.
+TEST(OrderedRegress, HalfStepValuesFarFromZeroAreWithinFloatRounding) {
+  MeshArrays m;
+  for (int v = 0; v < 7; ++v)
+    m.positions.insert(m.positions.end(), {795.09375f, 795.09375f, 795.09375f});
+  m.positions[1] = 795.34375f;   // the extent: 0.25
+  m.positions[20] = 795.21875f;  // 0.125 above the minimum: 31.5 steps of 0.25 / 63
+  m.triangles = {0, 1, 2, 3, 4, 5, 6, 0, 1};
+  for (EncodingMode mode : {EncodingMode::kSva, EncodingMode::kQbcr, EncodingMode::kTfan}) {
+    EncodeSettings s = DefaultSettingsFor(mode);
+    s.position_bits = 6;
+    auto bytes = EncodeSc3dmc(m, s);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+    auto out = DecodeSc3dmc(bytes->data(), bytes->size(), DecodeLimits());
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    float got = -1;
+    for (uint32_t v = 0; v < out->num_vertices(); ++v) {
+      if (out->positions[3 * v + 2] > 795.1f) got = out->positions[3 * v + 2];
+    }
+    const double half = 0.25 / 63 / 2, err = std::fabs(double{got} - 795.21875);
+    EXPECT_GT(err, half * 0.999) << static_cast<int>(mode);
+    EXPECT_LE(err, half + 2.0 * FLT_EPSILON * 795.34375) << static_cast<int>(mode);
   }
 }
 
