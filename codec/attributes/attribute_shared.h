@@ -29,6 +29,26 @@ inline int64_t WrapMul(int64_t x, int64_t y) {
   return static_cast<int64_t>(static_cast<uint64_t>(x) * static_cast<uint64_t>(y));
 }
 
+// The parallelograms of vertex v through one of its triangles (v, x, y) (a row of v in `v2t`):
+// when x, y < v, calls f(a, b, c) with a < b the two of x, y and c < v, c != a, b the third
+// vertex of each triangle (a, b, c) found in a's rows (digest §3.5 step 1). Shared by mode 5's
+// candidates and mode 7's mean, so both see the same parallelograms.
+template <typename F>
+inline void ForEachRowParallelogram(int32_t vi, int32_t x, int32_t y, const VertexTriangles& v2t,
+                                    F&& f) {
+  if (x >= vi || y >= vi) return;
+  const int32_t* others = v2t.others.data();
+  const uint32_t* offsets = v2t.offsets.data();
+  const int32_t a = x < y ? x : y, b = x < y ? y : x;
+  const uint32_t wend = offsets[a + 1];
+  for (uint32_t w = offsets[a]; w < wend; ++w) {
+    const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
+    const int32_t c = p0 == b ? p1 : (p1 == b ? p0 : -1);
+    if (c < 0 || c >= vi || c == a || c == b) continue;
+    f(a, b, c);
+  }
+}
+
 // Collects the (at most two) candidates of vertex v (digest §3.5 step 1). `q` holds the quantized
 // values of vertices < v (stride dim). `parallelogram` enables parallelogram candidates (float
 // arrays in mode 5); neighbour candidates are always collected. Returns the candidate count.
@@ -75,15 +95,9 @@ inline int CollectCandidates(uint32_t v, bool parallelogram, const VertexTriangl
   const uint32_t end = offsets[v + 1];
   for (uint32_t u = offsets[v]; u < end; ++u) {
     const int32_t x = others[2 * u], y = others[2 * u + 1];
-    if (parallelogram && x < vi && y < vi) {
-      const int32_t a = x < y ? x : y, b = x < y ? y : x;
-      const uint32_t wend = offsets[a + 1];
-      for (uint32_t w = offsets[a]; w < wend; ++w) {
-        const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
-        const int32_t c = p0 == b ? p1 : (p1 == b ? p0 : -1);
-        if (c < 0 || c >= vi || c == a || c == b) continue;
-        insert(a, b, -c - 1);
-      }
+    if (parallelogram) {
+      ForEachRowParallelogram(vi, x, y, v2t,
+                              [&](int32_t a, int32_t b, int32_t c) { insert(a, b, -c - 1); });
     }
     // A neighbour key (c >= 0) never beats two parallelogram keys (c < 0).
     if (n == static_cast<int>(kMaxPredictionCandidates) && keys[n - 1].c < 0) continue;
@@ -138,26 +152,19 @@ inline int ParallelogramMean(uint32_t v, const VertexTriangles& v2t, const int64
   const int32_t* others = v2t.others.data();
   const uint32_t* offsets = v2t.offsets.data();
   const uint32_t end = offsets[v + 1];
+  // Sorted insertion without duplicates, keeping the smallest keys.
+  auto insert = [&](int32_t a, int32_t b, int32_t c) {
+    const Key k{a, b, c};
+    int at = n;
+    while (at > 0 && k < keys[at - 1]) --at;
+    if ((at > 0 && keys[at - 1] == k) || at == kMaxMeanParallelograms) return;
+    const int last = n < kMaxMeanParallelograms ? n : kMaxMeanParallelograms - 1;
+    for (int j = last; j > at; --j) keys[j] = keys[j - 1];
+    keys[at] = k;
+    if (n < kMaxMeanParallelograms) ++n;
+  };
   for (uint32_t u = offsets[v]; u < end; ++u) {
-    const int32_t x = others[2 * u], y = others[2 * u + 1];
-    if (x >= vi || y >= vi) continue;
-    const int32_t a = x < y ? x : y, b = x < y ? y : x;
-    const uint32_t wend = offsets[a + 1];
-    for (uint32_t w = offsets[a]; w < wend; ++w) {
-      const int32_t p0 = others[2 * w], p1 = others[2 * w + 1];
-      const int32_t c = p0 == b ? p1 : (p1 == b ? p0 : -1);
-      if (c < 0 || c >= vi || c == a || c == b) continue;
-      const Key k{a, b, c};
-      // Sorted insertion without duplicates, keeping the smallest keys.
-      int at = n;
-      while (at > 0 && k < keys[at - 1]) --at;
-      if (at > 0 && keys[at - 1] == k) continue;
-      if (at == kMaxMeanParallelograms) continue;
-      const int last = n < kMaxMeanParallelograms ? n : kMaxMeanParallelograms - 1;
-      for (int j = last; j > at; --j) keys[j] = keys[j - 1];
-      keys[at] = k;
-      if (n < kMaxMeanParallelograms) ++n;
-    }
+    ForEachRowParallelogram(vi, others[2 * u], others[2 * u + 1], v2t, insert);
   }
   if (n == 0) return 0;
   for (uint32_t i = 0; i < dim; ++i) {
