@@ -282,17 +282,17 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       int num = 0;
       int64_t mean_pred[kMaxAttributeDim];
       // Mode 7: the mean when the vertex has a parallelogram, else mode 5's neighbours.
-      if (mean && ParallelogramMean<kDim>(v, v2t, q.data(), dim, mean_pred) > 0) {
+      const bool averaged = mean && ParallelogramMean<kDim>(v, v2t, q.data(), dim, mean_pred) > 0;
+      if (predict && !averaged) {
+        num = CollectCandidates<kDim>(v, parallelogram, v2t, q.data(), dim, cands);
+      }
+      if (averaged) {
         for (uint32_t i = 0; i < dim; ++i) {
           int64_t res;
           if (!source->Signed(&res)) return fail("bad residual");
           qv[i] = WrapAdd(res, mean_pred[i]);
         }
-        if (ac && (v & 255) == 0 && ac->overran()) break;
-        continue;
-      }
-      if (predict) num = CollectCandidates<kDim>(v, parallelogram, v2t, q.data(), dim, cands);
-      if (num > 1) {
+      } else if (num > 1) {
         uint32_t best;
         if (!source->PredictorIndex(&best)) return fail("truncated predictor index");
         if (best >= static_cast<uint32_t>(num)) return fail("predictor index out of range");
