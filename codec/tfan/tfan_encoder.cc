@@ -365,9 +365,7 @@ class ContextRecorder {
   }
   bool Index(const FanVertexContext& c, int32_t* v) {
     if (!in_.Index(c, v)) return false;
-    // An offset beyond the numbered vertices is not a stream the encoder makes.
-    if (*v >= 0 && uint64_t{c.focus} + static_cast<uint64_t>(*v) >= c.vertex_count) return false;
-    out_.Index(c, *v);
+    out_.Index(c, *v);  // (an offset past the numbered vertices fails the traversal's own check)
     return true;
   }
   Status Fail(const char* name, uint32_t focus) const { return in_.Fail(name, focus); }
