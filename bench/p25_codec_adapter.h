@@ -24,7 +24,8 @@ class P25Codec {
   // SVA BPC with parallelogram positions and differential normals, QBCR FL without prediction).
   p25::codec::EncodingMode mode = p25::codec::EncodingMode::kTfan;
   // p25enc's default TFAN stream: connectivity as one context-coded block (docs/bitstream.md
-  // §1.4.1) and parallelogram-mean prediction where it is smaller (§1.5); else Open3DGC's.
+  // §1.4.1), parallelogram-mean prediction and smoothed surface normals where they are smaller
+  // (§1.5); else Open3DGC's.
   bool tfan_contexts = false;
 
   std::vector<uint8_t> Encode(int position_bits, int normal_bits) {
@@ -33,6 +34,7 @@ class P25Codec {
     s.normal_bits = static_cast<uint32_t>(normal_bits);
     s.tfan_contexts = tfan_contexts;
     s.parallelogram_mean = tfan_contexts;
+    s.smoothed_normals = tfan_contexts;
     auto r = p25::codec::EncodeSc3dmc(mesh_, s);
     if (!r.ok()) return {};
     return std::move(r).value();

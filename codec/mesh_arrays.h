@@ -20,6 +20,8 @@ struct ArrayCoding {
   uint32_t quant_bits = 0;  // 1..31; 0 = float32 kept exactly (p25 extension)
   PredictionMode prediction = PredictionMode::kNone;
   Binarization binarization = Binarization::kAcEgc;
+  // [p25] Normals in mode 6: the smoothed surface normal's weight (1..127), 0 for o3dgc's.
+  uint32_t smoothed_normal_weight = 0;
   std::vector<float> min;  // per component, as in the header
   std::vector<float> max;
 };

@@ -21,6 +21,7 @@ ArrayCoding MakeCoding(uint32_t bits, const ArrayDecodeOutput& out, const float*
   ArrayCoding c;
   c.quant_bits = bits;
   c.prediction = out.prediction;
+  c.smoothed_normal_weight = out.smoothed_normal_weight;
   c.binarization = out.binarization;
   if (min != nullptr) {
     c.min.assign(min, min + dim);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "codec/attributes/attribute_encoder.h"
+#include "codec/attributes/attribute_shared.h"
 #include "codec/attributes/ordered_attribute_encoder.h"
 #include "codec/attributes/ordered_attribute_shared.h"
 #include "codec/binarization/binarization_shared.h"
@@ -170,6 +171,9 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
          PredictionMode::kSurfaceNormal, PredictionMode::kParallelogramMean},
         "normal"));
     const bool surface = s.normal_prediction == PredictionMode::kSurfaceNormal;
+    if (s.smoothed_normal_weight < 0 || s.smoothed_normal_weight > kMaxSmoothedNormalWeight) {
+      return Invalid("smoothed-normal weight must be 0 (chosen) or 1..127");
+    }
     if (surface && s.normal_bits + 1 > kMaxQuantBits) {
       return Invalid("surface-normal prediction needs normal bits <= 30");
     }
@@ -377,6 +381,8 @@ StatusOr<std::vector<uint8_t>> EncodeSc3dmc(const MeshArrays& mesh, const Encode
     in.allow_mean = s.parallelogram_mean;
     in.binarization = nor_bin;
     in.quantized_positions = &qpos;
+    in.allow_smoothed_normals = s.smoothed_normals;
+    in.smoothed_normal_weight = static_cast<uint8_t>(s.smoothed_normal_weight);
     EncodeAttributeArray(s.flavour, in, v2t, &w, nullptr);
   }
   for (size_t a = 0; a < mesh.float_attributes.size(); ++a) {

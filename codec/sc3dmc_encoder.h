@@ -77,6 +77,13 @@ struct EncodeSettings {
   // index; docs/bitstream.md §1.5) when it estimates that smaller. Such streams are not
   // decodable by Open3DGC.
   bool parallelogram_mean = false;
+  // [p25] TFAN normals with surface-normal prediction: the encoder may write the smoothed
+  // surface normal (mode 6 with mode-byte bit 3 and a weight byte; docs/bitstream.md §1.5) when
+  // its estimate says smaller: at coarse position bits the normal of the quantized surface is
+  // noisy. Such streams are not decodable by Open3DGC. smoothed_normal_weight (1..127) forces
+  // the smoothed prediction with that weight (tests, conformance streams).
+  bool smoothed_normals = false;
+  int smoothed_normal_weight = 0;
 };
 
 // Filled on request: how the stream renumbers the input.

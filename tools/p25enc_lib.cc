@@ -56,8 +56,9 @@ const char* kHelp =
     "                   of each vertex's parallelograms instead where that is smaller, unless\n"
     "                   --o3dgc), mean (TFAN: always that mean), diff, none; SVA also xor,\n"
     "                   adaptive, circular (QBCR: none only)\n"
-    "  -pn MODE         normal prediction: normal (surface normal, TFAN default), diff, none,\n"
-    "                   xor, adaptive, circular (SVA)\n"
+    "  -pn MODE         normal prediction: normal (surface normal, TFAN default; p25 smooths\n"
+    "                   it where that is smaller, unless --o3dgc), smooth (TFAN: always smoothed,\n"
+    "                   weight 2), diff, none, xor, adaptive, circular (SVA)\n"
     "  -pt MODE         texcoord prediction: parallelogram (default), diff, none, xor, adaptive,\n"
     "                   circular (SVA)\n"
     "  -b MODE          binarization: acegc (arithmetic + Exp-Golomb, TFAN default), fl (fixed\n"
@@ -288,6 +289,7 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
   cs.keep_vertex_order = cs.keep_triangle_order = f.keep_order;
   cs.tfan_contexts = !f.o3dgc;  // binary TFAN streams only
   cs.parallelogram_mean = !f.o3dgc;  // [p25] prediction mode 7 where it is smaller
+  cs.smoothed_normals = !f.o3dgc;    // [p25] smoothed surface normals where smaller
   if (f.range == "extent") {
     cs.range_mode = codec::RangeMode::kLargestExtent;
   } else if (f.range == "diagonal") {
@@ -306,9 +308,13 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
         << ": use parallelogram, mean, diff, xor, adaptive, circular or none\n";
     return kExitUsage;
   }
-  if (!f.pn.empty() && (!Prediction(f.pn, true, &cs.normal_prediction) ||
-                        cs.normal_prediction == codec::PredictionMode::kParallelogram)) {
-    err << "p25enc: -pn " << f.pn << ": use normal, diff, xor, adaptive, circular or none\n";
+  if (f.pn == "smooth") {
+    cs.normal_prediction = codec::PredictionMode::kSurfaceNormal;
+    cs.smoothed_normal_weight = 2;  // [p25] docs/bitstream.md 1.5
+  } else if (!f.pn.empty() && (!Prediction(f.pn, true, &cs.normal_prediction) ||
+                               cs.normal_prediction == codec::PredictionMode::kParallelogram)) {
+    err << "p25enc: -pn " << f.pn
+        << ": use normal, smooth, diff, xor, adaptive, circular or none\n";
     return kExitUsage;
   }
   if (!f.pt.empty() && !Prediction(f.pt, false, &tex_pred)) {
@@ -327,9 +333,11 @@ int P25EncMain(const std::vector<std::string>& args, std::ostream& out, std::ost
       }
     }
   }
-  if (!tfan && f.pn == "normal") {
-    err << "p25enc: -pn normal (surface-normal prediction) is TFAN's; use diff, xor, adaptive, "
-           "circular or none with -m " << f.mode << "\n";
+  if (!tfan && (f.pn == "normal" || f.pn == "smooth")) {
+    err << "p25enc: -pn " << f.pn
+        << " (surface-normal prediction) is TFAN's; use diff, xor, "
+           "adaptive, circular or none with -m "
+        << f.mode << "\n";
     return kExitUsage;
   }
   if (tfan) {

@@ -111,6 +111,16 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
   uint8_t mask = 0;
   P25_RETURN_IF_ERROR(r.ReadUInt32(flavour, "attribute array size", &block_size));
   P25_RETURN_IF_ERROR(r.ReadUChar(flavour, "attribute array mode", &mask));
+  // [p25] Bit 3 with mode 6: the smoothed surface normal, its weight in the next byte (§1.5).
+  const bool smoothed =
+      (mask & 0x0F) == (0x08 | static_cast<uint8_t>(PredictionMode::kSurfaceNormal));
+  uint8_t smooth_weight = 0;
+  if (smoothed) {
+    P25_RETURN_IF_ERROR(r.ReadUChar(flavour, "smoothed-normal weight", &smooth_weight));
+    if (smooth_weight == 0 || smooth_weight > kMaxSmoothedNormalWeight) {
+      return r.Corrupt("smoothed-normal weight", "1..127");
+    }
+  }
   const size_t head = r.position() - block_start;
   if (block_size < head || block_size - head > r.remaining()) {
     return TruncatedError("sc3dmc: attribute array at offset " + HexOffset(block_offset) +
@@ -121,7 +131,9 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
   const auto binarization = static_cast<Binarization>((mask >> 4) & 7);
   const Binarization expected =
       flavour == StreamFlavour::kAscii ? Binarization::kAscii : Binarization::kAcEgc;
-  if ((mask & 0x88) != 0) return r.Corrupt("attribute array mode", "reserved bits set");
+  if ((mask & 0x80) != 0 || ((mask & 0x08) != 0 && !smoothed)) {
+    return r.Corrupt("attribute array mode", "reserved bits set");
+  }
   // [p25] A binary TFAN array without prediction is a plain run of its values in traversal
   // order, so it may use any run binarization (docs/bitstream.md §1.5).
   const bool run = flavour == StreamFlavour::kBinary && binarization != Binarization::kAcEgc &&
@@ -250,7 +262,13 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
     for (uint32_t v = 0; v < n; ++v) {
       if (!src->Orientation(&deltas[v])) return fail("truncated normal orientations");
     }
-    PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(), predicted_ab.data());
+    if (smoothed) {
+      PredictSmoothedSurfaceNormals(n, v2t, in.quantized_positions->data(), smooth_weight,
+                                    face.data(), predicted_ab.data());
+    } else {
+      PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(),
+                            predicted_ab.data());
+    }
     for (uint32_t v = 0; v < n; ++v) {
       const int64_t predicted = face[v];
       const int64_t actual = predicted + deltas[v];
@@ -341,6 +359,7 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       result.ints[i] = static_cast<int32_t>(q[i]);
     }
   } else if (surface) {
+    result.smoothed_normal_weight = smooth_weight;
     // Residuals are quantized with Q+1 bits over [-2, 2] (digest §3.6.3).
     if (in.quant_bits + 1 > kMaxQuantBits) return fail("normal quant bits too large");
     const float step = DequantStep(-2.0f, 2.0f, in.quant_bits + 1);

@@ -34,6 +34,7 @@ struct ArrayDecodeInput {
 struct ArrayDecodeOutput {
   PredictionMode prediction = PredictionMode::kNone;
   Binarization binarization = Binarization::kAcEgc;
+  uint32_t smoothed_normal_weight = 0;  // [p25] mode 6 with bit 3 (§1.5)
   std::vector<float> floats;     // count x dim (float arrays and normals)
   std::vector<int32_t> ints;     // count x dim (int arrays)
   BigBuffer<int64_t> quantized;  // count x coded dim (kept for positions)

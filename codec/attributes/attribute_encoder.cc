@@ -157,6 +157,80 @@ bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint
   return StaticCost(hist7, escape7) < StaticCost(hist5, escape5) + StaticCost(index, 0);
 }
 
+namespace {
+
+// Mode 6's face deltas and in-face residuals quantized with Q + 1 bits over [-2, 2] (digest
+// §3.6.3) against the prediction `face` / `ab`.
+void SurfaceResiduals(const ArrayEncodeInput& in, const int8_t* face, const float* ab,
+                      std::vector<int8_t>* deltas, std::vector<int64_t>* q) {
+  const uint32_t n = in.count;
+  deltas->resize(n);
+  std::vector<float> residual(size_t{n} * 2);
+  for (uint32_t v = 0; v < n; ++v) {
+    const float* nv = in.floats + (in.order != nullptr ? size_t(in.order[v]) : size_t{v}) * 3;
+    float x = nv[0], y = nv[1], z = nv[2];
+    const double dx = x, dy = y, dz = z;
+    const float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
+    if (norm != 0.0f) {
+      x /= norm;
+      y /= norm;
+      z /= norm;
+    }
+    float a1, b1;
+    int f1;
+    SphereToCube(x, y, z, &a1, &b1, &f1);
+    (*deltas)[v] = static_cast<int8_t>(f1 - face[v]);
+    float a0 = ab[2 * v], b0 = ab[2 * v + 1];
+    if ((f1 >> 1) != (face[v] >> 1)) a0 = b0 = 0.0f;
+    residual[2 * v] = a1 - a0;
+    residual[2 * v + 1] = b1 - b0;
+  }
+  const float lo[2] = {-2.0f, -2.0f}, hi[2] = {2.0f, 2.0f};
+  QuantizeFloats(residual.data(), nullptr, n, 2, lo, hi, in.quant_bits + 1, q);
+}
+
+// Static-entropy estimate of coding mode 6's deltas and residuals: the residuals as the coder
+// predicts them (the neighbour candidate with the smaller absolute residual, else the previous
+// vertex), sampled to about 32,768 vertices like MeanPredictionIsSmaller.
+double SurfaceCostEstimate(const std::vector<int8_t>& deltas, const std::vector<int64_t>& q,
+                           uint32_t n, const VertexTriangles& v2t) {
+  const uint32_t m = kDefaultAttributeM;
+  std::vector<uint64_t> hist(m + 1, 0), index(2, 0), orient(kSurfaceNormalOrientationSymbols, 0);
+  uint64_t escape = 0;
+  PredictionCandidate cands[kMaxPredictionCandidates];
+  const uint32_t stride = n > 65536 ? n / 32768 : 1;
+  for (uint32_t v = 1; v < n; v += stride) {
+    ++orient[std::min<uint64_t>(ZigZagEncode(deltas[v]), kSurfaceNormalOrientationSymbols - 1)];
+    const int64_t* qv = q.data() + size_t{v} * 2;
+    const int num = CollectCandidates(v, false, v2t, q.data(), 2, cands);
+    const int64_t* pred = qv - 2;
+    if (num > 1) {
+      uint64_t l1[2] = {0, 0};
+      for (int p = 0; p < 2; ++p) {
+        for (uint32_t i = 0; i < 2; ++i) l1[p] += ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
+      }
+      const int best = l1[1] < l1[0] ? 1 : 0;
+      ++index[best];
+      pred = cands[best].pred;
+    }
+    for (uint32_t i = 0; i < 2; ++i) {
+      const uint64_t r = ZigZagEncode(WrapSub(qv[i], pred[i]));
+      ++hist[r < m ? r : m];
+      if (r >= m) {
+        uint64_t u = r - m + 1, len = 0;
+        while (u > 1) {
+          u >>= 1;
+          ++len;
+        }
+        escape += 2 * len + 1;
+      }
+    }
+  }
+  return StaticCost(hist, escape) + StaticCost(index, 0) + StaticCost(orient, 0);
+}
+
+}  // namespace
+
 // `order` (optional): values row of output row v.
 void QuantizeFloats(const float* values, const int32_t* order, uint32_t count, uint32_t dim,
                     const float* min, const float* max, uint32_t bits, std::vector<int64_t>* out) {
@@ -179,9 +253,47 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
   const size_t start = w->size();
   const Binarization bin =
       flavour == StreamFlavour::kAscii ? Binarization::kAscii : in.binarization;
+  const bool surface = in.mode == PredictionMode::kSurfaceNormal;
+  // Mode 6: the prediction (o3dgc's, or [p25] a smoothed one with the weight the estimate
+  // prefers) is chosen before the header, which carries the weight.
+  std::vector<int8_t> face_deltas;
+  std::vector<int64_t> q;
+  uint8_t smooth_weight = 0;
+  if (surface) {
+    const uint32_t n = in.count;
+    std::vector<int8_t> face(n);
+    std::vector<float> ab(size_t{n} * 2);
+    const int64_t* qpos = in.quantized_positions->data();
+    std::vector<uint8_t> weights;
+    if (in.smoothed_normal_weight != 0) {
+      weights = {in.smoothed_normal_weight};
+    } else {
+      PredictSurfaceNormals(n, v2t, qpos, face.data(), ab.data());
+      SurfaceResiduals(in, face.data(), ab.data(), &face_deltas, &q);
+      if (in.allow_smoothed_normals)
+        weights = {kSmoothedNormalWeights, std::end(kSmoothedNormalWeights)};
+    }
+    const bool forced = in.smoothed_normal_weight != 0;
+    double best = forced || weights.empty() ? 0.0 : SurfaceCostEstimate(face_deltas, q, n, v2t);
+    std::vector<int8_t> try_deltas;
+    std::vector<int64_t> try_q;
+    for (uint8_t weight : weights) {
+      PredictSmoothedSurfaceNormals(n, v2t, qpos, weight, face.data(), ab.data());
+      SurfaceResiduals(in, face.data(), ab.data(), &try_deltas, &try_q);
+      const double cost = forced ? 0.0 : SurfaceCostEstimate(try_deltas, try_q, n, v2t);
+      if (forced || cost < best) {
+        best = cost;
+        smooth_weight = weight;
+        face_deltas.swap(try_deltas);
+        q.swap(try_q);
+      }
+    }
+  }
   w->WriteUInt32(flavour, 0);
   w->WriteUChar(flavour, static_cast<uint8_t>(static_cast<uint8_t>(in.mode) |
+                                              (smooth_weight != 0 ? 0x08 : 0) |
                                               (static_cast<uint8_t>(bin) << 4)));
+  if (smooth_weight != 0) w->WriteUChar(flavour, smooth_weight);
   if (bin != Binarization::kAcEgc && bin != Binarization::kAscii) {
     // Unpredicted array as one run in traversal order (EncodeSc3dmc checked mode == none).
     const bool is_int = in.kind == ArrayKind::kInt;
@@ -209,36 +321,10 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
   }
   ValueSink sink(flavour, w);
   const uint32_t n = in.count;
-  const bool surface = in.mode == PredictionMode::kSurfaceNormal;
   uint32_t dim = in.dim;
-  std::vector<int64_t> q;
   if (surface) {
     // digest §3.6.3: face deltas first, then the in-face residuals quantized over [-2, 2].
-    std::vector<int8_t> face(n);
-    std::vector<float> ab(size_t{n} * 2);
-    PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(), ab.data());
-    std::vector<float> residual(size_t{n} * 2);
-    for (uint32_t v = 0; v < n; ++v) {
-      const float* nv = in.floats + (in.order != nullptr ? size_t(in.order[v]) : size_t{v}) * 3;
-      float x = nv[0], y = nv[1], z = nv[2];
-      const double dx = x, dy = y, dz = z;
-      const float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
-      if (norm != 0.0f) {
-        x /= norm;
-        y /= norm;
-        z /= norm;
-      }
-      float a1, b1;
-      int f1;
-      SphereToCube(x, y, z, &a1, &b1, &f1);
-      sink.Orientation(f1 - face[v]);
-      float a0 = ab[2 * v], b0 = ab[2 * v + 1];
-      if ((f1 >> 1) != (face[v] >> 1)) a0 = b0 = 0.0f;
-      residual[2 * v] = a1 - a0;
-      residual[2 * v + 1] = b1 - b0;
-    }
-    const float lo[2] = {-2.0f, -2.0f}, hi[2] = {2.0f, 2.0f};
-    QuantizeFloats(residual.data(), nullptr, n, 2, lo, hi, in.quant_bits + 1, &q);
+    for (uint32_t v = 0; v < n; ++v) sink.Orientation(face_deltas[v]);
     dim = 2;
   } else if (in.kind == ArrayKind::kInt) {
     q.resize(size_t{n} * dim);

@@ -29,6 +29,11 @@ struct ArrayEncodeInput {
   // [p25] Mode 5 float arrays of binary streams: write mode 7 (parallelogram mean) instead when
   // MeanPredictionIsSmaller says so.
   bool allow_mean = false;
+  // [p25] Mode 6 normals: also try the smoothed surface normal with each weight of
+  // kSmoothedNormalWeights and write the one SurfaceCostEstimate says is smallest (o3dgc's
+  // prediction included); smoothed_normal_weight (1..127) forces that weight instead.
+  bool allow_smoothed_normals = false;
+  uint8_t smoothed_normal_weight = 0;
 };
 
 // [p25] Whether mode 7 codes the quantized array `q` (count x dim, traversal order) in fewer

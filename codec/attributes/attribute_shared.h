@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "codec/config/bitstream_ids.h"
 #include "codec/tfan/tfan_decoder.h"
@@ -305,71 +306,133 @@ inline void CubeToSphere(float a, float b, int face, float* x, float* y, float* 
   }
 }
 
+// Sum of the un-normalised face normals (integer cross products over the quantized positions,
+// stride 3) of the triangles incident to vertex v. Integer sums: the result depends on neither
+// the row's nor the triangles' order.
+inline void FaceNormalSum(uint32_t v, const VertexTriangles& v2t, const int64_t* qpos,
+                          int64_t out[3]) {
+  int64_t nx = 0, ny = 0, nz = 0;
+  for (uint32_t u = v2t.offsets[v]; u < v2t.offsets[v + 1]; ++u) {
+    // (v, x, y) is a rotation of the triangle: same cross product.
+    const int64_t* p1 = qpos + 3 * int64_t{v};
+    const int64_t* p2 = qpos + 3 * int64_t{v2t.others.data()[2 * u]};
+    const int64_t* p3 = qpos + 3 * int64_t{v2t.others.data()[2 * u + 1]};
+    const int64_t ux = WrapSub(p2[0], p1[0]), uy = WrapSub(p2[1], p1[1]),
+                  uz = WrapSub(p2[2], p1[2]);
+    const int64_t wx = WrapSub(p3[0], p1[0]), wy = WrapSub(p3[1], p1[1]),
+                  wz = WrapSub(p3[2], p1[2]);
+    nx = WrapAdd(nx, WrapSub(WrapMul(uy, wz), WrapMul(uz, wy)));
+    ny = WrapAdd(ny, WrapSub(WrapMul(uz, wx), WrapMul(ux, wz)));
+    nz = WrapAdd(nz, WrapSub(WrapMul(ux, wy), WrapMul(uy, wx)));
+  }
+  out[0] = nx;
+  out[1] = ny;
+  out[2] = nz;
+}
+
+// Splits an integer vector onto the cube as o3dgc does: the face in *face and the components
+// divided by the vector's length (1 for a zero vector) in ab[0], ab[1].
+inline void SplitVectorOntoCube(const int64_t n[3], int8_t* face, float* ab) {
+  const int64_t nx = n[0], ny = n[1], nz = n[2];
+  const double dx = static_cast<double>(nx), dy = static_cast<double>(ny),
+               dz = static_cast<double>(nz);
+  float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
+  if (norm == 0.0f) norm = 1.0f;
+  // Magnitudes compare as unsigned so INT64_MIN cannot overflow.
+  auto mag = [](int64_t x) {
+    return x < 0 ? ~static_cast<uint64_t>(x) + 1 : static_cast<uint64_t>(x);
+  };
+  const uint64_t ax = mag(nx), ay = mag(ny), az = mag(nz);
+  int64_t a, b;
+  int f;
+  if (az >= ax && az >= ay) {
+    if (nz >= 0) {
+      f = 0;
+      a = nx;
+      b = ny;
+    } else {
+      f = 1;
+      a = WrapSub(0, nx);
+      b = WrapSub(0, ny);
+    }
+  } else if (ay >= ax && ay >= az) {
+    if (ny >= 0) {
+      f = 2;
+      a = nz;
+      b = nx;
+    } else {
+      f = 3;
+      a = WrapSub(0, nz);
+      b = WrapSub(0, nx);
+    }
+  } else {
+    if (nx >= 0) {
+      f = 4;
+      a = ny;
+      b = nz;
+    } else {
+      f = 5;
+      a = WrapSub(0, ny);
+      b = WrapSub(0, nz);
+    }
+  }
+  *face = static_cast<int8_t>(f);
+  ab[0] = static_cast<float>(a) / norm;
+  ab[1] = static_cast<float>(b) / norm;
+}
+
 // Predicted normal of every vertex v < n from the quantized positions (stride 3): sum of the
 // un-normalised face normals of all incident triangles, split onto the cube. Outputs the face in
 // face[v] and the normalised in-face components in ab[2v], ab[2v+1].
 inline void PredictSurfaceNormals(uint32_t n, const VertexTriangles& v2t, const int64_t* qpos,
                                   int8_t* face, float* ab) {
+  int64_t sum[3];
   for (uint32_t v = 0; v < n; ++v) {
-    int64_t nx = 0, ny = 0, nz = 0;
-    for (uint32_t u = v2t.offsets[v]; u < v2t.offsets[v + 1]; ++u) {
-      // (v, x, y) is a rotation of the triangle: same cross product.
-      const int64_t* p1 = qpos + 3 * int64_t{v};
-      const int64_t* p2 = qpos + 3 * int64_t{v2t.others.data()[2 * u]};
-      const int64_t* p3 = qpos + 3 * int64_t{v2t.others.data()[2 * u + 1]};
-      const int64_t ux = WrapSub(p2[0], p1[0]), uy = WrapSub(p2[1], p1[1]),
-                    uz = WrapSub(p2[2], p1[2]);
-      const int64_t wx = WrapSub(p3[0], p1[0]), wy = WrapSub(p3[1], p1[1]),
-                    wz = WrapSub(p3[2], p1[2]);
-      nx = WrapAdd(nx, WrapSub(WrapMul(uy, wz), WrapMul(uz, wy)));
-      ny = WrapAdd(ny, WrapSub(WrapMul(uz, wx), WrapMul(ux, wz)));
-      nz = WrapAdd(nz, WrapSub(WrapMul(ux, wy), WrapMul(uy, wx)));
-    }
-    const double dx = static_cast<double>(nx), dy = static_cast<double>(ny),
-                 dz = static_cast<double>(nz);
-    float norm = static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz));
-    if (norm == 0.0f) norm = 1.0f;
-    // Magnitudes compare as unsigned so INT64_MIN cannot overflow.
-    auto mag = [](int64_t x) {
-      return x < 0 ? ~static_cast<uint64_t>(x) + 1 : static_cast<uint64_t>(x);
-    };
-    const uint64_t ax = mag(nx), ay = mag(ny), az = mag(nz);
-    int64_t a, b;
-    int f;
-    if (az >= ax && az >= ay) {
-      if (nz >= 0) {
-        f = 0;
-        a = nx;
-        b = ny;
-      } else {
-        f = 1;
-        a = WrapSub(0, nx);
-        b = WrapSub(0, ny);
-      }
-    } else if (ay >= ax && ay >= az) {
-      if (ny >= 0) {
-        f = 2;
-        a = nz;
-        b = nx;
-      } else {
-        f = 3;
-        a = WrapSub(0, nz);
-        b = WrapSub(0, nx);
-      }
+    FaceNormalSum(v, v2t, qpos, sum);
+    SplitVectorOntoCube(sum, &face[v], &ab[2 * v]);
+  }
+}
+
+// [p25] Smoothed surface normal (docs/bitstream.md §1.5, mode 6 with mode-byte bit 3): each
+// vertex's face-normal sum as a unit vector in fixed point, U = llround(sum / |sum| * 2^20) per
+// component (0 for a zero sum, computed in IEEE double), then w * U[v] + the sum over v's
+// corners of U[a] + U[b] (a neighbour on two of v's triangles counts twice), split onto the cube
+// like mode 6's sums. Fixed-point sums keep the prediction independent of the row order.
+inline constexpr int kSmoothedNormalUnitBits = 20;
+// The weight byte is 1..127 (7-bit in ASCII streams). The encoder's candidates: w = 2 suits
+// coarse positions (8 bits on the corpus scans), 16-48 medium ones; fine positions keep mode 6.
+inline constexpr uint8_t kMaxSmoothedNormalWeight = 127;
+inline constexpr uint8_t kSmoothedNormalWeights[] = {2, 6, 16, 48};
+inline void PredictSmoothedSurfaceNormals(uint32_t n, const VertexTriangles& v2t,
+                                          const int64_t* qpos, uint32_t weight, int8_t* face,
+                                          float* ab) {
+  std::vector<int32_t> unit(size_t{n} * 3);
+  const double one = static_cast<double>(int64_t{1} << kSmoothedNormalUnitBits);
+  int64_t sum[3];
+  for (uint32_t v = 0; v < n; ++v) {
+    FaceNormalSum(v, v2t, qpos, sum);
+    const double dx = static_cast<double>(sum[0]), dy = static_cast<double>(sum[1]),
+                 dz = static_cast<double>(sum[2]);
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    int32_t* u = &unit[size_t{v} * 3];
+    if (len > 0.0 && std::isfinite(len)) {
+      u[0] = static_cast<int32_t>(std::llround(dx / len * one));
+      u[1] = static_cast<int32_t>(std::llround(dy / len * one));
+      u[2] = static_cast<int32_t>(std::llround(dz / len * one));
     } else {
-      if (nx >= 0) {
-        f = 4;
-        a = ny;
-        b = nz;
-      } else {
-        f = 5;
-        a = WrapSub(0, ny);
-        b = WrapSub(0, nz);
-      }
+      u[0] = u[1] = u[2] = 0;
     }
-    face[v] = static_cast<int8_t>(f);
-    ab[2 * v] = static_cast<float>(a) / norm;
-    ab[2 * v + 1] = static_cast<float>(b) / norm;
+  }
+  const int32_t* others = v2t.others.data();
+  for (uint32_t v = 0; v < n; ++v) {
+    const int32_t* uv = &unit[size_t{v} * 3];
+    int64_t s[3] = {int64_t{weight} * uv[0], int64_t{weight} * uv[1], int64_t{weight} * uv[2]};
+    for (uint32_t c = v2t.offsets[v]; c < v2t.offsets[v + 1]; ++c) {
+      const int32_t* ua = &unit[size_t(others[2 * c]) * 3];
+      const int32_t* ub = &unit[size_t(others[2 * c + 1]) * 3];
+      for (int d = 0; d < 3; ++d) s[d] += int64_t{ua[d]} + ub[d];
+    }
+    SplitVectorOntoCube(s, &face[v], &ab[2 * v]);
   }
 }
 
