@@ -396,8 +396,9 @@ inline void PredictSurfaceNormals(uint32_t n, const VertexTriangles& v2t, const 
 // [p25] Smoothed surface normal (docs/bitstream.md §1.5, mode 6 with mode-byte bit 3): each
 // vertex's face-normal sum as a unit vector in fixed point, U = llround(sum / |sum| * 2^20) per
 // component (0 for a zero sum, computed in IEEE double), then w * U[v] + the sum over v's
-// corners of U[a] + U[b] (a neighbour on two of v's triangles counts twice), split onto the cube
-// like mode 6's sums. Fixed-point sums keep the prediction independent of the row order.
+// corners of U[a] + U[b] (a neighbour on two of v's triangles counts twice; one >= n, in a
+// stream with fewer normals than vertices, adds nothing), split onto the cube like mode 6's
+// sums. Fixed-point sums keep the prediction independent of the row order.
 inline constexpr int kSmoothedNormalUnitBits = 20;
 // The weight byte is 1..127 (7-bit in ASCII streams). The encoder's candidates: w = 2 suits
 // coarse positions (8 bits on the corpus scans), 16-48 medium ones; fine positions keep mode 6.
@@ -428,9 +429,13 @@ inline void PredictSmoothedSurfaceNormals(uint32_t n, const VertexTriangles& v2t
     const int32_t* uv = &unit[size_t{v} * 3];
     int64_t s[3] = {int64_t{weight} * uv[0], int64_t{weight} * uv[1], int64_t{weight} * uv[2]};
     for (uint32_t c = v2t.offsets[v]; c < v2t.offsets[v + 1]; ++c) {
-      const int32_t* ua = &unit[size_t(others[2 * c]) * 3];
-      const int32_t* ub = &unit[size_t(others[2 * c + 1]) * 3];
-      for (int d = 0; d < 3; ++d) s[d] += int64_t{ua[d]} + ub[d];
+      // A stream may have fewer normals than vertices: neighbours without one add nothing.
+      for (int k = 0; k < 2; ++k) {
+        const uint32_t o = static_cast<uint32_t>(others[2 * c + k]);
+        if (o >= n) continue;
+        const int32_t* uo = &unit[size_t{o} * 3];
+        for (int d = 0; d < 3; ++d) s[d] += uo[d];
+      }
     }
     SplitVectorOntoCube(s, &face[v], &ab[2 * v]);
   }
