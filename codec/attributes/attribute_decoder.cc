@@ -263,8 +263,9 @@ Status DecodeAttributeArray(ByteReader& r, StreamFlavour flavour, const ArrayDec
       if (!src->Orientation(&deltas[v])) return fail("truncated normal orientations");
     }
     if (smoothed) {
-      PredictSmoothedSurfaceNormals(n, v2t, in.quantized_positions->data(), smooth_weight,
-                                    face.data(), predicted_ab.data());
+      PredictSmoothedSurfaceNormals(n, v2t,
+                                    SmoothedNormalUnits(n, v2t, in.quantized_positions->data()),
+                                    smooth_weight, face.data(), predicted_ab.data());
     } else {
       PredictSurfaceNormals(n, v2t, in.quantized_positions->data(), face.data(),
                             predicted_ab.data());

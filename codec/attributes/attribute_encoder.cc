@@ -277,8 +277,10 @@ void EncodeAttributeArray(StreamFlavour flavour, const ArrayEncodeInput& in,
     double best = forced || weights.empty() ? 0.0 : SurfaceCostEstimate(face_deltas, q, n, v2t);
     std::vector<int8_t> try_deltas;
     std::vector<int64_t> try_q;
+    const std::vector<int32_t> units =
+        weights.empty() ? std::vector<int32_t>() : SmoothedNormalUnits(n, v2t, qpos);
     for (uint8_t weight : weights) {
-      PredictSmoothedSurfaceNormals(n, v2t, qpos, weight, face.data(), ab.data());
+      PredictSmoothedSurfaceNormals(n, v2t, units, weight, face.data(), ab.data());
       SurfaceResiduals(in, face.data(), ab.data(), &try_deltas, &try_q);
       const double cost = forced ? 0.0 : SurfaceCostEstimate(try_deltas, try_q, n, v2t);
       if (forced || cost < best) {

@@ -404,9 +404,10 @@ inline constexpr int kSmoothedNormalUnitBits = 20;
 // coarse positions (8 bits on the corpus scans), 16-48 medium ones; fine positions keep mode 6.
 inline constexpr uint8_t kMaxSmoothedNormalWeight = 127;
 inline constexpr uint8_t kSmoothedNormalWeights[] = {2, 6, 16, 48};
-inline void PredictSmoothedSurfaceNormals(uint32_t n, const VertexTriangles& v2t,
-                                          const int64_t* qpos, uint32_t weight, int8_t* face,
-                                          float* ab) {
+// The fixed-point unit vectors U of the n vertices (3 per vertex), computed once for every
+// weight the encoder tries.
+inline std::vector<int32_t> SmoothedNormalUnits(uint32_t n, const VertexTriangles& v2t,
+                                                const int64_t* qpos) {
   std::vector<int32_t> unit(size_t{n} * 3);
   const double one = static_cast<double>(int64_t{1} << kSmoothedNormalUnitBits);
   int64_t sum[3];
@@ -424,6 +425,13 @@ inline void PredictSmoothedSurfaceNormals(uint32_t n, const VertexTriangles& v2t
       u[0] = u[1] = u[2] = 0;
     }
   }
+  return unit;
+}
+
+// `unit` from SmoothedNormalUnits over the same n vertices.
+inline void PredictSmoothedSurfaceNormals(uint32_t n, const VertexTriangles& v2t,
+                                          const std::vector<int32_t>& unit, uint32_t weight,
+                                          int8_t* face, float* ab) {
   const int32_t* others = v2t.others.data();
   for (uint32_t v = 0; v < n; ++v) {
     const int32_t* uv = &unit[size_t{v} * 3];

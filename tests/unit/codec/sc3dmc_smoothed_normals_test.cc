@@ -140,8 +140,10 @@ TEST(SmoothedNormals, PredictionDependsNeitherOnRowNorCornerOrder) {
   std::vector<float> aba(2 * n), abb(2 * n), abplain(2 * n);
   PredictSurfaceNormals(n, a, q.data(), fplain.data(), abplain.data());
   for (uint32_t weight : {1u, 6u, 127u}) {
-    PredictSmoothedSurfaceNormals(n, a, q.data(), weight, fa.data(), aba.data());
-    PredictSmoothedSurfaceNormals(n, b, q.data(), weight, fb.data(), abb.data());
+    PredictSmoothedSurfaceNormals(n, a, SmoothedNormalUnits(n, a, q.data()), weight, fa.data(),
+                                  aba.data());
+    PredictSmoothedSurfaceNormals(n, b, SmoothedNormalUnits(n, b, q.data()), weight, fb.data(),
+                                  abb.data());
     EXPECT_EQ(fa, fb) << "weight " << weight;
     EXPECT_EQ(aba, abb) << "weight " << weight;
     EXPECT_NE(aba, abplain) << "weight " << weight;  // it is another prediction
