@@ -15,31 +15,20 @@
 #include "codec/sc3dmc_header.h"
 #include "codec/tfan/tfan_contexts.h"
 #include "tests/testing/codec_fixtures.h"
+#include "tests/testing/codec_roundtrip.h"
 #include "tests/testing/mesh_fixtures.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25::codec {
 namespace {
 
-struct Coded {
-  std::vector<uint8_t> bytes;
-  MeshArrays decoded;
-  EncodeInfo info;
-};
+using Coded = p25::testing::CodedMesh;
 
 // `revision` 0: the o3dgc sub-streams; 1 or 2: the context-coded block with that revision.
 Coded Code(const MeshArrays& in, EncodeSettings s, int revision) {
   s.tfan_contexts = revision != 0;
   s.tfan_context_revision = revision;
-  Coded c;
-  auto bytes = EncodeSc3dmc(in, s, &c.info);
-  EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
-  if (!bytes.ok()) return c;
-  c.bytes = *bytes;
-  auto d = DecodeSc3dmc(c.bytes.data(), c.bytes.size(), DecodeLimits());
-  EXPECT_TRUE(d.ok()) << d.status().ToString();
-  if (d.ok()) c.decoded = std::move(d).value();
-  return c;
+  return p25::testing::EncodeAndDecode(in, s);
 }
 
 // The connectivity flags byte follows the header (first byte of the payload).

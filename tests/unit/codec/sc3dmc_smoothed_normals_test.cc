@@ -15,28 +15,15 @@
 #include "codec/sc3dmc_encoder.h"
 #include "codec/tfan/tfan_decoder.h"
 #include "tests/testing/codec_fixtures.h"
+#include "tests/testing/codec_roundtrip.h"
 #include "tests/testing/mesh_fixtures.h"
 #include "tests/testing/shared_data.h"
 
 namespace p25::codec {
 namespace {
 
-struct Coded {
-  std::vector<uint8_t> bytes;
-  MeshArrays decoded;
-};
-
-Coded Code(const MeshArrays& in, const EncodeSettings& s) {
-  Coded c;
-  auto bytes = EncodeSc3dmc(in, s);
-  EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
-  if (!bytes.ok()) return c;
-  c.bytes = *bytes;
-  auto d = DecodeSc3dmc(c.bytes.data(), c.bytes.size(), DecodeLimits());
-  EXPECT_TRUE(d.ok()) << d.status().ToString();
-  if (d.ok()) c.decoded = std::move(d).value();
-  return c;
-}
+using Coded = p25::testing::CodedMesh;
+const auto& Code = p25::testing::EncodeAndDecode;
 
 // Area-weighted unit vertex normals (+z where a vertex has no triangle).
 std::vector<float> VertexNormals(const MeshArrays& m) {
