@@ -108,6 +108,37 @@ double StaticCost(const std::vector<uint64_t>& hist, uint64_t escape_bits) {
   return bits;
 }
 
+// Counts one residual in a static-cost histogram of the (M+2)-symbol model, with the bits of
+// its Exp-Golomb escape.
+void AddResidual(int64_t res, std::vector<uint64_t>& hist, uint64_t* escape) {
+  const uint32_t m = kDefaultAttributeM;
+  const uint64_t r = ZigZagEncode(res);
+  ++hist[r < m ? r : m];
+  if (r >= m) {
+    uint64_t u = r - m + 1, len = 0;
+    while (u > 1) {
+      u >>= 1;
+      ++len;
+    }
+    *escape += 2 * len + 1;
+  }
+}
+
+// The prediction the estimates assume for the vertex whose values are `qv`: of `num`
+// candidates, the one with the smaller absolute residual when there are two (its index counted
+// in `index`), else the previous vertex (as the coder).
+const int64_t* EstimatedPrediction(const int64_t* qv, uint32_t dim, int num,
+                                   const PredictionCandidate* cands, std::vector<uint64_t>* index) {
+  if (num <= 1) return qv - dim;
+  uint64_t l1[2] = {0, 0};
+  for (int p = 0; p < 2; ++p) {
+    for (uint32_t i = 0; i < dim; ++i) l1[p] += ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
+  }
+  const int best = l1[1] < l1[0] ? 1 : 0;
+  ++(*index)[best];
+  return cands[best].pred;
+}
+
 }  // namespace
 
 bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint32_t dim,
@@ -115,18 +146,6 @@ bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint
   const uint32_t m = kDefaultAttributeM;
   std::vector<uint64_t> hist5(m + 1, 0), hist7(m + 1, 0), index(2, 0);
   uint64_t escape5 = 0, escape7 = 0;
-  auto add = [&](int64_t res, std::vector<uint64_t>& hist, uint64_t* escape) {
-    const uint64_t r = ZigZagEncode(res);
-    ++hist[r < m ? r : m];
-    if (r >= m) {
-      uint64_t u = r - m + 1, len = 0;
-      while (u > 1) {
-        u >>= 1;
-        ++len;
-      }
-      *escape += 2 * len + 1;
-    }
-  };
   PredictionCandidate cands[kMaxPredictionCandidates];
   int64_t mean[kMaxAttributeDim];
   // At most about 32,768 vertices, evenly spread, are looked at: the estimate's cost stays
@@ -139,19 +158,10 @@ bool MeanPredictionIsSmaller(const std::vector<int64_t>& q, uint32_t count, uint
     if (averaged == 0) continue;  // mode 7 falls back to mode 5's neighbours: the same bits
     const int num = dim == 3 ? CollectCandidates<3>(v, true, v2t, q.data(), dim, cands)
                              : CollectCandidates(v, true, v2t, q.data(), dim, cands);
-    const int64_t* pred5 = qv - dim;  // one candidate: the previous vertex (as the coder)
-    if (num > 1) {
-      uint64_t l1[2] = {0, 0};
-      for (int p = 0; p < 2; ++p) {
-        for (uint32_t i = 0; i < dim; ++i) l1[p] += ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
-      }
-      const int best = l1[1] < l1[0] ? 1 : 0;
-      ++index[best];
-      pred5 = cands[best].pred;
-    }
+    const int64_t* pred5 = EstimatedPrediction(qv, dim, num, cands, &index);
     for (uint32_t i = 0; i < dim; ++i) {
-      add(WrapSub(qv[i], pred5[i]), hist5, &escape5);
-      add(WrapSub(qv[i], mean[i]), hist7, &escape7);
+      AddResidual(WrapSub(qv[i], pred5[i]), hist5, &escape5);
+      AddResidual(WrapSub(qv[i], mean[i]), hist7, &escape7);
     }
   }
   return StaticCost(hist7, escape7) < StaticCost(hist5, escape5) + StaticCost(index, 0);
@@ -203,28 +213,8 @@ double SurfaceCostEstimate(const std::vector<int8_t>& deltas, const std::vector<
     ++orient[std::min<uint64_t>(ZigZagEncode(deltas[v]), kSurfaceNormalOrientationSymbols - 1)];
     const int64_t* qv = q.data() + size_t{v} * 2;
     const int num = CollectCandidates(v, false, v2t, q.data(), 2, cands);
-    const int64_t* pred = qv - 2;
-    if (num > 1) {
-      uint64_t l1[2] = {0, 0};
-      for (int p = 0; p < 2; ++p) {
-        for (uint32_t i = 0; i < 2; ++i) l1[p] += ZigZagEncode(WrapSub(qv[i], cands[p].pred[i]));
-      }
-      const int best = l1[1] < l1[0] ? 1 : 0;
-      ++index[best];
-      pred = cands[best].pred;
-    }
-    for (uint32_t i = 0; i < 2; ++i) {
-      const uint64_t r = ZigZagEncode(WrapSub(qv[i], pred[i]));
-      ++hist[r < m ? r : m];
-      if (r >= m) {
-        uint64_t u = r - m + 1, len = 0;
-        while (u > 1) {
-          u >>= 1;
-          ++len;
-        }
-        escape += 2 * len + 1;
-      }
-    }
+    const int64_t* pred = EstimatedPrediction(qv, 2, num, cands, &index);
+    for (uint32_t i = 0; i < 2; ++i) AddResidual(WrapSub(qv[i], pred[i]), hist, &escape);
   }
   return StaticCost(hist, escape) + StaticCost(index, 0) + StaticCost(orient, 0);
 }
