@@ -35,4 +35,25 @@ inline CodedMesh EncodeAndDecode(const codec::MeshArrays& in, const codec::Encod
   return c;
 }
 
+// Hostile variants of a valid stream: every prefix (its stream-size field, bytes 4-7, patched
+// to the prefix's length) is refused, and flipping any byte after the size field (XOR 0xA5)
+// gives an error or a decode, never a crash; most flips must be refused.
+inline void ExpectPrefixesAndByteFlipsFailCleanly(const std::vector<uint8_t>& bytes) {
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(n));
+    if (n >= 8) {
+      for (int k = 0; k < 4; ++k) cut[4 + k] = static_cast<uint8_t>(n >> (8 * k));
+    }
+    EXPECT_FALSE(codec::DecodeSc3dmc(cut.data(), cut.size(), DecodeLimits()).ok())
+        << "prefix " << n;
+  }
+  int decoded = 0;
+  for (size_t i = 8; i < bytes.size(); ++i) {
+    std::vector<uint8_t> m = bytes;
+    m[i] ^= 0xA5;
+    decoded += codec::DecodeSc3dmc(m.data(), m.size(), DecodeLimits()).ok();
+  }
+  EXPECT_LT(decoded, static_cast<int>(bytes.size()) - 8);
+}
+
 }  // namespace p25::testing

@@ -195,20 +195,7 @@ TEST(MeanPrediction, HostileMode7StreamsFailCleanly) {
   s.position_prediction = PredictionMode::kParallelogramMean;
   const Coded c = Code(HardMeshWithTexcoords(), s);
   ASSERT_FALSE(c.bytes.empty());
-  for (size_t n = 0; n < c.bytes.size(); ++n) {
-    std::vector<uint8_t> cut(c.bytes.begin(), c.bytes.begin() + static_cast<long>(n));
-    if (n >= 8) {
-      for (int k = 0; k < 4; ++k) cut[4 + k] = static_cast<uint8_t>(n >> (8 * k));
-    }
-    EXPECT_FALSE(DecodeSc3dmc(cut.data(), cut.size(), DecodeLimits()).ok()) << "prefix " << n;
-  }
-  int decoded = 0;
-  for (size_t i = 8; i < c.bytes.size(); ++i) {
-    std::vector<uint8_t> m = c.bytes;
-    m[i] ^= 0xA5;
-    decoded += DecodeSc3dmc(m.data(), m.size(), DecodeLimits()).ok();
-  }
-  EXPECT_LT(decoded, static_cast<int>(c.bytes.size() - 8));
+  p25::testing::ExpectPrefixesAndByteFlipsFailCleanly(c.bytes);
 }
 
 }  // namespace
